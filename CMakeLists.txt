@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.22)
+project(memtube VERSION 0.1.0 DESCRIPTION "Monte Carlo sampler for protein-remodelled membranes" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MEMTUBE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MEMTUBE_BUILD_BENCH "Build memtube_bench (Google Benchmark)" ON)
+set(MEMTUBE_SANITIZE "" CACHE STRING "Sanitizers for a debug build, e.g. address,undefined")
+
+find_package(Kokkos 5.0 REQUIRED)
+message(STATUS "memtube: Kokkos ${Kokkos_VERSION} from ${Kokkos_DIR}, devices: ${Kokkos_DEVICES}")
+
+if(MEMTUBE_SANITIZE)
+  add_compile_options(-fsanitize=${MEMTUBE_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${MEMTUBE_SANITIZE})
+endif()
+
+# Kokkos-bearing targets compile (and link) through nvcc_wrapper on CUDA builds; pure-C++ host
+# code (config, I/O, analysis, CLI) always builds with the host compiler.
+function(memtube_kokkos_target target)
+  if(Kokkos_ENABLE_CUDA)
+    kokkos_compilation(TARGET ${target})
+  endif()
+endfunction()
+
+set(MEMTUBE_WARNINGS -Wall -Wextra)
+
+# Pure C++ host library: meshes, lattice, topology validation (no Kokkos headers).
+add_library(memtube_host STATIC
+  host/mesh.cpp
+  host/lattice.cpp
+  host/closed_meshes.cpp
+  host/topology_validator.cpp)
+target_include_directories(memtube_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_compile_options(memtube_host PRIVATE ${MEMTUBE_WARNINGS})
+
+# Kokkos library: replica batches, kernels and the host algorithms that launch them.
+add_library(memtube_core STATIC
+  host/replica_batch.cpp
+  host/geometry.cpp
+  host/runtime.cpp)
+target_include_directories(memtube_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR})
+target_link_libraries(memtube_core PUBLIC memtube_host Kokkos::kokkos)
+target_compile_definitions(memtube_core PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")
+memtube_kokkos_target(memtube_core)
+
+# Command line: pure C++, reaches Kokkos only through memtube/runtime.hpp.
+find_package(CLI11 CONFIG REQUIRED)
+add_library(memtube_cli STATIC host/cli/cli.cpp)
+target_include_directories(memtube_cli PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(memtube_cli PUBLIC memtube_host PRIVATE memtube_core CLI11::CLI11)
+target_compile_definitions(memtube_cli PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")
+target_compile_options(memtube_cli PRIVATE ${MEMTUBE_WARNINGS})
+
+add_executable(memtube host/cli/main.cpp)
+target_link_libraries(memtube PRIVATE memtube_cli)
+memtube_kokkos_target(memtube)
+
+if(MEMTUBE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(memtube_bench bench/bench_main.cpp bench/bench_geometry.cpp)
+  target_link_libraries(memtube_bench PRIVATE memtube_core benchmark::benchmark)
+  memtube_kokkos_target(memtube_bench)
+endif()
+
+if(MEMTUBE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

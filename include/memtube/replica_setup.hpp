@@ -1,0 +1,25 @@
+#pragma once
+// What one replica starts from, on the host: its mesh, its physical parameters and where its
+// protein fields sit. Pure C++; make_replica_batch uploads a list of these.
+#include <vector>
+
+#include "memtube/mesh.hpp"
+
+namespace memtube {
+
+struct MembraneParameters {
+  Real kappa = 20.0;        // bending rigidity, kT
+  Real sigma_bare = 0.0;    // bare tension, kT / a0^2
+  Real c0 = 0.8;            // protein spontaneous curvature, 1/a0
+  Real epsilon2 = 6.3;      // field width squared, a0^2
+  Real field_cutoff = 0.0;  // field range cut-off, a0; 0 = exact sum over all fields
+  Real link_length = 1.3;   // initial lattice link length l (recorded for outputs)
+};
+
+struct ReplicaSetup {
+  Mesh mesh;
+  MembraneParameters parameters;
+  std::vector<int> protein_vertices;  // host vertex of each field, at most one field per vertex
+};
+
+}  // namespace memtube

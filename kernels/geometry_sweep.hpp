@@ -1,0 +1,73 @@
+#pragma once
+// Full recomputation of the cached geometry, field and energy of every vertex of every replica.
+#include "cotangent_curvature.hpp"
+#include "helfrich_energy.hpp"
+#include "protein_field.hpp"
+#include "ring_access.hpp"
+#include "vertex_geometry.hpp"
+
+namespace memtube {
+
+// One work item per (replica, vertex): flat index replica * N + vertex.
+template <class Batch>
+struct GeometrySweep {
+  Batch batch;
+
+  KOKKOS_INLINE_FUNCTION void operator()(const int item) const {
+    const int replica = item / batch.vertex_count;
+    const int vertex = item - replica * batch.vertex_count;
+    const PeriodicBox box = replica_box(batch, replica);
+    const Vec3 centre = vertex_position(batch, replica, vertex);
+    Vec3 ring_vectors[kMaxDegree];
+    const int degree = load_ring_vectors(batch, box, replica, vertex, centre, ring_vectors);
+    const VertexGeometry g = shape_operator_geometry(ring_vectors, degree);
+
+    const Real cutoff = batch.field_cutoff(replica);
+    const FieldShape shape{batch.c0(replica), batch.epsilon2(replica), cutoff * cutoff};
+    const Real h0 = spontaneous_curvature_at(centre, shape, box, batch.protein_count(replica), [&](int p) {
+      return vertex_position(batch, replica, batch.protein_vertex(replica, p));
+    });
+    const BendingParameters bending{batch.kappa(replica), batch.sigma_bare(replica)};
+
+    batch.vertex_area(replica, vertex) = g.area;
+    batch.vertex_normal(replica, vertex, 0) = g.normal.x;
+    batch.vertex_normal(replica, vertex, 1) = g.normal.y;
+    batch.vertex_normal(replica, vertex, 2) = g.normal.z;
+    batch.principal_curvatures(replica, vertex, 0) = g.c1;
+    batch.principal_curvatures(replica, vertex, 1) = g.c2;
+    batch.mean_curvature(replica, vertex) = g.mean_curvature();
+    batch.spontaneous_curvature(replica, vertex) = h0;
+    batch.vertex_energy(replica, vertex) = vertex_energy(bending, g.curvature_sum(), h0, g.area);
+  }
+};
+
+// Sum of vertex energies of one replica in vertex order: the same bits on every thread count.
+template <class Batch>
+struct ReplicaEnergySum {
+  Batch batch;
+
+  KOKKOS_INLINE_FUNCTION void operator()(const int replica) const {
+    Real sum = 0;
+    for (int v = 0; v < batch.vertex_count; ++v) sum += batch.vertex_energy(replica, v);
+    batch.total_energy(replica) = sum;
+  }
+};
+
+// Cotangent-Laplacian mean curvature of every vertex into out(replica, vertex).
+template <class Batch, class OutputView>
+struct CotangentCurvatureSweep {
+  Batch batch;
+  OutputView out;
+
+  KOKKOS_INLINE_FUNCTION void operator()(const int item) const {
+    const int replica = item / batch.vertex_count;
+    const int vertex = item - replica * batch.vertex_count;
+    const PeriodicBox box = replica_box(batch, replica);
+    Vec3 ring_vectors[kMaxDegree];
+    const int degree =
+        load_ring_vectors(batch, box, replica, vertex, vertex_position(batch, replica, vertex), ring_vectors);
+    out(replica, vertex) = cotangent_mean_curvature(ring_vectors, degree);
+  }
+};
+
+}  // namespace memtube

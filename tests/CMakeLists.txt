@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Pure C++ host tests: run once.
+add_executable(memtube_host_tests
+  test_lattice.cpp
+  test_closed_meshes.cpp
+  test_topology_validator.cpp)
+target_link_libraries(memtube_host_tests PRIVATE memtube_host GTest::gtest_main)
+gtest_discover_tests(memtube_host_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "host."
+                     PROPERTIES LABELS unit)
+
+# Kokkos tests: one source per topic, typed over every enabled execution space, registered at 1
+# and 2 host threads (OpenMP); Serial runs in both and anchors the bitwise comparisons.
+add_executable(memtube_tests
+  kokkos_test_main.cpp
+  test_meshes.cpp
+  test_geometry_sphere.cpp
+  test_geometry_planar.cpp
+  test_energy.cpp
+  test_reproducibility.cpp)
+target_link_libraries(memtube_tests PRIVATE memtube_core GTest::gtest)
+memtube_kokkos_target(memtube_tests)
+foreach(threads 1 2)
+  gtest_discover_tests(memtube_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "threads${threads}."
+                       EXTRA_ARGS --kokkos-num-threads=${threads}
+                       PROPERTIES LABELS unit ENVIRONMENT "OMP_PROC_BIND=false")
+endforeach()

@@ -1,0 +1,10 @@
+// GoogleTest main for Kokkos tests: Kokkos takes its own arguments (--kokkos-num-threads=N).
+#include <gtest/gtest.h>
+
+#include <Kokkos_Core.hpp>
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  Kokkos::ScopeGuard kokkos(argc, argv);
+  return RUN_ALL_TESTS();
+}
