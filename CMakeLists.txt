@@ -43,7 +43,8 @@ target_compile_options(memtube_host PRIVATE ${MEMTUBE_WARNINGS})
 add_library(memtube_core STATIC
   host/replica_batch.cpp
   host/geometry.cpp
-  host/runtime.cpp)
+  host/runtime.cpp
+  host/sampler.cpp)
 target_include_directories(memtube_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR})
 target_link_libraries(memtube_core PUBLIC memtube_host Kokkos::kokkos)
 target_compile_definitions(memtube_core PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")
@@ -63,7 +64,7 @@ memtube_kokkos_target(memtube)
 
 if(MEMTUBE_BUILD_BENCH)
   find_package(benchmark REQUIRED)
-  add_executable(memtube_bench bench/bench_main.cpp bench/bench_geometry.cpp)
+  add_executable(memtube_bench bench/bench_main.cpp bench/bench_geometry.cpp bench/bench_sweep.cpp)
   target_link_libraries(memtube_bench PRIVATE memtube_core benchmark::benchmark)
   memtube_kokkos_target(memtube_bench)
 endif()

@@ -10,6 +10,11 @@ void compute_geometry(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSp
   const int items = batch.replica_count * batch.vertex_count;
   Kokkos::parallel_for("memtube::vertex_geometry", Kokkos::RangePolicy<ExecutionSpace>(exec, 0, items),
                        GeometrySweep<ReplicaBatch<ExecutionSpace>>{batch});
+  sum_replica_energies(exec, batch);
+}
+
+template <class ExecutionSpace>
+void sum_replica_energies(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch) {
   Kokkos::parallel_for("memtube::replica_energy",
                        Kokkos::RangePolicy<ExecutionSpace>(exec, 0, batch.replica_count),
                        ReplicaEnergySum<ReplicaBatch<ExecutionSpace>>{batch});
@@ -29,6 +34,7 @@ typename ReplicaBatch<ExecutionSpace>::template View<Real**> compute_cotangent_m
 
 #define MEMTUBE_INSTANTIATE_GEOMETRY(SPACE)                                                 \
   template void compute_geometry(const SPACE&, const ReplicaBatch<SPACE>&);                 \
+  template void sum_replica_energies(const SPACE&, const ReplicaBatch<SPACE>&);             \
   template ReplicaBatch<SPACE>::View<Real**> compute_cotangent_mean_curvature(const SPACE&, \
                                                                               const ReplicaBatch<SPACE>&);
 MEMTUBE_INSTANTIATE(MEMTUBE_INSTANTIATE_GEOMETRY)

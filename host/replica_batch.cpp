@@ -47,6 +47,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   b.protein_vertex = typename B::template View<int**>(alloc("protein_vertex"), R, std::max(max_proteins, 1));
   b.protein_count = typename B::template View<int*>(alloc("protein_count"), R);
   b.vertex_protein = typename B::template View<int**>(alloc("vertex_protein"), R, N);
+  b.replica_id = typename B::template View<std::uint32_t*>(alloc("replica_id"), R);
   b.kappa = typename B::template View<Real*>(alloc("kappa"), R);
   b.sigma_bare = typename B::template View<Real*>(alloc("sigma_bare"), R);
   b.c0 = typename B::template View<Real*>(alloc("c0"), R);
@@ -69,6 +70,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   auto protein_vertex = host_mirror(b.protein_vertex);
   auto protein_count = host_mirror(b.protein_count);
   auto vertex_protein = host_mirror(b.vertex_protein);
+  auto replica_id = host_mirror(b.replica_id);
   auto kappa = host_mirror(b.kappa);
   auto sigma_bare = host_mirror(b.sigma_bare);
   auto c0 = host_mirror(b.c0);
@@ -110,6 +112,10 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
       vertex_protein(r, v) = p;
       protein_vertex(r, p) = v;
     }
+    if (setup.replica_id < -1 || setup.replica_id > 0xffffffffLL) {
+      throw std::invalid_argument("replica " + std::to_string(r) + ": replica_id out of range");
+    }
+    replica_id(r) = static_cast<std::uint32_t>(setup.replica_id >= 0 ? setup.replica_id : r);
     const auto& params = setup.parameters;
     kappa(r) = params.kappa;
     sigma_bare(r) = params.sigma_bare;
@@ -129,6 +135,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   Kokkos::deep_copy(exec, b.protein_vertex, protein_vertex);
   Kokkos::deep_copy(exec, b.protein_count, protein_count);
   Kokkos::deep_copy(exec, b.vertex_protein, vertex_protein);
+  Kokkos::deep_copy(exec, b.replica_id, replica_id);
   Kokkos::deep_copy(exec, b.kappa, kappa);
   Kokkos::deep_copy(exec, b.sigma_bare, sigma_bare);
   Kokkos::deep_copy(exec, b.c0, c0);
@@ -194,10 +201,22 @@ Mesh download_mesh(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace
   return mesh;
 }
 
+template <class ExecutionSpace>
+std::vector<int> download_proteins(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch,
+                                   int replica) {
+  if (replica < 0 || replica >= batch.replica_count) throw std::out_of_range("replica index out of range");
+  exec.fence("memtube::download_proteins");
+  const auto count = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch.protein_count);
+  const auto sites = Kokkos::create_mirror_view_and_copy(
+      Kokkos::HostSpace(), Kokkos::subview(batch.protein_vertex, replica, Kokkos::ALL));
+  return std::vector<int>(sites.data(), sites.data() + count(replica));
+}
+
 #define MEMTUBE_INSTANTIATE_BATCH(SPACE)                                                           \
   template ReplicaBatch<SPACE> make_replica_batch(const SPACE&, const std::vector<ReplicaSetup>&); \
   template HostGeometry download_geometry(const SPACE&, const ReplicaBatch<SPACE>&);               \
-  template Mesh download_mesh(const SPACE&, const ReplicaBatch<SPACE>&, int);
+  template Mesh download_mesh(const SPACE&, const ReplicaBatch<SPACE>&, int);                      \
+  template std::vector<int> download_proteins(const SPACE&, const ReplicaBatch<SPACE>&, int);
 MEMTUBE_INSTANTIATE(MEMTUBE_INSTANTIATE_BATCH)
 
 }  // namespace memtube

@@ -8,9 +8,10 @@
 namespace memtube {
 
 struct VertexGeometry {
-  Real area;    // A_v = (1/3) sum of the incident triangle areas
-  Vec3 normal;  // area-weighted unit normal
-  Real c1, c2;  // principal curvatures, c1 >= c2; a sphere with outward normals gives +1/R
+  Real area;          // A_v = (1/3) sum of the incident triangle areas
+  Vec3 normal;        // area-weighted unit normal
+  Real c1, c2;        // principal curvatures, c1 >= c2; a sphere with outward normals gives +1/R
+  Real min_face_dot;  // smallest N_f . N_f' over edge-adjacent face pairs of the fan (fold check)
   KOKKOS_INLINE_FUNCTION Real curvature_sum() const { return c1 + c2; }
   KOKKOS_INLINE_FUNCTION Real mean_curvature() const { return 0.5 * (c1 + c2); }
 };
@@ -50,6 +51,7 @@ KOKKOS_INLINE_FUNCTION VertexGeometry shape_operator_geometry(const Vec3* ring_v
 
   // Tangent block of S_v = (1/A_v) sum_k (1/2) W_k H_e b_k b_k^T, accumulated without the 3x3 S.
   Real m11 = 0, m12 = 0, m22 = 0;
+  g.min_face_dot = 1;
   Vec3 previous_face_normal = normalized(cross(ring_vectors[degree - 1], ring_vectors[0]));
   for (int k = 0; k < degree; ++k) {
     const Vec3 face_normal = normalized(cross(ring_vectors[k], ring_vectors[(k + 1) % degree]));
@@ -57,6 +59,7 @@ KOKKOS_INLINE_FUNCTION VertexGeometry shape_operator_geometry(const Vec3* ring_v
     const Vec3& f2 = face_normal;           // face (v, n_k, n_{k+1})
     const Real edge_length = norm(ring_vectors[k]);
     const Vec3 e = (1.0 / edge_length) * ring_vectors[k];
+    g.min_face_dot = Kokkos::fmin(g.min_face_dot, dot(f1, f2));
     const Real sign = dot(e, cross(f1, f2)) < 0 ? -1.0 : 1.0;
     // H_e = 2 l cos(Phi/2) with Phi = pi + s theta, i.e. -2 s l sin(theta/2). sin(theta/2) is
     // |f1 - f2| / 2 for unit normals: exact near flat, where arccos(f1 . f2) loses half the digits.

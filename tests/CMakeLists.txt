@@ -18,7 +18,9 @@ add_executable(memtube_tests
   test_geometry_sphere.cpp
   test_geometry_planar.cpp
   test_energy.cpp
-  test_reproducibility.cpp)
+  test_reproducibility.cpp
+  test_move_energies.cpp
+  test_sampler.cpp)
 target_link_libraries(memtube_tests PRIVATE memtube_core GTest::gtest)
 memtube_kokkos_target(memtube_tests)
 foreach(threads 1 2)

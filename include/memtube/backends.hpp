@@ -3,6 +3,7 @@
 // over the execution space, instantiated here for every enabled backend.
 #include <Kokkos_Core.hpp>
 #include <tuple>
+#include <type_traits>
 
 namespace memtube {
 
@@ -16,6 +17,18 @@ using EnabledExecutionSpaces = std::tuple<Kokkos::Serial
                                           Kokkos::Cuda
 #endif
                                           >;
+
+// One team per replica: a single thread on host backends (replicas give the parallelism and the
+// cell order inside a replica stays sequential), a warp-sized team over cells on CUDA.
+template <class ExecutionSpace>
+Kokkos::TeamPolicy<ExecutionSpace> replica_team_policy(const ExecutionSpace& exec, int replicas) {
+#if defined(KOKKOS_ENABLE_CUDA)
+  if constexpr (std::is_same_v<ExecutionSpace, Kokkos::Cuda>) {
+    return Kokkos::TeamPolicy<ExecutionSpace>(exec, replicas, 32);
+  }
+#endif
+  return Kokkos::TeamPolicy<ExecutionSpace>(exec, replicas, 1);
+}
 
 }  // namespace memtube
 

@@ -11,6 +11,11 @@ namespace memtube {
 template <class ExecutionSpace>
 void compute_geometry(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch);
 
+// total_energy(r) = sum of the cached vertex_energy of replica r, in vertex order
+// (kernel memtube::replica_energy).
+template <class ExecutionSpace>
+void sum_replica_energies(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch);
+
 // Cotangent-Laplacian mean curvature (R, N) as an independent cross-check
 // (kernel memtube::cotangent_curvature).
 template <class ExecutionSpace>

@@ -3,6 +3,7 @@
 // outermost and LayoutRight everywhere, so indexing, HDF5 order and benchmarks agree on every
 // backend. Host code reaches the data only through mirrors (download_* functions).
 #include <Kokkos_Core.hpp>
+#include <cstdint>
 #include <vector>
 
 #include "memtube/replica_setup.hpp"
@@ -27,6 +28,8 @@ struct ReplicaBatch {
   View<int**> protein_vertex;  // (R, max_proteins) host vertex of each field
   View<int*> protein_count;    // (R)
   View<int**> vertex_protein;  // (R, N) field hosted by the vertex, -1 if none
+
+  View<std::uint32_t*> replica_id;  // (R) keys the random numbers of each replica
 
   // Per-replica parameters: one batch can hold a whole sweep.
   View<Real*> kappa, sigma_bare, c0, epsilon2, field_cutoff, link_length;
@@ -63,5 +66,10 @@ HostGeometry download_geometry(const ExecutionSpace& exec, const ReplicaBatch<Ex
 // Mesh of one replica as it is now (positions and rings), for validation and output.
 template <class ExecutionSpace>
 Mesh download_mesh(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch, int replica);
+
+// Host vertex of each field of one replica, in field order.
+template <class ExecutionSpace>
+std::vector<int> download_proteins(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch,
+                                   int replica);
 
 }  // namespace memtube

@@ -20,6 +20,9 @@ struct ReplicaSetup {
   Mesh mesh;
   MembraneParameters parameters;
   std::vector<int> protein_vertices;  // host vertex of each field, at most one field per vertex
+  // Identity of the replica in its run (keys its random numbers): a replica gives the same
+  // trajectory alone or inside any batch. -1: its index in the batch.
+  long long replica_id = -1;
 };
 
 }  // namespace memtube

@@ -1,0 +1,69 @@
+// Full MC steps (N vertex moves, 3N link flips, protein moves) on R replicas of the 30 x 30
+// membrane, kappa = 20, C0 = 0.8, eps^2 = 6.3, n_P = 14 (Sweep/R), and without proteins
+// (SweepNoProteins/R). Counters are totals over all replicas.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+
+#include "memtube/lattice.hpp"
+#include "memtube/sampler.hpp"
+
+namespace {
+
+using Exec = Kokkos::DefaultExecutionSpace;
+
+void run_sweeps(benchmark::State& state, int proteins) {
+  const int replicas = static_cast<int>(state.range(0));
+  std::vector<memtube::ReplicaSetup> setups;
+  for (int r = 0; r < replicas; ++r) {
+    memtube::LatticeSpec spec;
+    spec.link_length = 1.3;
+    spec.z_noise = 0.05;
+    spec.seed = r;
+    memtube::ReplicaSetup setup{memtube::build_hexagonal_lattice(spec), {}, {}};
+    for (int p = 0; p < proteins; ++p) setup.protein_vertices.push_back(61 * p + 13);
+    setups.push_back(setup);
+  }
+  const Exec exec;
+  memtube::SamplerSettings settings;
+  settings.energy_check_interval = 0;
+  memtube::Sampler<Exec> sampler(exec, memtube::make_replica_batch(exec, setups), settings);
+  sampler.run(200);  // leave the perfect lattice behind
+  sampler.reset_statistics();
+  std::int64_t steps = 0;
+  double seconds = 0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    sampler.run(20);
+    exec.fence();
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    state.SetIterationTime(elapsed);
+    seconds += elapsed;
+    steps += 20;
+  }
+  const memtube::MoveStatistics stats = sampler.statistics();
+  double vertex_tries = 0, vertex_taken = 0, flip_tries = 0, flip_taken = 0, exchange_tries = 0,
+         exchange_taken = 0;
+  for (int r = 0; r < replicas; ++r) {
+    vertex_tries += stats.count(r, memtube::vertex_attempts) + stats.count(r, memtube::host_move_attempts);
+    vertex_taken += stats.count(r, memtube::vertex_accepts) + stats.count(r, memtube::host_move_accepts);
+    flip_tries += stats.count(r, memtube::flip_attempts);
+    flip_taken += stats.count(r, memtube::flip_accepts);
+    exchange_tries += stats.count(r, memtube::exchange_attempts);
+    exchange_taken += stats.count(r, memtube::exchange_accepts);
+  }
+  state.counters["vertex_attempts_per_s"] = vertex_tries / seconds;
+  state.counters["flip_attempts_per_s"] = flip_tries / seconds;
+  state.counters["steps_per_s_per_replica"] = steps / seconds;
+  state.counters["vertex_acceptance"] = vertex_taken / vertex_tries;
+  state.counters["flip_acceptance"] = flip_taken / flip_tries;
+  state.counters["exchange_acceptance"] = exchange_tries > 0 ? exchange_taken / exchange_tries : 0;
+}
+
+void Sweep(benchmark::State& state) { run_sweeps(state, 14); }
+void SweepNoProteins(benchmark::State& state) { run_sweeps(state, 0); }
+
+BENCHMARK(Sweep)->Arg(1)->Arg(4)->Arg(16)->Arg(64)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(SweepNoProteins)->Arg(1)->Arg(16)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace

@@ -1,0 +1,263 @@
+#include "memtube/sampler.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "kernels/mc_sweeps.hpp"
+#include "memtube/backends.hpp"
+#include "memtube/geometry.hpp"
+#include "memtube/topology_validator.hpp"
+
+namespace memtube {
+
+double MoveStatistics::acceptance(int replica, MoveCounter attempts) const {
+  const auto tried = count(replica, attempts);
+  return tried > 0 ? static_cast<double>(count(replica, static_cast<MoveCounter>(attempts + 1))) / tried
+                   : 0.0;
+}
+
+namespace {
+
+void check_settings(const SamplerSettings& s) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument("sampler settings: " + what); };
+  if (!(s.vertex_step > 0)) fail("vertex_step must be > 0");
+  if (s.max_degree > kMaxDegree || s.max_degree < 4) {
+    fail("max_degree must be in [4, " + std::to_string(kMaxDegree) + "], got " +
+         std::to_string(s.max_degree));
+  }
+  if (s.min_degree < 3 || s.min_degree >= s.max_degree) fail("min_degree must be in [3, max_degree)");
+  if (!(s.min_tether_squared > 0 && s.max_tether_squared > s.min_tether_squared)) fail("tether bounds");
+  if (s.vertex_moves_per_vertex < 0 || s.link_flips_per_vertex < 0 || s.protein_exchanges_per_vertex < 0 ||
+      s.host_moves_per_protein < 0) {
+    fail("attempt counts must be >= 0");
+  }
+  if (!(s.min_cell_width > 0)) fail("min_cell_width must be > 0");
+}
+
+}  // namespace
+
+template <class ExecutionSpace>
+Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<ExecutionSpace> batch,
+                                 const SamplerSettings& settings)
+    : exec_(exec), batch_(std::move(batch)), settings_(settings) {
+  check_settings(settings_);
+  const int R = batch_.replica_count, N = batch_.vertex_count;
+  TopologyRules rules;
+  rules.max_degree = settings_.max_degree;
+  rules.check_tethers = true;
+  rules.min_tether_sq = settings_.min_tether_squared;
+  rules.max_tether_sq = settings_.max_tether_squared;
+
+  const auto box_length = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.box_length);
+  const auto box_periodic = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.box_periodic);
+  using S = SamplerState<ExecutionSpace>;
+  state_.cells_per_axis = typename S::template View<int* [2]>("memtube::cells_per_axis", R);
+  state_.buckets_per_axis = typename S::template View<int* [2]>("memtube::buckets_per_axis", R);
+  auto cells = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.cells_per_axis);
+  auto buckets = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.buckets_per_axis);
+  const Real bead_width = std::sqrt(settings_.bead_diameter_squared);
+  for (int r = 0; r < R; ++r) {
+    if (!box_periodic(r, 0) || !box_periodic(r, 1)) {
+      throw std::invalid_argument("replica " + std::to_string(r) +
+                                  ": the sampler runs periodic planar membranes (both axes periodic)");
+    }
+    const TopologyReport report = validate_topology(download_mesh(exec_, batch_, r), rules);
+    if (!report.ok()) {
+      throw std::invalid_argument("replica " + std::to_string(r) +
+                                  " does not start from a valid mesh: " + report.summary());
+    }
+    for (int axis = 0; axis < 2; ++axis) {
+      cells(r, axis) = checkerboard_cells(box_length(r, axis), true, settings_.min_cell_width);
+      buckets(r, axis) = std::max(1, static_cast<int>(std::floor(box_length(r, axis) / bead_width)));
+    }
+    state_.max_cells = std::max(state_.max_cells, cells(r, 0) * cells(r, 1));
+    state_.max_buckets = std::max(state_.max_buckets, buckets(r, 0) * buckets(r, 1) * S::z_buckets);
+  }
+  Kokkos::deep_copy(exec_, state_.cells_per_axis, cells);
+  Kokkos::deep_copy(exec_, state_.buckets_per_axis, buckets);
+
+  state_.vertex_step = typename S::template View<Real*>("memtube::vertex_step", R);
+  Kokkos::deep_copy(exec_, state_.vertex_step, settings_.vertex_step);
+  state_.grid_shift = typename S::template View<Real* [2]>("memtube::grid_shift", R);
+  state_.colour_order = typename S::template View<int* [4]>("memtube::colour_order", R);
+  state_.vertex_cell = typename S::template View<int**>("memtube::vertex_cell", R, N);
+  state_.cell_offsets = typename S::template View<int**>("memtube::cell_offsets", R, state_.max_cells + 1);
+  state_.cell_members = typename S::template View<int**>("memtube::cell_members", R, N);
+  state_.bucket_size = typename S::template View<int**>("memtube::bucket_size", R, state_.max_buckets);
+  state_.bucket_members =
+      typename S::template View<int***>("memtube::bucket_members", R, state_.max_buckets, S::bucket_capacity);
+  state_.vertex_bucket = typename S::template View<int**>("memtube::vertex_bucket", R, N);
+  state_.grid_error = typename S::template View<int*>("memtube::grid_error", R);
+  state_.trial_field = typename S::template View<Real**>("memtube::trial_field", R, N);
+  state_.trial_energy = typename S::template View<Real**>("memtube::trial_energy", R, N);
+  state_.move_counts =
+      typename S::template View<std::int64_t**>("memtube::move_counts", R, move_counter_count);
+  state_.cached_energy_sum = typename S::template View<Real*>("memtube::cached_energy_sum", R);
+  compute_geometry(exec_, batch_);
+  exec_.fence("memtube::Sampler");
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::build_cell_and_bucket_lists() {
+  Kokkos::parallel_for("memtube::cell_lists", replica_team_policy(exec_, batch_.replica_count),
+                       CellLists<ReplicaBatch<ExecutionSpace>, SamplerState<ExecutionSpace>>{
+                           batch_, state_, settings_.seed, step_});
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::vertex_phase() {
+  if (settings_.vertex_moves_per_vertex <= 0) return;
+  Kokkos::parallel_for("memtube::vertex_sweep", replica_team_policy(exec_, batch_.replica_count),
+                       VertexSweep<ReplicaBatch<ExecutionSpace>, SamplerState<ExecutionSpace>>{
+                           batch_, state_, MoveConstraints::from(settings_), settings_.seed, step_,
+                           settings_.vertex_moves_per_vertex});
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::flip_phase() {
+  if (settings_.link_flips_per_vertex <= 0) return;
+  Kokkos::parallel_for("memtube::flip_sweep", replica_team_policy(exec_, batch_.replica_count),
+                       FlipSweep<ReplicaBatch<ExecutionSpace>, SamplerState<ExecutionSpace>>{
+                           batch_, state_, MoveConstraints::from(settings_), settings_.seed, step_,
+                           settings_.link_flips_per_vertex});
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::protein_phase() {
+  if (batch_.max_proteins == 0) return;
+  Kokkos::parallel_for("memtube::protein_sweep", replica_team_policy(exec_, batch_.replica_count),
+                       ProteinSweep<ReplicaBatch<ExecutionSpace>, SamplerState<ExecutionSpace>>{
+                           batch_, state_, MoveConstraints::from(settings_), settings_.seed, step_,
+                           settings_.host_moves_per_protein, settings_.protein_exchanges_per_vertex});
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::run(std::int64_t steps) {
+  for (std::int64_t s = 0; s < steps; ++s) {
+    build_cell_and_bucket_lists();
+    vertex_phase();
+    flip_phase();
+    protein_phase();
+    ++step_;
+    if (settings_.energy_check_interval > 0 && step_ % settings_.energy_check_interval == 0) {
+      const double drift = check_energy();
+      if (!(drift <= settings_.energy_tolerance)) {
+        std::ostringstream message;
+        message << "energy check failed at step " << step_ << ": relative drift " << drift << " > "
+                << settings_.energy_tolerance;
+        throw std::runtime_error(message.str());
+      }
+    }
+  }
+  exec_.fence("memtube::Sampler::run");
+}
+
+template <class ExecutionSpace>
+double Sampler<ExecutionSpace>::check_energy() {
+  const auto errors = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.grid_error);
+  for (int r = 0; r < batch_.replica_count; ++r) {
+    if (errors(r)) {
+      throw std::runtime_error("replica " + std::to_string(r) + ": more than " +
+                               std::to_string(SamplerState<ExecutionSpace>::bucket_capacity) +
+                               " beads in one bead-grid bucket at step " + std::to_string(step_));
+    }
+  }
+  sum_replica_energies(exec_, batch_);
+  Kokkos::deep_copy(exec_, state_.cached_energy_sum, batch_.total_energy);
+  compute_geometry(exec_, batch_);
+  const auto cached = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.cached_energy_sum);
+  const auto full = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.total_energy);
+  double worst = 0;
+  for (int r = 0; r < batch_.replica_count; ++r) {
+    if (!std::isfinite(full(r)) || !std::isfinite(cached(r))) {
+      throw std::runtime_error("replica " + std::to_string(r) + ": energy is not finite at step " +
+                               std::to_string(step_));
+    }
+    worst = std::max(worst, std::abs(cached(r) - full(r)) / std::max(std::abs(full(r)), 1.0));
+  }
+  return worst;
+}
+
+template <class ExecutionSpace>
+std::vector<TrialResult> Sampler<ExecutionSpace>::evaluate_trial_moves(const std::vector<TrialMove>& moves) {
+  using IntView = Kokkos::View<int**, Kokkos::LayoutRight, typename ExecutionSpace::memory_space>;
+  using RealView = Kokkos::View<Real**, Kokkos::LayoutRight, typename ExecutionSpace::memory_space>;
+  const int count = static_cast<int>(moves.size());
+  IntView encoded("memtube::trial_moves", count, 5);
+  RealView positions("memtube::trial_positions", count, 3), results("memtube::trial_results", count, 2);
+  auto encoded_host = Kokkos::create_mirror_view(Kokkos::HostSpace(), encoded);
+  auto positions_host = Kokkos::create_mirror_view(Kokkos::HostSpace(), positions);
+  for (int m = 0; m < count; ++m) {
+    const TrialMove& move = moves[m];
+    if (move.replica < 0 || move.replica >= batch_.replica_count || move.vertex < 0 ||
+        move.vertex >= batch_.vertex_count) {
+      throw std::out_of_range("trial move " + std::to_string(m) + " names a replica or vertex out of range");
+    }
+    if (move.kind == TrialMove::field_move && (move.target < 0 || move.target >= batch_.vertex_count)) {
+      throw std::out_of_range("trial move " + std::to_string(m) + ": target out of range");
+    }
+    encoded_host(m, 0) = static_cast<int>(move.kind);
+    encoded_host(m, 1) = move.replica;
+    encoded_host(m, 2) = move.vertex;
+    encoded_host(m, 3) = std::clamp(move.slot, 0, kMaxDegree - 1);
+    encoded_host(m, 4) = move.target;
+    for (int a = 0; a < 3; ++a) positions_host(m, a) = move.position[a];
+  }
+  Kokkos::deep_copy(exec_, encoded, encoded_host);
+  Kokkos::deep_copy(exec_, positions, positions_host);
+  build_cell_and_bucket_lists();
+  Kokkos::parallel_for(
+      "memtube::trial_moves", Kokkos::RangePolicy<ExecutionSpace>(exec_, 0, 1),
+      TrialMoveEvaluation<ReplicaBatch<ExecutionSpace>, SamplerState<ExecutionSpace>, IntView, RealView>{
+          batch_, state_, MoveConstraints::from(settings_), encoded, positions, results});
+  const auto results_host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), results);
+  std::vector<TrialResult> out(count);
+  for (int m = 0; m < count; ++m) out[m] = {results_host(m, 0) != 0, results_host(m, 1)};
+  return out;
+}
+
+template <class ExecutionSpace>
+MoveStatistics Sampler<ExecutionSpace>::statistics() const {
+  const auto counts = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.move_counts);
+  MoveStatistics s;
+  s.counts.assign(counts.data(), counts.data() + counts.size());
+  return s;
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::reset_statistics() {
+  Kokkos::deep_copy(exec_, state_.move_counts, 0);
+}
+
+template <class ExecutionSpace>
+std::vector<Real> Sampler<ExecutionSpace>::vertex_steps() const {
+  const auto steps = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.vertex_step);
+  return std::vector<Real>(steps.data(), steps.data() + steps.size());
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::tune_vertex_step(std::int64_t steps, double low, double high) {
+  constexpr std::int64_t window = 100;
+  auto deltas = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.vertex_step);
+  for (std::int64_t done = 0; done < steps; done += window) {
+    const MoveStatistics before = statistics();
+    run(std::min(window, steps - done));
+    const MoveStatistics after = statistics();
+    for (int r = 0; r < batch_.replica_count; ++r) {
+      const auto tried = after.count(r, vertex_attempts) - before.count(r, vertex_attempts);
+      const auto taken = after.count(r, vertex_accepts) - before.count(r, vertex_accepts);
+      if (tried == 0) continue;
+      const double acceptance = static_cast<double>(taken) / tried;
+      if (acceptance < low) deltas(r) *= 0.9;
+      if (acceptance > high) deltas(r) = std::min(1.1 * deltas(r), 0.5);
+    }
+    Kokkos::deep_copy(exec_, state_.vertex_step, deltas);
+  }
+}
+
+#define MEMTUBE_INSTANTIATE_SAMPLER(SPACE) template class Sampler<SPACE>;
+MEMTUBE_INSTANTIATE(MEMTUBE_INSTANTIATE_SAMPLER)
+
+}  // namespace memtube

@@ -1,0 +1,121 @@
+#pragma once
+// The DTMC sampler of a replica batch: checkerboard vertex moves and link flips, then host-vertex
+// moves and Kawasaki protein exchanges, for every replica of the batch in each kernel launch.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "memtube/replica_batch.hpp"
+#include "memtube/sampler_settings.hpp"
+
+namespace memtube {
+
+// Per-replica move counters (attempts and acceptances since construction or reset).
+enum MoveCounter : int {
+  vertex_attempts = 0,
+  vertex_accepts,
+  flip_attempts,
+  flip_accepts,
+  host_move_attempts,
+  host_move_accepts,
+  exchange_attempts,  // Kawasaki link picks with exactly one occupied end
+  exchange_accepts,
+  bucket_overflows,  // moves rejected because a bead-grid bucket was full
+  move_counter_count
+};
+
+struct MoveStatistics {
+  std::vector<std::int64_t> counts;  // (R, move_counter_count)
+  std::int64_t count(int replica, MoveCounter c) const { return counts[replica * move_counter_count + c]; }
+  double acceptance(int replica, MoveCounter attempts) const;  // accepts / attempts for that kind
+};
+
+// A move to evaluate without applying it (diagnostics and tests): displace `vertex` to
+// `position`, flip the edge in ring slot `slot` of `vertex`, or move the field hosted by `vertex`
+// to the free vertex `target`.
+struct TrialMove {
+  enum Kind { vertex_displacement, link_flip, field_move } kind = vertex_displacement;
+  int replica = 0;
+  int vertex = 0;
+  int slot = 0;
+  int target = -1;
+  std::array<Real, 3> position{0, 0, 0};
+};
+
+struct TrialResult {
+  bool allowed = false;      // every hard constraint holds
+  double energy_change = 0;  // local dE as the sampler computes it (valid when allowed)
+};
+
+// Auxiliary state of the chain that is not part of the configuration.
+template <class ExecutionSpace>
+struct SamplerState {
+  using memory_space = typename ExecutionSpace::memory_space;
+  template <class DataType>
+  using View = Kokkos::View<DataType, Kokkos::LayoutRight, memory_space>;
+
+  View<Real*> vertex_step;  // (R) delta
+  // Checkerboard: cells_per_axis(R, 2), grid shift (R, 2), colour order (R, 4), cell lists.
+  int max_cells = 0;
+  View<int* [2]> cells_per_axis;
+  View<Real* [2]> grid_shift;
+  View<int* [4]> colour_order;
+  View<int**> vertex_cell;   // (R, N)
+  View<int**> cell_offsets;  // (R, max_cells + 1)
+  View<int**> cell_members;  // (R, N) vertices grouped by cell
+  // Bead grid for self-avoidance: buckets of width >= 1 in x, y and z (z hashed modulo its count).
+  static constexpr int bucket_capacity = 16;
+  static constexpr int z_buckets = 8;
+  int max_buckets = 0;
+  View<int* [2]> buckets_per_axis;         // (R, 2) in x and y
+  View<int**> bucket_size;                 // (R, max_buckets)
+  View<int***> bucket_members;             // (R, max_buckets, bucket_capacity)
+  View<int**> vertex_bucket;               // (R, N)
+  View<int*> grid_error;                   // (R) 1 if the bead grid could not hold a configuration
+  View<Real**> trial_field, trial_energy;  // (R, N) scratch of the serial field moves
+  View<std::int64_t**> move_counts;        // (R, move_counter_count)
+  View<Real*> cached_energy_sum;           // (R) scratch for the drift check
+};
+
+template <class ExecutionSpace>
+class Sampler {
+ public:
+  // Takes the batch (views are shared handles) and computes its geometry.
+  Sampler(const ExecutionSpace& exec, ReplicaBatch<ExecutionSpace> batch, const SamplerSettings& settings);
+
+  // Runs `steps` MC steps. Throws std::runtime_error if the energy check fails (drift, NaN).
+  void run(std::int64_t steps);
+  // Recomputes every energy; returns the largest |E_cached - E_full| / max(|E_full|, 1) and
+  // leaves the caches equal to the full recomputation.
+  double check_energy();
+  // Equilibration helper: adjusts each replica's delta towards the acceptance window
+  // [low, high] from the acceptance of the last `steps` steps (run inside).
+  void tune_vertex_step(std::int64_t steps, double low = 0.3, double high = 0.5);
+
+  // Local energy differences of trial moves, evaluated one after another on the current state
+  // (checkerboard cells are ignored; the bead grid is rebuilt first).
+  std::vector<TrialResult> evaluate_trial_moves(const std::vector<TrialMove>& moves);
+
+  MoveStatistics statistics() const;
+  void reset_statistics();
+  std::vector<Real> vertex_steps() const;
+  std::int64_t step() const { return step_; }
+  void set_step(std::int64_t step) { step_ = step; }  // resuming from a checkpoint
+  const ReplicaBatch<ExecutionSpace>& batch() const { return batch_; }
+  const SamplerSettings& settings() const { return settings_; }
+  const ExecutionSpace& execution_space() const { return exec_; }
+
+ private:
+  void build_cell_and_bucket_lists();
+  void vertex_phase();
+  void flip_phase();
+  void protein_phase();
+
+  ExecutionSpace exec_;
+  ReplicaBatch<ExecutionSpace> batch_;
+  SamplerSettings settings_;
+  SamplerState<ExecutionSpace> state_;
+  std::int64_t step_ = 0;
+};
+
+}  // namespace memtube

@@ -1,0 +1,37 @@
+#pragma once
+// How the Markov chain moves (METHOD.md section 4). Pure C++: read from configs, written to outputs.
+#include <cstdint>
+
+#include "memtube/types.hpp"
+
+namespace memtube {
+
+struct SamplerSettings {
+  std::uint64_t seed = 1;
+  Real vertex_step = 0.1;  // delta: vertex displacements uniform in [-delta, delta]^3 (initial value)
+
+  // Attempts per MC step, as multiples of N (vertices). Defaults: N vertex moves, N_L = 3N link
+  // flips, N_L Kawasaki protein exchanges, and one host-vertex move per protein.
+  Real vertex_moves_per_vertex = 1.0;
+  Real link_flips_per_vertex = 3.0;
+  Real protein_exchanges_per_vertex = 3.0;
+  Real host_moves_per_protein = 1.0;
+
+  // Hard constraints of the moves.
+  Real min_tether_squared = 1.0;  // bonds keep 1 < l^2 < 3 (a0 = 1)
+  Real max_tether_squared = 3.0;
+  Real bead_diameter_squared = 1.0;  // every vertex pair |r_u - r_v|^2 > 1
+  Real fold_limit = -0.5;            // edge-adjacent faces keep N . N' >= fold_limit
+  int min_degree = 3;                // flips never take a degree below this ...
+  int max_degree = 9;                // ... or above this cap (<= kMaxDegree)
+
+  // Checkerboard cells must be wider than the reach of a move: the 2-ring (2 sqrt 3) plus a bead.
+  Real min_cell_width = 2.0 * 1.7320508075688772 + 1.0;
+
+  // Every this many steps, recompute all energies and fail if the cached ones drifted by more
+  // than energy_tolerance (relative to max(|E|, 1)). 0 disables the periodic check.
+  int energy_check_interval = 1000;
+  Real energy_tolerance = 1e-9;
+};
+
+}  // namespace memtube

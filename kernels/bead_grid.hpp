@@ -1,0 +1,93 @@
+#pragma once
+// Bead self-avoidance (every vertex pair |r_u - r_v|^2 > a0^2): buckets at least a0 wide in x and
+// y (periodic, as the box) and a0 tall in z, z hashed modulo a fixed count so no z range is needed.
+// A bead within a0 of a point lies in the 3 x 3 x 3 buckets around it.
+#include "memtube/sampler.hpp"
+#include "periodic_box.hpp"
+
+namespace memtube {
+
+template <class State>
+struct BeadGrid {
+  State state;
+  int replica;
+  int buckets_x, buckets_y;
+  Real width_x, width_y;
+  PeriodicBox box;
+
+  static constexpr int z_buckets = State::z_buckets;
+  static constexpr int capacity = State::bucket_capacity;
+
+  KOKKOS_INLINE_FUNCTION int wrap(int i, int n) const { return ((i % n) + n) % n; }
+  KOKKOS_INLINE_FUNCTION int axis_index(Real x, Real length, Real width, int n, bool periodic) const {
+    if (periodic) x -= length * Kokkos::floor(x / length);
+    return wrap(static_cast<int>(Kokkos::floor(x / width)), n);
+  }
+  KOKKOS_INLINE_FUNCTION int bucket_of(const Vec3& r) const {
+    const int i = axis_index(r.x, box.length_x, width_x, buckets_x, box.periodic_x);
+    const int j = axis_index(r.y, box.length_y, width_y, buckets_y, box.periodic_y);
+    const int k = wrap(static_cast<int>(Kokkos::floor(r.z)), z_buckets);
+    return i + buckets_x * (j + buckets_y * k);
+  }
+
+  // True if a bead other than `self` lies within sqrt(diameter_squared) of r.
+  template <class Positions>
+  KOKKOS_INLINE_FUNCTION bool overlaps(const Positions& positions, const Vec3& r, int self,
+                                       Real diameter_squared) const {
+    const int i0 = axis_index(r.x, box.length_x, width_x, buckets_x, box.periodic_x);
+    const int j0 = axis_index(r.y, box.length_y, width_y, buckets_y, box.periodic_y);
+    const int k0 = static_cast<int>(Kokkos::floor(r.z));
+    // Fewer than 3 buckets on an axis: visit each bucket once.
+    const int span_x = buckets_x < 3 ? buckets_x : 3, span_y = buckets_y < 3 ? buckets_y : 3;
+    for (int dk = -1; dk <= 1; ++dk) {
+      const int k = wrap(k0 + dk, z_buckets);
+      for (int dj = 0; dj < span_y; ++dj) {
+        const int j = span_y == 3 ? wrap(j0 + dj - 1, buckets_y) : dj;
+        for (int di = 0; di < span_x; ++di) {
+          const int i = span_x == 3 ? wrap(i0 + di - 1, buckets_x) : di;
+          const int bucket = i + buckets_x * (j + buckets_y * k);
+          const int size = state.bucket_size(replica, bucket);
+          for (int m = 0; m < size; ++m) {
+            const int other = state.bucket_members(replica, bucket, m);
+            if (other == self) continue;
+            const Vec3 d = box.minimum_image(Vec3{positions(replica, other, 0), positions(replica, other, 1),
+                                                  positions(replica, other, 2)} -
+                                             r);
+            if (norm_squared(d) <= diameter_squared) return true;
+          }
+        }
+      }
+    }
+    return false;
+  }
+
+  KOKKOS_INLINE_FUNCTION bool has_room(int bucket) const {
+    return state.bucket_size(replica, bucket) < capacity;
+  }
+
+  KOKKOS_INLINE_FUNCTION void insert(int vertex, int bucket) const {
+    const int size = state.bucket_size(replica, bucket);
+    state.bucket_members(replica, bucket, size) = vertex;
+    state.bucket_size(replica, bucket) = size + 1;
+    state.vertex_bucket(replica, vertex) = bucket;
+  }
+
+  KOKKOS_INLINE_FUNCTION void remove(int vertex, int bucket) const {
+    const int last = state.bucket_size(replica, bucket) - 1;
+    for (int m = 0; m <= last; ++m) {
+      if (state.bucket_members(replica, bucket, m) == vertex) {
+        state.bucket_members(replica, bucket, m) = state.bucket_members(replica, bucket, last);
+        break;
+      }
+    }
+    state.bucket_size(replica, bucket) = last;
+  }
+};
+
+template <class State>
+KOKKOS_INLINE_FUNCTION BeadGrid<State> bead_grid_of(const State& state, int replica, const PeriodicBox& box) {
+  const int bx = state.buckets_per_axis(replica, 0), by = state.buckets_per_axis(replica, 1);
+  return BeadGrid<State>{state, replica, bx, by, box.length_x / bx, box.length_y / by, box};
+}
+
+}  // namespace memtube

@@ -1,0 +1,345 @@
+#pragma once
+// The kernels of one MC step, one team per replica (league = replicas):
+//   CellLists   random grid origin and colour order, checkerboard cell lists, bead buckets
+//   VertexSweep the four colours in turn; cells of a colour in parallel, moves in a cell serial
+//   FlipSweep   same decomposition for link flips
+//   ProteinSweep host-vertex moves and Kawasaki exchanges, serial per replica
+#include "checkerboard.hpp"
+#include "link_flip.hpp"
+#include "metropolis.hpp"
+#include "protein_moves.hpp"
+#include "random.hpp"
+
+namespace memtube {
+
+template <class Batch, class State>
+KOKKOS_INLINE_FUNCTION CheckerboardGrid checkerboard_of(const Batch& batch, const State& state, int replica) {
+  const int cx = state.cells_per_axis(replica, 0), cy = state.cells_per_axis(replica, 1);
+  const Real lx = batch.box_length(replica, 0), ly = batch.box_length(replica, 1);
+  return {cx, cy, lx / cx, ly / cy, state.grid_shift(replica, 0), state.grid_shift(replica, 1), lx, ly};
+}
+
+// Cells of one colour: (i, j) with i = 2 a + (colour % 2), j = 2 b + colour / 2.
+KOKKOS_INLINE_FUNCTION int cells_in_colour(const CheckerboardGrid& grid, int colour) {
+  const int px = colour % 2, py = colour / 2;
+  const int nx = grid.cells_x == 1 ? (px == 0 ? 1 : 0) : grid.cells_x / 2;
+  const int ny = grid.cells_y == 1 ? (py == 0 ? 1 : 0) : grid.cells_y / 2;
+  return nx * ny;
+}
+KOKKOS_INLINE_FUNCTION int cell_in_colour(const CheckerboardGrid& grid, int colour, int index) {
+  const int px = colour % 2, py = colour / 2;
+  const int nx = grid.cells_x == 1 ? 1 : grid.cells_x / 2;
+  const int i = grid.cells_x == 1 ? 0 : 2 * (index % nx) + px;
+  const int j = grid.cells_y == 1 ? 0 : 2 * (index / nx) + py;
+  return i + grid.cells_x * j;
+}
+
+template <class Batch>
+KOKKOS_INLINE_FUNCTION RandomStream random_stream(const Batch& batch, std::uint64_t seed, int replica,
+                                                  std::int64_t step) {
+  return {seed, batch.replica_id(replica), static_cast<std::uint32_t>(step)};
+}
+
+template <class Batch, class State>
+struct CellLists {
+  Batch batch;
+  State state;
+  std::uint64_t seed;
+  std::int64_t step;
+
+  template <class Member>
+  KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
+    const int r = member.league_rank();
+    Kokkos::single(Kokkos::PerTeam(member), [&]() { build(r); });
+  }
+
+  KOKKOS_INLINE_FUNCTION void build(int r) const {
+    const RandomStream random = random_stream(batch, seed, r, step);
+    const auto bits = random.words(RandomPhase::checkerboard, 0, 0, 0);
+    const int cx = state.cells_per_axis(r, 0), cy = state.cells_per_axis(r, 1);
+    state.grid_shift(r, 0) = uniform_open(bits[0]) * batch.box_length(r, 0) / cx;
+    state.grid_shift(r, 1) = uniform_open(bits[1]) * batch.box_length(r, 1) / cy;
+    // Random colour order (Fisher-Yates): one random word per swap.
+    const auto more_bits = random.words(RandomPhase::checkerboard, 0, 1, 0);
+    const std::uint32_t swap_bits[3] = {bits[2], bits[3], more_bits[0]};
+    int order[4] = {0, 1, 2, 3};
+    for (int i = 3; i > 0; --i) {
+      const int j = uniform_index(swap_bits[3 - i], i + 1);
+      const int swap = order[i];
+      order[i] = order[j];
+      order[j] = swap;
+    }
+    for (int i = 0; i < 4; ++i) state.colour_order(r, i) = order[i];
+
+    const CheckerboardGrid grid = checkerboard_of(batch, state, r);
+    const int cells = grid.cell_count();
+    const int n = batch.vertex_count;
+    for (int c = 0; c <= cells; ++c) state.cell_offsets(r, c) = 0;
+    for (int v = 0; v < n; ++v) {
+      const int cell = grid.cell_of(batch.positions(r, v, 0), batch.positions(r, v, 1));
+      state.vertex_cell(r, v) = cell;
+      state.cell_offsets(r, cell + 1) += 1;
+    }
+    for (int c = 0; c < cells; ++c) state.cell_offsets(r, c + 1) += state.cell_offsets(r, c);
+    // Fill in vertex order: cell_offsets(c) walks forward, then is restored.
+    for (int v = 0; v < n; ++v) {
+      const int cell = state.vertex_cell(r, v);
+      state.cell_members(r, state.cell_offsets(r, cell)) = v;
+      state.cell_offsets(r, cell) += 1;
+    }
+    for (int c = cells; c > 0; --c) state.cell_offsets(r, c) = state.cell_offsets(r, c - 1);
+    state.cell_offsets(r, 0) = 0;
+
+    const auto beads = bead_grid_of(state, r, replica_box(batch, r));
+    const int buckets = beads.buckets_x * beads.buckets_y * State::z_buckets;
+    for (int b = 0; b < buckets; ++b) state.bucket_size(r, b) = 0;
+    for (int v = 0; v < n; ++v) {
+      const int bucket = beads.bucket_of(vertex_position(batch, r, v));
+      if (beads.has_room(bucket)) {
+        beads.insert(v, bucket);
+      } else {
+        state.grid_error(r) = 1;  // reported by the host: the bead grid cannot hold this state
+      }
+    }
+  }
+};
+
+template <class Batch, class State>
+struct VertexSweep {
+  Batch batch;
+  State state;
+  MoveConstraints limits;
+  std::uint64_t seed;
+  std::int64_t step;
+  Real moves_per_vertex;
+
+  template <class Member>
+  KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
+    const int r = member.league_rank();
+    const CheckerboardGrid grid = checkerboard_of(batch, state, r);
+    for (int phase = 0; phase < 4; ++phase) {
+      const int colour = state.colour_order(r, phase);
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(member, cells_in_colour(grid, colour)),
+                           [&](int index) { sweep_cell(r, grid, cell_in_colour(grid, colour, index)); });
+      member.team_barrier();
+    }
+  }
+
+  KOKKOS_INLINE_FUNCTION void sweep_cell(int r, const CheckerboardGrid& grid, int cell) const {
+    const RandomStream random = random_stream(batch, seed, r, step);
+    const PeriodicBox box = replica_box(batch, r);
+    const auto beads = bead_grid_of(state, r, box);
+    const int first = state.cell_offsets(r, cell), members = state.cell_offsets(r, cell + 1) - first;
+    if (members == 0) return;
+    const int trials = static_cast<int>(moves_per_vertex * members + 0.5);
+    const Real delta = state.vertex_step(r);
+    std::int64_t attempts = 0, accepts = 0, overflows = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+      const auto bits = random.words(RandomPhase::vertex_moves, cell, trial, 0);
+      const int v = state.cell_members(r, first + uniform_index(bits[0], members));
+      if (batch.vertex_protein(r, v) >= 0) continue;  // field hosts move in the protein phase
+      ++attempts;
+      const Vec3 old_position = vertex_position(batch, r, v);
+      const Vec3 trial_position = wrap_into_box(
+          box, old_position + delta * Vec3{2 * uniform_open(bits[1]) - 1, 2 * uniform_open(bits[2]) - 1,
+                                           2 * uniform_open(bits[3]) - 1});
+      if (grid.cell_of(trial_position.x, trial_position.y) != cell) continue;  // keeps proposals symmetric
+      const VertexMoveTrial t = evaluate_vertex_move(batch, box, beads, limits, r, v, trial_position);
+      overflows += t.bucket_full;
+      if (!t.allowed) continue;
+      const Real centre_field = trial_field_at(batch, box, r, trial_position, -1, trial_position);
+      Real centre_energy, neighbour_energies[kMaxDegree];
+      const Real change =
+          free_vertex_energy_change(batch, r, v, t, centre_field, centre_energy, neighbour_energies);
+      const auto accept_bits = random.words(RandomPhase::vertex_moves, cell, trial, 1);
+      if (!metropolis_accepts(change, uniform_open(accept_bits[0]))) continue;
+      commit_vertex_move(batch, beads, r, v, trial_position, t, centre_field, centre_energy,
+                         neighbour_energies);
+      ++accepts;
+    }
+    Kokkos::atomic_add(&state.move_counts(r, vertex_attempts), attempts);
+    Kokkos::atomic_add(&state.move_counts(r, vertex_accepts), accepts);
+    Kokkos::atomic_add(&state.move_counts(r, bucket_overflows), overflows);
+  }
+};
+
+template <class Batch, class State>
+struct FlipSweep {
+  Batch batch;
+  State state;
+  MoveConstraints limits;
+  std::uint64_t seed;
+  std::int64_t step;
+  Real flips_per_vertex;
+
+  template <class Member>
+  KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
+    const int r = member.league_rank();
+    const CheckerboardGrid grid = checkerboard_of(batch, state, r);
+    for (int phase = 0; phase < 4; ++phase) {
+      const int colour = state.colour_order(r, phase);
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(member, cells_in_colour(grid, colour)),
+                           [&](int index) { sweep_cell(r, cell_in_colour(grid, colour, index)); });
+      member.team_barrier();
+    }
+  }
+
+  KOKKOS_INLINE_FUNCTION void sweep_cell(int r, int cell) const {
+    const RandomStream random = random_stream(batch, seed, r, step);
+    const PeriodicBox box = replica_box(batch, r);
+    const int first = state.cell_offsets(r, cell), members = state.cell_offsets(r, cell + 1) - first;
+    if (members == 0) return;
+    const int trials = static_cast<int>(flips_per_vertex * members + 0.5);
+    const auto in_cell = [&](int v) { return state.vertex_cell(r, v) == cell; };
+    std::int64_t accepts = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+      const auto bits = random.words(RandomPhase::link_flips, cell, trial, 0);
+      const int a = state.cell_members(r, first + uniform_index(bits[0], members));
+      const FlipTrial t =
+          evaluate_flip(batch, box, limits, r, a, uniform_index(bits[1], kMaxDegree), in_cell);
+      if (!t.allowed) continue;
+      Real energies[4];
+      const Real change = flip_energy_change(batch, r, t, energies);
+      if (!metropolis_accepts(change, uniform_open(bits[2]))) continue;
+      commit_flip(batch, r, t, energies);
+      ++accepts;
+    }
+    Kokkos::atomic_add(&state.move_counts(r, flip_attempts), static_cast<std::int64_t>(trials));
+    Kokkos::atomic_add(&state.move_counts(r, flip_accepts), accepts);
+  }
+};
+
+template <class Batch, class State>
+struct ProteinSweep {
+  Batch batch;
+  State state;
+  MoveConstraints limits;
+  std::uint64_t seed;
+  std::int64_t step;
+  Real host_moves_per_protein;
+  Real exchanges_per_vertex;
+
+  template <class Member>
+  KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
+    const int r = member.league_rank();
+    Kokkos::single(Kokkos::PerTeam(member), [&]() {
+      host_moves(r);
+      exchanges(r);
+    });
+  }
+
+  KOKKOS_INLINE_FUNCTION void host_moves(int r) const {
+    const int proteins = batch.protein_count(r);
+    if (proteins == 0) return;
+    const RandomStream random = random_stream(batch, seed, r, step);
+    const PeriodicBox box = replica_box(batch, r);
+    const auto beads = bead_grid_of(state, r, box);
+    const Real delta = state.vertex_step(r);
+    const int trials = static_cast<int>(host_moves_per_protein * proteins + 0.5);
+    std::int64_t accepts = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+      const auto bits = random.words(RandomPhase::host_vertex_moves, 0, trial, 0);
+      const int v = batch.protein_vertex(r, uniform_index(bits[0], proteins));
+      const Vec3 trial_position =
+          wrap_into_box(box, vertex_position(batch, r, v) + delta * Vec3{2 * uniform_open(bits[1]) - 1,
+                                                                         2 * uniform_open(bits[2]) - 1,
+                                                                         2 * uniform_open(bits[3]) - 1});
+      const VertexMoveTrial t = evaluate_vertex_move(batch, box, beads, limits, r, v, trial_position);
+      if (t.bucket_full) state.move_counts(r, bucket_overflows) += 1;
+      if (!t.allowed) continue;
+      const Real change =
+          host_move_energy_change(batch, state.trial_field, state.trial_energy, box, r, v, trial_position, t);
+      const auto accept_bits = random.words(RandomPhase::host_vertex_moves, 0, trial, 1);
+      if (!metropolis_accepts(change, uniform_open(accept_bits[0]))) continue;
+      commit_host_move(batch, beads, state.trial_field, state.trial_energy, r, v, trial_position, t);
+      ++accepts;
+    }
+    state.move_counts(r, host_move_attempts) += trials;
+    state.move_counts(r, host_move_accepts) += accepts;
+  }
+
+  KOKKOS_INLINE_FUNCTION void exchanges(int r) const {
+    if (batch.protein_count(r) == 0) return;
+    const RandomStream random = random_stream(batch, seed, r, step);
+    const PeriodicBox box = replica_box(batch, r);
+    const int n = batch.vertex_count;
+    const int trials = static_cast<int>(exchanges_per_vertex * n + 0.5);
+    std::int64_t attempts = 0, accepts = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+      // A uniformly chosen vertex and one of its links: the hop does not change the topology, so
+      // the pick is the same for the move and its reverse (no Hastings factor).
+      const auto bits = random.words(RandomPhase::protein_hops, 0, trial, 0);
+      const int v = uniform_index(bits[0], n);
+      const int u = batch.neighbors(r, v, uniform_index(bits[1], batch.degree(r, v)));
+      const int protein_v = batch.vertex_protein(r, v), protein_u = batch.vertex_protein(r, u);
+      if ((protein_v >= 0) == (protein_u >= 0)) continue;
+      ++attempts;
+      const int from = protein_v >= 0 ? v : u, to = protein_v >= 0 ? u : v;
+      const Real change =
+          field_move_energy_change(batch, state.trial_field, state.trial_energy, box, r,
+                                   vertex_position(batch, r, from), vertex_position(batch, r, to));
+      if (!metropolis_accepts(change, uniform_open(bits[2]))) continue;
+      const int protein = batch.vertex_protein(r, from);
+      batch.protein_vertex(r, protein) = to;
+      batch.vertex_protein(r, to) = protein;
+      batch.vertex_protein(r, from) = -1;
+      commit_field_change(batch, state.trial_field, state.trial_energy, r);
+      ++accepts;
+    }
+    state.move_counts(r, exchange_attempts) += attempts;
+    state.move_counts(r, exchange_accepts) += accepts;
+  }
+};
+
+// Evaluates trial moves one after another (a single work item): diagnostics and tests.
+template <class Batch, class State, class Moves, class Results>
+struct TrialMoveEvaluation {
+  Batch batch;
+  State state;
+  MoveConstraints limits;
+  Moves moves;              // (M, 8) ints: kind, replica, vertex, slot, target
+  Results trial_positions;  // (M, 3)
+  Results results;          // (M, 2): allowed, energy change
+
+  KOKKOS_INLINE_FUNCTION void operator()(const int) const {
+    for (int m = 0; m < static_cast<int>(moves.extent(0)); ++m) evaluate(m);
+  }
+
+  KOKKOS_INLINE_FUNCTION void evaluate(int m) const {
+    const int kind = moves(m, 0), r = moves(m, 1), v = moves(m, 2), slot = moves(m, 3), target = moves(m, 4);
+    const PeriodicBox box = replica_box(batch, r);
+    results(m, 0) = 0;
+    results(m, 1) = 0;
+    if (kind == 0) {
+      const auto beads = bead_grid_of(state, r, box);
+      const Vec3 trial =
+          wrap_into_box(box, Vec3{trial_positions(m, 0), trial_positions(m, 1), trial_positions(m, 2)});
+      const VertexMoveTrial t = evaluate_vertex_move(batch, box, beads, limits, r, v, trial);
+      if (!t.allowed) return;
+      results(m, 0) = 1;
+      if (batch.vertex_protein(r, v) >= 0) {
+        results(m, 1) =
+            host_move_energy_change(batch, state.trial_field, state.trial_energy, box, r, v, trial, t);
+      } else {
+        Real centre_energy, neighbour_energies[kMaxDegree];
+        const Real centre_field = trial_field_at(batch, box, r, trial, -1, trial);
+        results(m, 1) =
+            free_vertex_energy_change(batch, r, v, t, centre_field, centre_energy, neighbour_energies);
+      }
+    } else if (kind == 1) {
+      const FlipTrial t = evaluate_flip(batch, box, limits, r, v, slot, [](int) { return true; });
+      if (!t.allowed) return;
+      Real energies[4];
+      results(m, 0) = 1;
+      results(m, 1) = flip_energy_change(batch, r, t, energies);
+    } else {
+      if (batch.vertex_protein(r, v) < 0 || batch.vertex_protein(r, target) >= 0) return;
+      results(m, 0) = 1;
+      results(m, 1) =
+          field_move_energy_change(batch, state.trial_field, state.trial_energy, box, r,
+                                   vertex_position(batch, r, v), vertex_position(batch, r, target));
+    }
+  }
+};
+
+}  // namespace memtube

@@ -1,0 +1,63 @@
+#pragma once
+// Membranes and helpers for the sampler tests.
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "geometry_fixture.hpp"
+#include "memtube/sampler.hpp"
+
+namespace memtube::testing_support {
+
+// nx x ny membrane with z noise and `proteins` fields spread over the lattice.
+inline ReplicaSetup membrane(int nx, int ny, Real link_length, int proteins, std::uint64_t seed,
+                             Real z_noise = 0.05) {
+  LatticeSpec spec;
+  spec.nx = nx;
+  spec.ny = ny;
+  spec.link_length = link_length;
+  spec.z_noise = z_noise;
+  spec.seed = seed;
+  ReplicaSetup setup{build_hexagonal_lattice(spec), MembraneParameters{}, {}};
+  setup.parameters.link_length = link_length;
+  const int n = nx * ny;
+  for (int p = 0; p < proteins; ++p) setup.protein_vertices.push_back((p * 37 + 5) % n);
+  return setup;
+}
+
+// FNV-1a over positions, rings and protein sites of every replica.
+template <class Space>
+std::uint64_t state_hash(const Space& exec, const ReplicaBatch<Space>& batch) {
+  std::uint64_t hash = 1469598103934665603ull;
+  auto mix = [&hash](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < bytes; ++i) hash = (hash ^ p[i]) * 1099511628211ull;
+  };
+  for (int r = 0; r < batch.replica_count; ++r) {
+    const Mesh mesh = download_mesh(exec, batch, r);
+    for (const auto& p : mesh.positions) mix(p.data(), sizeof(Real) * 3);
+    for (const auto& ring : mesh.rings) mix(ring.data(), sizeof(int) * ring.size());
+    const auto proteins = download_proteins(exec, batch, r);
+    mix(proteins.data(), sizeof(int) * proteins.size());
+  }
+  return hash;
+}
+
+// Link flip on a host mesh, written independently of the kernel: a-b (b in ring slot `slot` of a)
+// becomes c-d.
+inline Mesh flipped(Mesh mesh, int a, int slot) {
+  auto& ring_a = mesh.rings[a];
+  const int degree = static_cast<int>(ring_a.size());
+  const int b = ring_a[slot], c = ring_a[(slot + 1) % degree], d = ring_a[(slot + degree - 1) % degree];
+  auto erase = [](std::vector<int>& ring, int v) { ring.erase(std::find(ring.begin(), ring.end(), v)); };
+  auto insert_after = [](std::vector<int>& ring, int after, int v) {
+    ring.insert(std::find(ring.begin(), ring.end(), after) + 1, v);
+  };
+  erase(mesh.rings[a], b);
+  erase(mesh.rings[b], a);
+  insert_after(mesh.rings[c], a, d);
+  insert_after(mesh.rings[d], b, c);
+  return mesh;
+}
+
+}  // namespace memtube::testing_support

@@ -1,0 +1,91 @@
+// Invariants of long runs and bitwise reproducibility of the sampler.
+#include <set>
+
+#include "memtube/topology_validator.hpp"
+#include "sampler_fixture.hpp"
+
+namespace memtube {
+namespace {
+
+using testing_support::membrane;
+
+template <class Space>
+class SamplerRuns : public ::testing::Test {};
+TYPED_TEST_SUITE(SamplerRuns, testing_support::ExecutionSpaces);
+
+TYPED_TEST(SamplerRuns, TenThousandStepsKeepEveryInvariant) {
+  const TypeParam exec;
+  ReplicaSetup setup = membrane(12, 12, 1.3, 10, 5);
+  SamplerSettings settings;
+  settings.seed = 99;
+  settings.energy_check_interval = 500;  // run() throws on drift
+  Sampler<TypeParam> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setup}), settings);
+  sampler.run(10000);
+  EXPECT_LT(sampler.check_energy(), 1e-10);
+
+  const Mesh mesh = download_mesh(exec, sampler.batch(), 0);
+  TopologyRules rules;
+  rules.check_tethers = true;
+  rules.max_degree = settings.max_degree;
+  const TopologyReport report = validate_topology(mesh, rules);
+  EXPECT_TRUE(report.ok()) << report.summary();
+  for (int u = 0; u < mesh.vertex_count(); ++u) {  // bead self-avoidance, all pairs
+    for (int w = u + 1; w < mesh.vertex_count(); ++w) {
+      const auto d = minimum_image_difference(mesh.box, mesh.positions[u], mesh.positions[w]);
+      ASSERT_GT(d[0] * d[0] + d[1] * d[1] + d[2] * d[2], 1.0) << u << " " << w;
+    }
+  }
+  const auto proteins = download_proteins(exec, sampler.batch(), 0);
+  ASSERT_EQ(proteins.size(), 10u);
+  EXPECT_EQ(std::set<int>(proteins.begin(), proteins.end()).size(), 10u);
+  EXPECT_NE(proteins, setup.protein_vertices);  // the fields did move
+
+  const MoveStatistics stats = sampler.statistics();
+  EXPECT_GT(stats.acceptance(0, vertex_attempts), 0.2);
+  EXPECT_GT(stats.count(0, flip_accepts), 1000);  // the mesh is fluid
+  EXPECT_GT(stats.count(0, exchange_accepts), 10);
+  EXPECT_GT(stats.count(0, host_move_accepts), 1000);
+  EXPECT_EQ(stats.count(0, bucket_overflows), 0);
+  // N_L = 3N flip attempts and about N vertex attempts per step (field hosts move separately).
+  EXPECT_EQ(stats.count(0, flip_attempts), 10000LL * 3 * 144);
+  EXPECT_NEAR(static_cast<double>(stats.count(0, vertex_attempts)) / (10000.0 * 134), 1.0, 0.02);
+}
+
+TYPED_TEST(SamplerRuns, SameBitsAsSerialAndAsReplicasAlone) {
+  std::vector<ReplicaSetup> setups;
+  for (int r = 0; r < 3; ++r) {
+    ReplicaSetup s = membrane(12, 12, 1.25 + 0.05 * r, 4 + 2 * r, 7 + r);
+    s.parameters.c0 = 0.5 + 0.15 * r;
+    s.replica_id = 10 + r;
+    setups.push_back(s);
+  }
+  SamplerSettings settings;
+  settings.seed = 2026;
+  settings.energy_check_interval = 100;
+  auto final_hash = [&](auto exec, const std::vector<ReplicaSetup>& replicas) {
+    Sampler<decltype(exec)> sampler(exec, make_replica_batch(exec, replicas), settings);
+    sampler.run(300);
+    return testing_support::state_hash(exec, sampler.batch());
+  };
+  const std::uint64_t here = final_hash(TypeParam(), setups);
+  EXPECT_EQ(here, final_hash(Kokkos::Serial(), setups));
+  // The batch hash equals the hash of the three replicas run one at a time, chained.
+  const TypeParam exec;
+  std::vector<ReplicaSetup> reordered = {setups[0], setups[1], setups[2]};
+  Sampler<TypeParam> batch_sampler(exec, make_replica_batch(exec, reordered), settings);
+  batch_sampler.run(300);
+  for (int r = 0; r < 3; ++r) {
+    Sampler<TypeParam> alone(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setups[r]}), settings);
+    alone.run(300);
+    const Mesh a = download_mesh(exec, alone.batch(), 0), b = download_mesh(exec, batch_sampler.batch(), r);
+    EXPECT_EQ(a.positions, b.positions) << "replica " << r;
+    EXPECT_EQ(a.rings, b.rings) << "replica " << r;
+    EXPECT_EQ(download_proteins(exec, alone.batch(), 0), download_proteins(exec, batch_sampler.batch(), r));
+  }
+  // A different seed gives a different trajectory.
+  settings.seed = 2027;
+  EXPECT_NE(here, final_hash(TypeParam(), setups));
+}
+
+}  // namespace
+}  // namespace memtube
