@@ -1,9 +1,11 @@
 // Full MC steps (N vertex moves, 3N link flips, protein moves) on R replicas of the 30 x 30
 // membrane, kappa = 20, C0 = 0.8, eps^2 = 6.3, n_P = 14 (Sweep/R), and without proteins
-// (SweepNoProteins/R). Counters are totals over all replicas.
+// (SweepNoProteins/R), and with the field cut off at 4.3 eps (SweepCutoff/R). Counters are totals
+// over all replicas.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cmath>
 
 #include "memtube/lattice.hpp"
 #include "memtube/sampler.hpp"
@@ -12,7 +14,7 @@ namespace {
 
 using Exec = Kokkos::DefaultExecutionSpace;
 
-void run_sweeps(benchmark::State& state, int proteins) {
+void run_sweeps(benchmark::State& state, int proteins, double field_cutoff) {
   const int replicas = static_cast<int>(state.range(0));
   std::vector<memtube::ReplicaSetup> setups;
   for (int r = 0; r < replicas; ++r) {
@@ -21,6 +23,7 @@ void run_sweeps(benchmark::State& state, int proteins) {
     spec.z_noise = 0.05;
     spec.seed = r;
     memtube::ReplicaSetup setup{memtube::build_hexagonal_lattice(spec), {}, {}};
+    setup.parameters.field_cutoff = field_cutoff;
     for (int p = 0; p < proteins; ++p) setup.protein_vertices.push_back(61 * p + 13);
     setups.push_back(setup);
   }
@@ -60,10 +63,13 @@ void run_sweeps(benchmark::State& state, int proteins) {
   state.counters["exchange_acceptance"] = exchange_tries > 0 ? exchange_taken / exchange_tries : 0;
 }
 
-void Sweep(benchmark::State& state) { run_sweeps(state, 14); }
-void SweepNoProteins(benchmark::State& state) { run_sweeps(state, 0); }
+// Exact field sums (the default) and the r_c = 4.3 eps cutoff METHOD.md allows.
+void Sweep(benchmark::State& state) { run_sweeps(state, 14, 0.0); }
+void SweepCutoff(benchmark::State& state) { run_sweeps(state, 14, 4.3 * std::sqrt(6.3)); }
+void SweepNoProteins(benchmark::State& state) { run_sweeps(state, 0, 0.0); }
 
 BENCHMARK(Sweep)->Arg(1)->Arg(4)->Arg(16)->Arg(64)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(SweepCutoff)->Arg(1)->Arg(16)->Arg(64)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(SweepNoProteins)->Arg(1)->Arg(16)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -92,6 +92,7 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
   state_.grid_error = typename S::template View<int*>("memtube::grid_error", R);
   state_.trial_field = typename S::template View<Real**>("memtube::trial_field", R, N);
   state_.trial_energy = typename S::template View<Real**>("memtube::trial_energy", R, N);
+  state_.trial_contribution = typename S::template View<Real**>("memtube::trial_contribution", R, N);
   state_.move_counts =
       typename S::template View<std::int64_t**>("memtube::move_counts", R, move_counter_count);
   state_.cached_energy_sum = typename S::template View<Real*>("memtube::cached_energy_sum", R);

@@ -155,6 +155,7 @@ struct VertexSweep {
       if (!metropolis_accepts(change, uniform_open(accept_bits[0]))) continue;
       commit_vertex_move(batch, beads, r, v, trial_position, t, centre_field, centre_energy,
                          neighbour_energies);
+      refresh_contributions_at(batch, box, r, v);
       ++accepts;
     }
     Kokkos::atomic_add(&state.move_counts(r, vertex_attempts), attempts);
@@ -228,6 +229,10 @@ struct ProteinSweep {
     });
   }
 
+  KOKKOS_INLINE_FUNCTION FieldMoveScratch<typename State::template View<Real**>> scratch() const {
+    return {state.trial_field, state.trial_energy, state.trial_contribution};
+  }
+
   KOKKOS_INLINE_FUNCTION void host_moves(int r) const {
     const int proteins = batch.protein_count(r);
     if (proteins == 0) return;
@@ -247,11 +252,10 @@ struct ProteinSweep {
       const VertexMoveTrial t = evaluate_vertex_move(batch, box, beads, limits, r, v, trial_position);
       if (t.bucket_full) state.move_counts(r, bucket_overflows) += 1;
       if (!t.allowed) continue;
-      const Real change =
-          host_move_energy_change(batch, state.trial_field, state.trial_energy, box, r, v, trial_position, t);
+      const Real change = host_move_energy_change(batch, scratch(), box, r, v, trial_position, t);
       const auto accept_bits = random.words(RandomPhase::host_vertex_moves, 0, trial, 1);
       if (!metropolis_accepts(change, uniform_open(accept_bits[0]))) continue;
-      commit_host_move(batch, beads, state.trial_field, state.trial_energy, r, v, trial_position, t);
+      commit_host_move(batch, beads, scratch(), box, r, v, trial_position, t);
       ++accepts;
     }
     state.move_counts(r, host_move_attempts) += trials;
@@ -275,15 +279,14 @@ struct ProteinSweep {
       if ((protein_v >= 0) == (protein_u >= 0)) continue;
       ++attempts;
       const int from = protein_v >= 0 ? v : u, to = protein_v >= 0 ? u : v;
-      const Real change =
-          field_move_energy_change(batch, state.trial_field, state.trial_energy, box, r,
-                                   vertex_position(batch, r, from), vertex_position(batch, r, to));
-      if (!metropolis_accepts(change, uniform_open(bits[2]))) continue;
       const int protein = batch.vertex_protein(r, from);
+      const Real change =
+          field_move_energy_change(batch, scratch(), box, r, protein, vertex_position(batch, r, to));
+      if (!metropolis_accepts(change, uniform_open(bits[2]))) continue;
       batch.protein_vertex(r, protein) = to;
       batch.vertex_protein(r, to) = protein;
       batch.vertex_protein(r, from) = -1;
-      commit_field_change(batch, state.trial_field, state.trial_energy, r);
+      commit_field_change(batch, scratch(), r, protein);
       ++accepts;
     }
     state.move_counts(r, exchange_attempts) += attempts;
@@ -300,6 +303,10 @@ struct TrialMoveEvaluation {
   Moves moves;              // (M, 8) ints: kind, replica, vertex, slot, target
   Results trial_positions;  // (M, 3)
   Results results;          // (M, 2): allowed, energy change
+
+  KOKKOS_INLINE_FUNCTION FieldMoveScratch<typename State::template View<Real**>> scratch() const {
+    return {state.trial_field, state.trial_energy, state.trial_contribution};
+  }
 
   KOKKOS_INLINE_FUNCTION void operator()(const int) const {
     for (int m = 0; m < static_cast<int>(moves.extent(0)); ++m) evaluate(m);
@@ -318,8 +325,7 @@ struct TrialMoveEvaluation {
       if (!t.allowed) return;
       results(m, 0) = 1;
       if (batch.vertex_protein(r, v) >= 0) {
-        results(m, 1) =
-            host_move_energy_change(batch, state.trial_field, state.trial_energy, box, r, v, trial, t);
+        results(m, 1) = host_move_energy_change(batch, scratch(), box, r, v, trial, t);
       } else {
         Real centre_energy, neighbour_energies[kMaxDegree];
         const Real centre_field = trial_field_at(batch, box, r, trial, -1, trial);
@@ -335,9 +341,8 @@ struct TrialMoveEvaluation {
     } else {
       if (batch.vertex_protein(r, v) < 0 || batch.vertex_protein(r, target) >= 0) return;
       results(m, 0) = 1;
-      results(m, 1) =
-          field_move_energy_change(batch, state.trial_field, state.trial_energy, box, r,
-                                   vertex_position(batch, r, v), vertex_position(batch, r, target));
+      results(m, 1) = field_move_energy_change(batch, scratch(), box, r, batch.vertex_protein(r, v),
+                                               vertex_position(batch, r, target));
     }
   }
 };

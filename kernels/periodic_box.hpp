@@ -7,10 +7,20 @@ namespace memtube {
 struct PeriodicBox {
   Real length_x = 0, length_y = 0;
   bool periodic_x = false, periodic_y = false;
+  Real inverse_x = 0, inverse_y = 0;  // 1 / length: a multiply instead of a divide per image
+
+  KOKKOS_INLINE_FUNCTION PeriodicBox() = default;
+  KOKKOS_INLINE_FUNCTION PeriodicBox(Real lx, Real ly, bool px, bool py)
+      : length_x(lx),
+        length_y(ly),
+        periodic_x(px),
+        periodic_y(py),
+        inverse_x(px ? 1.0 / lx : 0.0),
+        inverse_y(py ? 1.0 / ly : 0.0) {}
 
   KOKKOS_INLINE_FUNCTION Vec3 minimum_image(Vec3 d) const {
-    if (periodic_x) d.x -= length_x * Kokkos::floor(d.x / length_x + 0.5);
-    if (periodic_y) d.y -= length_y * Kokkos::floor(d.y / length_y + 0.5);
+    if (periodic_x) d.x -= length_x * Kokkos::floor(d.x * inverse_x + 0.5);
+    if (periodic_y) d.y -= length_y * Kokkos::floor(d.y * inverse_y + 0.5);
     return d;
   }
 };

@@ -7,14 +7,17 @@
 namespace memtube {
 
 struct FieldShape {
-  Real c0;              // field strength C0 (1/a0)
-  Real epsilon2;        // field width squared eps^2 (a0^2)
-  Real cutoff_squared;  // pairs beyond it contribute nothing; <= 0 means exact (no cutoff)
+  Real c0;                  // field strength C0 (1/a0)
+  Real minus_half_inverse;  // -1 / (2 eps^2), eps^2 the field width squared (a0^2)
+  Real cutoff_squared;      // pairs beyond it contribute nothing; <= 0 means exact (no cutoff)
+
+  KOKKOS_INLINE_FUNCTION FieldShape(Real c0_, Real epsilon2, Real cutoff_squared_)
+      : c0(c0_), minus_half_inverse(-0.5 / epsilon2), cutoff_squared(cutoff_squared_) {}
 };
 
 KOKKOS_INLINE_FUNCTION Real field_contribution(const FieldShape& shape, Real distance_squared) {
   if (shape.cutoff_squared > 0 && distance_squared >= shape.cutoff_squared) return 0;
-  return shape.c0 * Kokkos::exp(-distance_squared / (2.0 * shape.epsilon2));
+  return shape.c0 * Kokkos::exp(distance_squared * shape.minus_half_inverse);
 }
 
 // H0 at point r from the fields hosted at `host_positions(protein)`, summed in protein order.
@@ -26,6 +29,22 @@ KOKKOS_INLINE_FUNCTION Real spontaneous_curvature_at(const Vec3& r, const FieldS
   for (int p = 0; p < protein_count; ++p) {
     const Vec3 d = box.minimum_image(r - host_position(p));
     h0 += field_contribution(shape, norm_squared(d));
+  }
+  return h0;
+}
+
+// Recomputes the contribution of every field at `vertex` (position r) into
+// contributions(replica, p, vertex) and returns their sum H0 in protein order.
+template <class Contributions, class HostPositionOf>
+KOKKOS_INLINE_FUNCTION Real store_field_contributions(const Contributions& contributions, int replica,
+                                                      int vertex, const Vec3& r, const FieldShape& shape,
+                                                      const PeriodicBox& box, int protein_count,
+                                                      const HostPositionOf& host_position) {
+  Real h0 = 0;
+  for (int p = 0; p < protein_count; ++p) {
+    const Real g = field_contribution(shape, norm_squared(box.minimum_image(r - host_position(p))));
+    contributions(replica, p, vertex) = g;
+    h0 += g;
   }
   return h0;
 }

@@ -20,7 +20,8 @@ add_executable(memtube_tests
   test_energy.cpp
   test_reproducibility.cpp
   test_move_energies.cpp
-  test_sampler.cpp)
+  test_sampler.cpp
+  test_detailed_balance.cpp)
 target_link_libraries(memtube_tests PRIVATE memtube_core GTest::gtest)
 memtube_kokkos_target(memtube_tests)
 foreach(threads 1 2)

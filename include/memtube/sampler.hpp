@@ -67,14 +67,14 @@ struct SamplerState {
   static constexpr int bucket_capacity = 16;
   static constexpr int z_buckets = 8;
   int max_buckets = 0;
-  View<int* [2]> buckets_per_axis;         // (R, 2) in x and y
-  View<int**> bucket_size;                 // (R, max_buckets)
-  View<int***> bucket_members;             // (R, max_buckets, bucket_capacity)
-  View<int**> vertex_bucket;               // (R, N)
-  View<int*> grid_error;                   // (R) 1 if the bead grid could not hold a configuration
-  View<Real**> trial_field, trial_energy;  // (R, N) scratch of the serial field moves
-  View<std::int64_t**> move_counts;        // (R, move_counter_count)
-  View<Real*> cached_energy_sum;           // (R) scratch for the drift check
+  View<int* [2]> buckets_per_axis;  // (R, 2) in x and y
+  View<int**> bucket_size;          // (R, max_buckets)
+  View<int***> bucket_members;      // (R, max_buckets, bucket_capacity)
+  View<int**> vertex_bucket;        // (R, N)
+  View<int*> grid_error;            // (R) 1 if the bead grid could not hold a configuration
+  View<Real**> trial_field, trial_energy, trial_contribution;  // (R, N) scratch of the field moves
+  View<std::int64_t**> move_counts;                            // (R, move_counter_count)
+  View<Real*> cached_energy_sum;                               // (R) scratch for the drift check
 };
 
 template <class ExecutionSpace>
