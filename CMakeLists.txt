@@ -35,7 +35,9 @@ add_library(memtube_host STATIC
   host/mesh.cpp
   host/lattice.cpp
   host/closed_meshes.cpp
-  host/topology_validator.cpp)
+  host/topology_validator.cpp
+  host/analysis/undulation_spectrum.cpp
+  host/analysis/widom.cpp)
 target_include_directories(memtube_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_options(memtube_host PRIVATE ${MEMTUBE_WARNINGS})
 
@@ -44,7 +46,8 @@ add_library(memtube_core STATIC
   host/replica_batch.cpp
   host/geometry.cpp
   host/runtime.cpp
-  host/sampler.cpp)
+  host/sampler.cpp
+  host/widom_insertion.cpp)
 target_include_directories(memtube_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR})
 target_link_libraries(memtube_core PUBLIC memtube_host Kokkos::kokkos)
 target_compile_definitions(memtube_core PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")

@@ -45,12 +45,14 @@ void run_sweeps(benchmark::State& state, int proteins, double field_cutoff) {
     steps += 20;
   }
   const memtube::MoveStatistics stats = sampler.statistics();
-  double vertex_tries = 0, vertex_taken = 0, flip_tries = 0, flip_taken = 0, exchange_tries = 0,
-         exchange_taken = 0;
+  double vertex_exits = 0, flip_exits = 0, vertex_tries = 0, vertex_taken = 0, flip_tries = 0, flip_taken = 0,
+         exchange_tries = 0, exchange_taken = 0;
   for (int r = 0; r < replicas; ++r) {
     vertex_tries += stats.count(r, memtube::vertex_attempts) + stats.count(r, memtube::host_move_attempts);
     vertex_taken += stats.count(r, memtube::vertex_accepts) + stats.count(r, memtube::host_move_accepts);
     flip_tries += stats.count(r, memtube::flip_attempts);
+    vertex_exits += stats.count(r, memtube::vertex_cell_exits);
+    flip_exits += stats.count(r, memtube::flip_cell_exits);
     flip_taken += stats.count(r, memtube::flip_accepts);
     exchange_tries += stats.count(r, memtube::exchange_attempts);
     exchange_taken += stats.count(r, memtube::exchange_accepts);
@@ -60,6 +62,8 @@ void run_sweeps(benchmark::State& state, int proteins, double field_cutoff) {
   state.counters["steps_per_s_per_replica"] = steps / seconds;
   state.counters["vertex_acceptance"] = vertex_taken / vertex_tries;
   state.counters["flip_acceptance"] = flip_taken / flip_tries;
+  state.counters["vertex_cell_exit_fraction"] = vertex_exits / vertex_tries;
+  state.counters["flip_cell_exit_fraction"] = flip_exits / flip_tries;
   state.counters["exchange_acceptance"] = exchange_tries > 0 ? exchange_taken / exchange_tries : 0;
 }
 

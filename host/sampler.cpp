@@ -34,6 +34,24 @@ void check_settings(const SamplerSettings& s) {
     fail("attempt counts must be >= 0");
   }
   if (!(s.min_cell_width > 0)) fail("min_cell_width must be > 0");
+  if (s.max_cells_per_axis < 0 || s.max_cells_per_axis % 2 != 0) fail("max_cells_per_axis must be 0 or even");
+}
+
+TopologyRules mesh_rules(const SamplerSettings& s) {
+  TopologyRules rules;
+  rules.max_degree = s.max_degree;
+  rules.check_tethers = true;
+  rules.min_tether_sq = s.min_tether_squared;
+  rules.max_tether_sq = s.max_tether_squared;
+  return rules;
+}
+
+// Empty if the mesh of the replica is valid, else what is wrong.
+template <class ExecutionSpace>
+std::string mesh_problems(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch, int replica,
+                          const SamplerSettings& settings) {
+  const TopologyReport report = validate_topology(download_mesh(exec, batch, replica), mesh_rules(settings));
+  return report.ok() ? std::string() : report.summary();
 }
 
 }  // namespace
@@ -44,12 +62,6 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
     : exec_(exec), batch_(std::move(batch)), settings_(settings) {
   check_settings(settings_);
   const int R = batch_.replica_count, N = batch_.vertex_count;
-  TopologyRules rules;
-  rules.max_degree = settings_.max_degree;
-  rules.check_tethers = true;
-  rules.min_tether_sq = settings_.min_tether_squared;
-  rules.max_tether_sq = settings_.max_tether_squared;
-
   const auto box_length = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.box_length);
   const auto box_periodic = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.box_periodic);
   using S = SamplerState<ExecutionSpace>;
@@ -63,13 +75,15 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
       throw std::invalid_argument("replica " + std::to_string(r) +
                                   ": the sampler runs periodic planar membranes (both axes periodic)");
     }
-    const TopologyReport report = validate_topology(download_mesh(exec_, batch_, r), rules);
-    if (!report.ok()) {
+    const std::string problems = mesh_problems(exec_, batch_, r, settings_);
+    if (!problems.empty()) {
       throw std::invalid_argument("replica " + std::to_string(r) +
-                                  " does not start from a valid mesh: " + report.summary());
+                                  " does not start from a valid mesh: " + problems);
     }
     for (int axis = 0; axis < 2; ++axis) {
       cells(r, axis) = checkerboard_cells(box_length(r, axis), true, settings_.min_cell_width);
+      if (settings_.max_cells_per_axis > 0)
+        cells(r, axis) = std::min(cells(r, axis), settings_.max_cells_per_axis);
       buckets(r, axis) = std::max(1, static_cast<int>(std::floor(box_length(r, axis) / bead_width)));
     }
     state_.max_cells = std::max(state_.max_cells, cells(r, 0) * cells(r, 1));
@@ -163,6 +177,15 @@ double Sampler<ExecutionSpace>::check_energy() {
       throw std::runtime_error("replica " + std::to_string(r) + ": more than " +
                                std::to_string(SamplerState<ExecutionSpace>::bucket_capacity) +
                                " beads in one bead-grid bucket at step " + std::to_string(step_));
+    }
+  }
+  if (settings_.validate_mesh_on_check) {
+    for (int r = 0; r < batch_.replica_count; ++r) {
+      const std::string problems = mesh_problems(exec_, batch_, r, settings_);
+      if (!problems.empty()) {
+        throw std::runtime_error("replica " + std::to_string(r) + ": invalid mesh at step " +
+                                 std::to_string(step_) + ": " + problems);
+      }
     }
   }
   sum_replica_energies(exec_, batch_);

@@ -9,7 +9,8 @@ namespace memtube {
 
 struct FlipTrial {
   bool allowed = false;
-  int corner[4];  // a, b, c, d
+  bool outside_cell = false;  // rejected because a corner is not in the active cell
+  int corner[4];              // a, b, c, d
   int degree[4];
   int ring[4][kMaxDegree];     // rings after the flip
   VertexGeometry geometry[4];  // geometry after the flip
@@ -57,7 +58,10 @@ KOKKOS_INLINE_FUNCTION FlipTrial evaluate_flip(const Batch& batch, const Periodi
   const int b = ring_a[slot];
   const int c = ring_a[(slot + 1) % degree_a];
   const int d = ring_a[(slot + degree_a - 1) % degree_a];
-  if (!in_cell(b) || !in_cell(c) || !in_cell(d)) return t;
+  if (!in_cell(b) || !in_cell(c) || !in_cell(d)) {
+    t.outside_cell = true;
+    return t;
+  }
   int ring_b[kMaxDegree], ring_c[kMaxDegree], ring_d[kMaxDegree];
   const int degree_b = load_ring(batch, replica, b, ring_b);
   const int degree_c = load_ring(batch, replica, c, ring_c);

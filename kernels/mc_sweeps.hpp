@@ -133,7 +133,7 @@ struct VertexSweep {
     if (members == 0) return;
     const int trials = static_cast<int>(moves_per_vertex * members + 0.5);
     const Real delta = state.vertex_step(r);
-    std::int64_t attempts = 0, accepts = 0, overflows = 0;
+    std::int64_t attempts = 0, accepts = 0, overflows = 0, exits = 0;
     for (int trial = 0; trial < trials; ++trial) {
       const auto bits = random.words(RandomPhase::vertex_moves, cell, trial, 0);
       const int v = state.cell_members(r, first + uniform_index(bits[0], members));
@@ -143,7 +143,10 @@ struct VertexSweep {
       const Vec3 trial_position = wrap_into_box(
           box, old_position + delta * Vec3{2 * uniform_open(bits[1]) - 1, 2 * uniform_open(bits[2]) - 1,
                                            2 * uniform_open(bits[3]) - 1});
-      if (grid.cell_of(trial_position.x, trial_position.y) != cell) continue;  // keeps proposals symmetric
+      if (grid.cell_of(trial_position.x, trial_position.y) != cell) {
+        ++exits;
+        continue;
+      }  // keeps proposals symmetric
       const VertexMoveTrial t = evaluate_vertex_move(batch, box, beads, limits, r, v, trial_position);
       overflows += t.bucket_full;
       if (!t.allowed) continue;
@@ -161,6 +164,7 @@ struct VertexSweep {
     Kokkos::atomic_add(&state.move_counts(r, vertex_attempts), attempts);
     Kokkos::atomic_add(&state.move_counts(r, vertex_accepts), accepts);
     Kokkos::atomic_add(&state.move_counts(r, bucket_overflows), overflows);
+    Kokkos::atomic_add(&state.move_counts(r, vertex_cell_exits), exits);
   }
 };
 
@@ -192,12 +196,13 @@ struct FlipSweep {
     if (members == 0) return;
     const int trials = static_cast<int>(flips_per_vertex * members + 0.5);
     const auto in_cell = [&](int v) { return state.vertex_cell(r, v) == cell; };
-    std::int64_t accepts = 0;
+    std::int64_t accepts = 0, exits = 0;
     for (int trial = 0; trial < trials; ++trial) {
       const auto bits = random.words(RandomPhase::link_flips, cell, trial, 0);
       const int a = state.cell_members(r, first + uniform_index(bits[0], members));
       const FlipTrial t =
           evaluate_flip(batch, box, limits, r, a, uniform_index(bits[1], kMaxDegree), in_cell);
+      exits += t.outside_cell;
       if (!t.allowed) continue;
       Real energies[4];
       const Real change = flip_energy_change(batch, r, t, energies);
@@ -206,6 +211,7 @@ struct FlipSweep {
       ++accepts;
     }
     Kokkos::atomic_add(&state.move_counts(r, flip_attempts), static_cast<std::int64_t>(trials));
+    Kokkos::atomic_add(&state.move_counts(r, flip_cell_exits), exits);
     Kokkos::atomic_add(&state.move_counts(r, flip_accepts), accepts);
   }
 };

@@ -19,6 +19,7 @@ enum class RandomPhase : std::uint32_t {
   link_flips = 3,
   host_vertex_moves = 4,
   protein_hops = 5,
+  widom = 6,
 };
 
 struct RandomStream {

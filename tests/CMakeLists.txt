@@ -5,7 +5,8 @@ include(GoogleTest)
 add_executable(memtube_host_tests
   test_lattice.cpp
   test_closed_meshes.cpp
-  test_topology_validator.cpp)
+  test_topology_validator.cpp
+  test_spectrum.cpp)
 target_link_libraries(memtube_host_tests PRIVATE memtube_host GTest::gtest_main)
 gtest_discover_tests(memtube_host_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "host."
                      PROPERTIES LABELS unit)
@@ -21,7 +22,8 @@ add_executable(memtube_tests
   test_reproducibility.cpp
   test_move_energies.cpp
   test_sampler.cpp
-  test_detailed_balance.cpp)
+  test_detailed_balance.cpp
+  test_widom.cpp)
 target_link_libraries(memtube_tests PRIVATE memtube_core GTest::gtest)
 memtube_kokkos_target(memtube_tests)
 foreach(threads 1 2)
@@ -29,3 +31,10 @@ foreach(threads 1 2)
                        EXTRA_ARGS --kokkos-num-threads=${threads}
                        PROPERTIES LABELS unit ENVIRONMENT "OMP_PROC_BIND=false")
 endforeach()
+
+# Long physics validation runs (label validate; `ctest -L validate`), not part of CI.
+add_executable(memtube_validate kokkos_test_main.cpp validate_membrane.cpp)
+target_link_libraries(memtube_validate PRIVATE memtube_core GTest::gtest)
+memtube_kokkos_target(memtube_validate)
+add_test(NAME validate.membrane COMMAND memtube_validate)
+set_tests_properties(validate.membrane PROPERTIES LABELS validate TIMEOUT 7200 ENVIRONMENT "OMP_PROC_BIND=false")

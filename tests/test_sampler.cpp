@@ -1,5 +1,7 @@
 // Invariants of long runs and bitwise reproducibility of the sampler.
+#include <limits>
 #include <set>
+#include <stdexcept>
 
 #include "memtube/topology_validator.hpp"
 #include "sampler_fixture.hpp"
@@ -85,6 +87,34 @@ TYPED_TEST(SamplerRuns, SameBitsAsSerialAndAsReplicasAlone) {
   // A different seed gives a different trajectory.
   settings.seed = 2027;
   EXPECT_NE(here, final_hash(TypeParam(), setups));
+}
+
+TYPED_TEST(SamplerRuns, FailsLoudlyOnBadStates) {
+  const TypeParam exec;
+  // A mesh that breaks the tether bounds is refused before any work.
+  ReplicaSetup stretched = membrane(12, 12, 1.3, 0, 1);
+  stretched.mesh.positions[20][2] = 2.0;
+  EXPECT_THROW(Sampler<TypeParam>(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{stretched}), {}),
+               std::invalid_argument);
+  // A non-finite energy stops the run at the next check, naming the replica.
+  ReplicaSetup broken = membrane(12, 12, 1.3, 2, 1);
+  broken.parameters.kappa = std::numeric_limits<Real>::quiet_NaN();
+  SamplerSettings settings;
+  settings.energy_check_interval = 5;
+  Sampler<TypeParam> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{broken}), settings);
+  try {
+    sampler.run(10);
+    FAIL() << "a NaN energy must stop the run";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("not finite"), std::string::npos) << error.what();
+  }
+  // Settings out of range are refused.
+  SamplerSettings bad;
+  bad.max_degree = kMaxDegree + 1;
+  EXPECT_THROW(
+      Sampler<TypeParam>(
+          exec, make_replica_batch(exec, std::vector<ReplicaSetup>{membrane(12, 12, 1.3, 0, 1)}), bad),
+      std::invalid_argument);
 }
 
 }  // namespace

@@ -20,7 +20,9 @@ enum MoveCounter : int {
   host_move_accepts,
   exchange_attempts,  // Kawasaki link picks with exactly one occupied end
   exchange_accepts,
-  bucket_overflows,  // moves rejected because a bead-grid bucket was full
+  bucket_overflows,   // moves rejected because a bead-grid bucket was full
+  vertex_cell_exits,  // vertex moves rejected for leaving their checkerboard cell
+  flip_cell_exits,    // flips rejected because a corner lay outside the active cell
   move_counter_count
 };
 

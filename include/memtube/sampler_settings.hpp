@@ -27,11 +27,21 @@ struct SamplerSettings {
 
   // Checkerboard cells must be wider than the reach of a move: the 2-ring (2 sqrt 3) plus a bead.
   Real min_cell_width = 2.0 * 1.7320508075688772 + 1.0;
+  // At most this many cells per axis (even; 0 = as many as min_cell_width allows). Moves that
+  // would leave their cell and flips with a corner outside it are rejected, so small cells cost
+  // mobility (at 8 x 6 cells of the 30 x 30 membrane over half of the link picks of flips are
+  // rejected by the cell rule, at 2 x 2 about a fifth). Replicas already fill host threads, so the
+  // default is 2; a GPU run with few replicas may want more cells for parallelism inside a replica.
+  // The decomposition is part of the trajectory: keep it the same to compare backends bitwise.
+  int max_cells_per_axis = 2;
 
   // Every this many steps, recompute all energies and fail if the cached ones drifted by more
   // than energy_tolerance (relative to max(|E|, 1)). 0 disables the periodic check.
   int energy_check_interval = 1000;
   Real energy_tolerance = 1e-9;
+  // At each energy check also run the topology validator (rings, orientation, Euler
+  // characteristic, degree and tether bounds) on every replica; a broken mesh stops the run.
+  bool validate_mesh_on_check = true;
 };
 
 }  // namespace memtube

@@ -1,0 +1,82 @@
+#include "memtube/undulation_spectrum.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace memtube {
+
+std::vector<WaveVector> wave_vectors(const Box& box, Real q_max) {
+  if (!box.periodic[0] || !box.periodic[1]) throw std::invalid_argument("spectrum needs a periodic box");
+  const Real dqx = 2 * kPi / box.length[0], dqy = 2 * kPi / box.length[1];
+  const int n_max = static_cast<int>(q_max / dqx), m_max = static_cast<int>(q_max / dqy);
+  std::vector<WaveVector> out;
+  for (int m = 0; m <= m_max; ++m) {
+    for (int n = -n_max; n <= n_max; ++n) {
+      if (m == 0 && n <= 0) continue;  // half plane without q = 0
+      WaveVector w{n, m, n * dqx, m * dqy, std::hypot(n * dqx, m * dqy)};
+      if (w.q <= q_max) out.push_back(w);
+    }
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const WaveVector& a, const WaveVector& b) { return a.q < b.q; });
+  return out;
+}
+
+std::vector<Real> projected_vertex_areas(const Mesh& mesh) {
+  std::vector<Real> area(mesh.vertex_count(), 0.0);
+  for (int v = 0; v < mesh.vertex_count(); ++v) {
+    const auto& ring = mesh.rings[v];
+    for (std::size_t k = 0; k < ring.size(); ++k) {
+      const auto a = minimum_image_difference(mesh.box, mesh.positions[ring[k]], mesh.positions[v]);
+      const auto b =
+          minimum_image_difference(mesh.box, mesh.positions[ring[(k + 1) % ring.size()]], mesh.positions[v]);
+      area[v] += (a[0] * b[1] - a[1] * b[0]) / 6.0;  // (1/3) of the signed projected triangle area
+    }
+  }
+  return area;
+}
+
+std::vector<Real> centred_heights(const Mesh& mesh) {
+  std::vector<Real> h(mesh.vertex_count());
+  Real mean = 0;
+  for (const auto& p : mesh.positions) mean += p[2];
+  mean /= mesh.vertex_count();
+  for (int v = 0; v < mesh.vertex_count(); ++v) h[v] = mesh.positions[v][2] - mean;
+  return h;
+}
+
+std::vector<std::complex<Real>> fourier_amplitudes(const Mesh& mesh, const std::vector<Real>& values,
+                                                   const std::vector<WaveVector>& q) {
+  const std::vector<Real> area = projected_vertex_areas(mesh);
+  const Real projected = mesh.box.length[0] * mesh.box.length[1];
+  std::vector<std::complex<Real>> out(q.size());
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    Real re = 0, im = 0;
+    for (int v = 0; v < mesh.vertex_count(); ++v) {
+      const Real phase = q[i].qx * mesh.positions[v][0] + q[i].qy * mesh.positions[v][1];
+      re += area[v] * values[v] * std::cos(phase);
+      im -= area[v] * values[v] * std::sin(phase);
+    }
+    out[i] = {re / projected, im / projected};
+  }
+  return out;
+}
+
+SpectrumAccumulator::SpectrumAccumulator(const Box& box, Real q_max)
+    : q(wave_vectors(box, q_max)), hh(q.size(), 0.0), h_h0(q.size(), 0.0), h0h0(q.size(), 0.0) {}
+
+void SpectrumAccumulator::add(const Mesh& mesh, const std::vector<Real>& spontaneous_curvature) {
+  const auto h = fourier_amplitudes(mesh, centred_heights(mesh), q);
+  std::vector<std::complex<Real>> h0(q.size());
+  if (!spontaneous_curvature.empty()) h0 = fourier_amplitudes(mesh, spontaneous_curvature, q);
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    hh[i] += std::norm(h[i]);
+    h_h0[i] += (h[i] * std::conj(h0[i])).real();
+    h0h0[i] += std::norm(h0[i]);
+  }
+  ++frames;
+}
+
+}  // namespace memtube

@@ -1,0 +1,44 @@
+#pragma once
+// Undulation spectrum of a planar membrane by direct Fourier sums (METHOD.md section 6, option b):
+// h_q = (1/A_p) sum_v a_v h_v exp(-i q . r_v), a_v the projected area share of vertex v
+// (sums to A_p), h_v = z_v - mean z, q = 2 pi (n/Lx, m/Ly) != 0 on a half plane.
+// The same operator on H0 gives h0_q. Pure C++.
+#include <complex>
+#include <vector>
+
+#include "memtube/mesh.hpp"
+
+namespace memtube {
+
+struct WaveVector {
+  int n = 0, m = 0;
+  Real qx = 0, qy = 0, q = 0;
+};
+
+// Wave vectors with 0 < |q| <= q_max, one of each +-q pair, sorted by |q|.
+std::vector<WaveVector> wave_vectors(const Box& box, Real q_max);
+
+// Projected (xy) area share of each vertex: a third of the signed projected area of each face.
+std::vector<Real> projected_vertex_areas(const Mesh& mesh);
+
+// Fourier amplitudes of a per-vertex field f_v (heights: z - mean z) on the given wave vectors.
+std::vector<std::complex<Real>> fourier_amplitudes(const Mesh& mesh, const std::vector<Real>& values,
+                                                   const std::vector<WaveVector>& q);
+
+// Running sums of |h_q|^2, Re(h_q h0_q*), |h0_q|^2 over frames.
+struct SpectrumAccumulator {
+  std::vector<WaveVector> q;
+  std::vector<Real> hh, h_h0, h0h0;
+  long frames = 0;
+
+  SpectrumAccumulator() = default;
+  SpectrumAccumulator(const Box& box, Real q_max);
+  // Adds one frame; spontaneous_curvature may be empty (no proteins).
+  void add(const Mesh& mesh, const std::vector<Real>& spontaneous_curvature);
+  Real mean_hh(std::size_t i) const { return hh[i] / frames; }
+};
+
+// Heights z_v - mean z of a mesh.
+std::vector<Real> centred_heights(const Mesh& mesh);
+
+}  // namespace memtube

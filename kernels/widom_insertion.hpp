@@ -1,0 +1,74 @@
+#pragma once
+// Widom test-field insertion (METHOD.md section 5): the energy cost of adding one field centred
+// on vertex s to the frozen state, dH(s) = sum_v (kappa/2) A_v (h_v^2 - 2 h_v m_v) with
+// h_v = C0 exp(-d(r_v, r_s)^2 / (2 eps^2)) (same cutoff as the sampler) and m_v = C1 + C2 - H0_v.
+// Read-only: one team per replica, team threads over the insertion sites.
+#include "local_geometry.hpp"
+#include "random.hpp"
+
+namespace memtube {
+
+// Insertion sites of one replica for one sample: `count` distinct vertices drawn uniformly
+// (a repeat is redrawn), from Philox (phase: widom).
+KOKKOS_INLINE_FUNCTION int widom_site(const RandomStream& random, int n, int sample, int index) {
+  const auto bits = random.words(RandomPhase::widom, static_cast<std::uint32_t>(sample), index, 0);
+  return uniform_index(bits[0], n);
+}
+
+template <class Batch>
+KOKKOS_INLINE_FUNCTION Real insertion_energy(const Batch& batch, int replica, int site) {
+  const PeriodicBox box = replica_box(batch, replica);
+  const FieldShape shape = field_shape_of(batch, replica);
+  const Real half_kappa = 0.5 * batch.kappa(replica);
+  const Vec3 centre = vertex_position(batch, replica, site);
+  Real cost = 0;
+  for (int v = 0; v < batch.vertex_count; ++v) {
+    const Real h = field_contribution(
+        shape, norm_squared(box.minimum_image(vertex_position(batch, replica, v) - centre)));
+    const Real mismatch = batch.principal_curvatures(replica, v, 0) +
+                          batch.principal_curvatures(replica, v, 1) - batch.spontaneous_curvature(replica, v);
+    cost += half_kappa * batch.vertex_area(replica, v) * (h * h - 2 * h * mismatch);
+  }
+  return cost;
+}
+
+// out_sites(r, i), out_energy(r, i), out_curvature(r, i) (H at the site before insertion) and
+// out_occupied(r, i) for i < insertions.
+template <class Batch, class IntView, class RealView>
+struct WidomInsertions {
+  Batch batch;
+  std::uint64_t seed;
+  std::int64_t step;
+  int sample;  // index of this Widom sample in the run (part of the counter)
+  int insertions;
+  IntView out_sites, out_occupied;
+  RealView out_energy, out_curvature;
+
+  template <class Member>
+  KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
+    const int r = member.league_rank();
+    const RandomStream random{seed, batch.replica_id(r), static_cast<std::uint32_t>(step)};
+    Kokkos::single(Kokkos::PerTeam(member), [&]() {
+      // Distinct sites: redraw on a repeat (insertions << N).
+      for (int i = 0; i < insertions; ++i) {
+        int site = widom_site(random, batch.vertex_count, sample, i);
+        for (int redraw = 1;; ++redraw) {
+          bool repeated = false;
+          for (int j = 0; j < i; ++j) repeated = repeated || out_sites(r, j) == site;
+          if (!repeated) break;
+          site = widom_site(random, batch.vertex_count, sample, i + 4096 * redraw);
+        }
+        out_sites(r, i) = site;
+      }
+    });
+    member.team_barrier();
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(member, insertions), [&](int i) {
+      const int site = out_sites(r, i);
+      out_curvature(r, i) = batch.mean_curvature(r, site);
+      out_occupied(r, i) = batch.vertex_protein(r, site) >= 0 ? 1 : 0;
+      out_energy(r, i) = insertion_energy(batch, r, site);
+    });
+  }
+};
+
+}  // namespace memtube

@@ -1,0 +1,51 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "memtube/lattice.hpp"
+#include "memtube/undulation_spectrum.hpp"
+
+namespace memtube {
+namespace {
+
+TEST(UndulationSpectrum, WaveVectorsAreHalfPlaneAndCommensurate) {
+  LatticeSpec spec;
+  const Mesh mesh = build_hexagonal_lattice(spec);
+  const auto q = wave_vectors(mesh.box, 1.0);
+  ASSERT_FALSE(q.empty());
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    EXPECT_GT(q[i].q, 0.0);
+    EXPECT_LE(q[i].q, 1.0);
+    EXPECT_TRUE(q[i].m > 0 || q[i].n > 0);
+    if (i > 0) EXPECT_GE(q[i].q, q[i - 1].q);
+  }
+  EXPECT_NEAR(q.front().q, 2 * kPi / mesh.box.length[0], 1e-12);  // Lx > Ly: smallest is (1, 0)
+}
+
+TEST(UndulationSpectrum, ProjectedAreasSumToTheBox) {
+  LatticeSpec spec;
+  spec.z_noise = 0.3;
+  spec.seed = 4;
+  const Mesh mesh = build_hexagonal_lattice(spec);
+  const auto area = projected_vertex_areas(mesh);
+  EXPECT_NEAR(std::accumulate(area.begin(), area.end(), 0.0), projected_area(spec), 1e-9);
+}
+
+TEST(UndulationSpectrum, SingleModeIsRecovered) {
+  LatticeSpec spec;
+  Mesh mesh = build_hexagonal_lattice(spec);
+  const Real qx = 2 * kPi * 2 / mesh.box.length[0], qy = 2 * kPi * 1 / mesh.box.length[1], a = 0.4;
+  for (auto& p : mesh.positions) p[2] = a * std::cos(qx * p[0] + qy * p[1] + 0.3);
+  SpectrumAccumulator spectrum(mesh.box, 1.0);
+  spectrum.add(mesh, {});
+  for (std::size_t i = 0; i < spectrum.q.size(); ++i) {
+    const bool target = spectrum.q[i].n == 2 && spectrum.q[i].m == 1;
+    // cos = (e^{i phi} + e^{-i phi}) / 2: |h_q|^2 = a^2 / 4 at the mode, 0 elsewhere.
+    EXPECT_NEAR(spectrum.mean_hh(i), target ? a * a / 4 : 0.0, 1e-3 * a * a)
+        << spectrum.q[i].n << "," << spectrum.q[i].m;
+  }
+}
+
+}  // namespace
+}  // namespace memtube
