@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(memtube VERSION 0.1.0 DESCRIPTION "Monte Carlo sampler for protein-remodelled membranes" LANGUAGES CXX)
+project(memtube VERSION 0.1.0 DESCRIPTION "Monte Carlo sampler for protein-remodelled membranes" LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -41,15 +41,29 @@ add_library(memtube_host STATIC
 target_include_directories(memtube_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_options(memtube_host PRIVATE ${MEMTUBE_WARNINGS})
 
+# Pure C++ configs and files: TOML run configs (toml++), HDF5 results and snapshots, XDMF.
+find_package(tomlplusplus CONFIG REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C HL)
+add_library(memtube_io STATIC
+  host/config/run_config.cpp
+  host/io/hdf5_io.cpp
+  host/io/results_file.cpp
+  host/io/snapshot_file.cpp)
+target_include_directories(memtube_io PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(memtube_io PUBLIC memtube_host PRIVATE tomlplusplus::tomlplusplus ${HDF5_HL_LIBRARIES}
+                      ${HDF5_C_LIBRARIES})
+target_compile_options(memtube_io PRIVATE ${MEMTUBE_WARNINGS})
+
 # Kokkos library: replica batches, kernels and the host algorithms that launch them.
 add_library(memtube_core STATIC
   host/replica_batch.cpp
   host/geometry.cpp
   host/runtime.cpp
   host/sampler.cpp
-  host/widom_insertion.cpp)
+  host/widom_insertion.cpp
+  host/run_driver.cpp)
 target_include_directories(memtube_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR})
-target_link_libraries(memtube_core PUBLIC memtube_host Kokkos::kokkos)
+target_link_libraries(memtube_core PUBLIC memtube_io Kokkos::kokkos)
 target_compile_definitions(memtube_core PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")
 memtube_kokkos_target(memtube_core)
 
@@ -57,7 +71,7 @@ memtube_kokkos_target(memtube_core)
 find_package(CLI11 CONFIG REQUIRED)
 add_library(memtube_cli STATIC host/cli/cli.cpp)
 target_include_directories(memtube_cli PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(memtube_cli PUBLIC memtube_host PRIVATE memtube_core CLI11::CLI11)
+target_link_libraries(memtube_cli PUBLIC memtube_io PRIVATE memtube_core CLI11::CLI11)
 target_compile_definitions(memtube_cli PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")
 target_compile_options(memtube_cli PRIVATE ${MEMTUBE_WARNINGS})
 

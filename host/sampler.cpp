@@ -256,6 +256,27 @@ void Sampler<ExecutionSpace>::reset_statistics() {
 }
 
 template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::restore_statistics(const MoveStatistics& statistics) {
+  auto counts = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.move_counts);
+  if (statistics.counts.size() != counts.size())
+    throw std::invalid_argument("restore_statistics: expected R x move_counter_count counters");
+  for (std::size_t i = 0; i < counts.size(); ++i) counts.data()[i] = statistics.counts[i];
+  Kokkos::deep_copy(exec_, state_.move_counts, counts);
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::set_vertex_steps(const std::vector<Real>& steps) {
+  auto deltas = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.vertex_step);
+  if (steps.size() != deltas.size()) throw std::invalid_argument("set_vertex_steps: one delta per replica");
+  for (std::size_t r = 0; r < steps.size(); ++r) {
+    if (!(steps[r] > 0 && steps[r] <= 0.5))
+      throw std::invalid_argument("set_vertex_steps: delta outside (0, 0.5]");
+    deltas(r) = steps[r];
+  }
+  Kokkos::deep_copy(exec_, state_.vertex_step, deltas);
+}
+
+template <class ExecutionSpace>
 std::vector<Real> Sampler<ExecutionSpace>::vertex_steps() const {
   const auto steps = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.vertex_step);
   return std::vector<Real>(steps.data(), steps.data() + steps.size());

@@ -6,8 +6,10 @@ add_executable(memtube_host_tests
   test_lattice.cpp
   test_closed_meshes.cpp
   test_topology_validator.cpp
-  test_spectrum.cpp)
-target_link_libraries(memtube_host_tests PRIVATE memtube_host GTest::gtest_main)
+  test_spectrum.cpp
+  test_run_config.cpp
+  test_results_file.cpp)
+target_link_libraries(memtube_host_tests PRIVATE memtube_io GTest::gtest_main)
 gtest_discover_tests(memtube_host_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "host."
                      PROPERTIES LABELS unit)
 
@@ -23,7 +25,8 @@ add_executable(memtube_tests
   test_move_energies.cpp
   test_sampler.cpp
   test_detailed_balance.cpp
-  test_widom.cpp)
+  test_widom.cpp
+  test_run_driver.cpp)
 target_link_libraries(memtube_tests PRIVATE memtube_core GTest::gtest)
 memtube_kokkos_target(memtube_tests)
 foreach(threads 1 2)

@@ -1,44 +1,119 @@
 #include "cli.hpp"
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <exception>
 #include <iostream>
 
+#include "memtube/results_file.hpp"
+#include "memtube/run_config.hpp"
+#include "memtube/run_driver.hpp"
 #include "memtube/runtime.hpp"
 
 namespace memtube {
 
-// Exit codes (docs/cli.md): 0 success, 1 runtime failure, 2 bad command line or input.
+namespace {
+
+// Exit codes (docs/cli.md).
+constexpr int kExitSuccess = 0;
+constexpr int kExitFailure = 1;      // the run or the self-check failed
+constexpr int kExitBadInput = 2;     // bad command line, config or file
+constexpr int kExitInterrupted = 3;  // stopped by SIGINT/SIGTERM after writing a checkpoint
+
+extern "C" void on_stop_signal(int) { request_stop(); }
+
+int run_command(const std::string& config_path, const std::string& output, bool resume, int threads) {
+  RunConfig config;
+  try {
+    config = load_run_config(config_path);
+  } catch (const ConfigError& error) {
+    std::cerr << "memtube run: " << error.what() << "\n";
+    return kExitBadInput;
+  }
+  RunOptions options;
+  options.output_file = output;
+  options.resume = resume;
+  options.progress = isatty(STDERR_FILENO) != 0;
+  options.log = &std::cerr;
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  try {
+    KokkosRuntime runtime(threads);
+    const RunSummary summary = run_simulation(config, options);
+    std::cerr << "memtube run: " << (summary.completed ? "completed" : "interrupted") << " at step "
+              << summary.last_step << " in " << summary.wall_seconds << " s (MC " << summary.sampling_seconds
+              << " s, Widom " << summary.widom_seconds << " s, observables " << summary.observation_seconds
+              << " s, output " << summary.output_seconds << " s); results in " << summary.output_file << "\n";
+    return summary.interrupted ? kExitInterrupted : kExitSuccess;
+  } catch (const ConfigError& error) {
+    std::cerr << "memtube run: " << error.what() << "\n";
+    return kExitBadInput;
+  } catch (const RunFailure& error) {
+    std::cerr << "memtube run: failed: " << error.what() << "\n";
+    return kExitFailure;
+  } catch (const std::exception& error) {
+    std::cerr << "memtube run: " << error.what() << "\n";
+    return kExitFailure;
+  }
+}
+
+}  // namespace
+
 int cli_main(int argc, char** argv) {
   CLI::App app{"memtube: Monte Carlo sampler for membranes remodelled by curvature-inducing proteins"};
   app.require_subcommand(0, 1);
   bool show_version = false;
   app.add_flag("--version", show_version, "Print the version and the Kokkos backends, then exit");
 
-  auto* info = app.add_subcommand("info", "Build configuration and a self-check of lattice and geometry");
+  auto* run = app.add_subcommand("run", "Run the sweep a TOML config describes (docs/config.md)");
+  std::string config_path, output;
+  bool resume = false;
+  int run_threads = 0;
+  run->add_option("CONFIG", config_path, "TOML run config")->required();
+  run->add_option("--output,-o", output, "Results file (default: the config's output.file)");
+  run->add_flag("--resume", resume, "Continue the run from the checkpoint in the results file");
+  run->add_option("--threads", run_threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
+      ->check(CLI::NonNegativeNumber);
+
+  auto* info =
+      app.add_subcommand("info", "What a results file holds, or (without FILE) the build and a self-check");
+  std::string results_path;
   int threads = 0;
   int nx = 30, ny = 30;
   double link_length = 1.3;
+  info->add_option("FILE", results_path, "memtube results file (.h5)");
   info->add_option("--threads", threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
       ->check(CLI::NonNegativeNumber);
-  info->add_option("--nx", nx, "Lattice vertices per row")->check(CLI::Range(3, 10000));
-  info->add_option("--ny", ny, "Lattice rows (even)")->check(CLI::Range(4, 10000));
-  info->add_option("--link-length", link_length, "Lattice link length l in a0, in (1, sqrt 3)")
+  info->add_option("--nx", nx, "Self-check lattice vertices per row")->check(CLI::Range(3, 10000));
+  info->add_option("--ny", ny, "Self-check lattice rows (even)")->check(CLI::Range(4, 10000));
+  info->add_option("--link-length", link_length, "Self-check link length l in a0, in (1, sqrt 3)")
       ->check(CLI::Range(1.0000001, 1.7320508));
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
-    return app.exit(error) == 0 ? 0 : 2;
+    return app.exit(error) == 0 ? kExitSuccess : kExitBadInput;
   }
   if (show_version) {
     std::cout << version_string() << "\n";
-    return 0;
+    return kExitSuccess;
   }
+  if (*run) return run_command(config_path, output, resume, run_threads);
   if (*info) {
+    if (!results_path.empty()) {
+      try {
+        std::cout << describe_results_file(results_path);
+        return kExitSuccess;
+      } catch (const std::exception& error) {
+        std::cerr << "memtube info: " << error.what() << "\n";
+        return kExitBadInput;
+      }
+    }
     if (ny % 2 != 0) {
       std::cerr << "memtube info: --ny must be even (got " << ny << ")\n";
-      return 2;
+      return kExitBadInput;
     }
     try {
       KokkosRuntime runtime(threads);
@@ -47,14 +122,14 @@ int cli_main(int argc, char** argv) {
       std::string report;
       const bool ok = run_self_check(nx, ny, link_length, report);
       std::cout << report << (ok ? "self-check passed\n" : "self-check FAILED\n");
-      return ok ? 0 : 1;
+      return ok ? kExitSuccess : kExitFailure;
     } catch (const std::exception& error) {
       std::cerr << "memtube info: " << error.what() << "\n";
-      return 1;
+      return kExitFailure;
     }
   }
   std::cout << app.help();
-  return 0;
+  return kExitSuccess;
 }
 
 }  // namespace memtube

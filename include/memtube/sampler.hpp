@@ -100,7 +100,9 @@ class Sampler {
 
   MoveStatistics statistics() const;
   void reset_statistics();
+  void restore_statistics(const MoveStatistics& statistics);  // resuming from a checkpoint
   std::vector<Real> vertex_steps() const;
+  void set_vertex_steps(const std::vector<Real>& steps);  // one delta per replica
   std::int64_t step() const { return step_; }
   void set_step(std::int64_t step) { step_ = step; }  // resuming from a checkpoint
   const ReplicaBatch<ExecutionSpace>& batch() const { return batch_; }

@@ -47,6 +47,7 @@ struct WidomSettings {
   int histogram_bins = 40;    // fine histogram of H at the insertion site ...
   Real histogram_min = -1.0;  // ... over [min, max)
   Real histogram_max = 1.5;
+  int block_samples = 100;  // samples per block of the within-run error (block averages)
 };
 
 // Per-replica accumulators of a run.

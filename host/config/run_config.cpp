@@ -1,0 +1,338 @@
+#include "memtube/run_config.hpp"
+
+#include <toml++/toml.h>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "memtube/excess_area_calibration.hpp"
+
+namespace memtube {
+
+namespace {
+
+std::string describe(const toml::node& node) {
+  std::ostringstream out;
+  if (node.is_string()) {
+    out << '"' << *node.value<std::string>() << '"';
+  } else if (node.is_array() || node.is_table()) {
+    out << (node.is_array() ? "an array" : "a table");
+  } else if (node.is_integer()) {
+    out << *node.value<std::int64_t>();
+  } else if (node.is_floating_point()) {
+    out << *node.value<double>();
+  } else if (node.is_boolean()) {
+    out << (*node.value<bool>() ? "true" : "false");
+  } else {
+    out << "a date or time";
+  }
+  return out.str();
+}
+
+[[noreturn]] void fail(const std::string& key, const std::string& value, const std::string& allowed) {
+  throw ConfigError(key + " = " + value + ": " + allowed);
+}
+
+// One [section] of the file: reads keys, remembers which were read, and rejects the rest.
+class Section {
+ public:
+  Section(const toml::table* table, std::string name) : table_(table), name_(std::move(name)) {}
+
+  std::string key(const std::string& k) const { return name_ + "." + k; }
+  const toml::node* find(const std::string& k) {
+    known_.insert(k);
+    return table_ ? table_->get(k) : nullptr;
+  }
+
+  double real(const std::string& k, double fallback) {
+    const toml::node* node = find(k);
+    return node ? as_real(*node, key(k)) : fallback;
+  }
+  std::int64_t integer(const std::string& k, std::int64_t fallback) {
+    const toml::node* node = find(k);
+    return node ? as_integer(*node, key(k)) : fallback;
+  }
+  bool boolean(const std::string& k, bool fallback) {
+    const toml::node* node = find(k);
+    if (!node) return fallback;
+    if (!node->is_boolean()) fail(key(k), describe(*node), "expected true or false");
+    return *node->value<bool>();
+  }
+  std::string string(const std::string& k, const std::string& fallback) {
+    const toml::node* node = find(k);
+    if (!node) return fallback;
+    if (!node->is_string()) fail(key(k), describe(*node), "expected a string");
+    return *node->value<std::string>();
+  }
+  // A number or a non-empty array of numbers.
+  std::vector<Real> reals(const std::string& k, const std::vector<Real>& fallback) {
+    const toml::node* node = find(k);
+    if (!node) return fallback;
+    std::vector<Real> out;
+    for_each_element(*node, key(k),
+                     [&](const toml::node& e, const std::string& name) { out.push_back(as_real(e, name)); });
+    return out;
+  }
+  std::vector<int> integers(const std::string& k, const std::vector<int>& fallback) {
+    const toml::node* node = find(k);
+    if (!node) return fallback;
+    std::vector<int> out;
+    for_each_element(*node, key(k), [&](const toml::node& e, const std::string& name) {
+      const std::int64_t v = as_integer(e, name);
+      if (v < 0 || v > 1000000) fail(name, std::to_string(v), "allowed range [0, 1000000]");
+      out.push_back(static_cast<int>(v));
+    });
+    return out;
+  }
+
+  void reject_unknown_keys() const {
+    if (!table_) return;
+    for (auto&& [k, node] : *table_) {
+      if (!known_.count(std::string(k.str()))) {
+        std::string allowed;
+        for (const auto& name : known_) allowed += (allowed.empty() ? "" : ", ") + name;
+        throw ConfigError("unknown key " + key(std::string(k.str())) + " (keys of [" + name_ +
+                          "]: " + allowed + ")");
+      }
+    }
+  }
+
+ private:
+  static double as_real(const toml::node& node, const std::string& name) {
+    if (node.is_integer()) return static_cast<double>(*node.value<std::int64_t>());
+    if (!node.is_floating_point()) fail(name, describe(node), "expected a number");
+    const double v = *node.value<double>();
+    if (!std::isfinite(v)) fail(name, describe(node), "expected a finite number");
+    return v;
+  }
+  static std::int64_t as_integer(const toml::node& node, const std::string& name) {
+    if (!node.is_integer()) fail(name, describe(node), "expected an integer");
+    return *node.value<std::int64_t>();
+  }
+  template <class F>
+  static void for_each_element(const toml::node& node, const std::string& name, F&& f) {
+    if (const toml::array* array = node.as_array()) {
+      if (array->empty()) fail(name, "[]", "expected a value or a non-empty list");
+      for (std::size_t i = 0; i < array->size(); ++i) f(*array->get(i), name + "[" + std::to_string(i) + "]");
+    } else {
+      f(node, name);
+    }
+  }
+
+  const toml::table* table_;
+  std::string name_;
+  std::set<std::string> known_;
+};
+
+template <class T>
+void check_range(const std::string& key, T value, T low, T high, const std::string& range_text) {
+  if (!(value >= low && value <= high)) {
+    std::ostringstream v;
+    v << value;
+    fail(key, v.str(), "allowed range " + range_text);
+  }
+}
+
+template <class T>
+void check_each(const std::string& key, const std::vector<T>& values, T low, T high,
+                const std::string& range) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    check_range(key + (values.size() > 1 ? "[" + std::to_string(i) + "]" : ""), values[i], low, high, range);
+}
+
+constexpr Real kSqrt3 = 1.7320508075688772;
+
+}  // namespace
+
+RunConfig parse_run_config(const std::string& toml_text, const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& error) {
+    std::ostringstream message;
+    message << source_name << ":" << error.source().begin.line << ":" << error.source().begin.column
+            << ": TOML syntax error: " << error.description();
+    throw ConfigError(message.str());
+  }
+  static const std::set<std::string> sections{"membrane", "proteins", "run", "widom", "output"};
+  for (auto&& [k, node] : root) {
+    const std::string name(k.str());
+    if (!sections.count(name))
+      throw ConfigError("unknown section [" + name + "] (sections: membrane, proteins, run, widom, output)");
+    if (!node.is_table()) throw ConfigError(name + " must be a [section]");
+  }
+  auto table = [&](const char* name) { return root.get_as<toml::table>(name); };
+
+  RunConfig c;
+  c.source_text = toml_text;
+  c.source_name = source_name;
+
+  Section membrane(table("membrane"), "membrane");
+  c.membrane.nx = static_cast<int>(membrane.integer("nx", c.membrane.nx));
+  c.membrane.ny = static_cast<int>(membrane.integer("ny", c.membrane.ny));
+  const bool has_link = membrane.find("link_length") != nullptr;
+  c.membrane.link_length = membrane.reals("link_length", c.membrane.link_length);
+  c.membrane.excess_area = membrane.reals("excess_area", {});
+  c.membrane.kappa = membrane.reals("kappa", c.membrane.kappa);
+  c.membrane.sigma_bare = membrane.reals("sigma_bare", c.membrane.sigma_bare);
+  c.membrane.initial_noise = membrane.real("initial_noise", c.membrane.initial_noise);
+  membrane.reject_unknown_keys();
+
+  Section proteins(table("proteins"), "proteins");
+  c.proteins.c0 = proteins.reals("c0", c.proteins.c0);
+  c.proteins.epsilon2 = proteins.reals("epsilon2", c.proteins.epsilon2);
+  c.proteins.count = proteins.integers("count", c.proteins.count);
+  c.proteins.cutoff = proteins.real("cutoff", c.proteins.cutoff);
+  proteins.reject_unknown_keys();
+
+  Section run(table("run"), "run");
+  c.run.steps = run.integer("steps", c.run.steps);
+  c.run.equilibration_fraction = run.real("equilibration_fraction", c.run.equilibration_fraction);
+  const std::int64_t seed = run.integer("seed", static_cast<std::int64_t>(c.run.seed));
+  c.run.replicas = static_cast<int>(run.integer("replicas", c.run.replicas));
+  c.run.tune_vertex_step = run.boolean("tune_vertex_step", c.run.tune_vertex_step);
+  c.run.vertex_step = run.real("vertex_step", c.run.vertex_step);
+  c.run.energy_check_interval =
+      static_cast<int>(run.integer("energy_check_interval", c.run.energy_check_interval));
+  c.run.max_cells_per_axis = static_cast<int>(run.integer("max_cells_per_axis", c.run.max_cells_per_axis));
+  run.reject_unknown_keys();
+
+  Section widom(table("widom"), "widom");
+  c.widom.interval = static_cast<int>(widom.integer("interval", c.widom.interval));
+  c.widom.insertions = static_cast<int>(widom.integer("insertions", c.widom.insertions));
+  c.widom.curvature_cut = widom.real("curvature_cut", c.widom.curvature_cut);
+  c.widom.histogram_bins = static_cast<int>(widom.integer("histogram_bins", c.widom.histogram_bins));
+  c.widom.histogram_min = widom.real("histogram_min", c.widom.histogram_min);
+  c.widom.histogram_max = widom.real("histogram_max", c.widom.histogram_max);
+  c.widom.block_samples = static_cast<int>(widom.integer("block_samples", c.widom.block_samples));
+  widom.reject_unknown_keys();
+
+  Section output(table("output"), "output");
+  c.output.file = output.string("file", c.output.file);
+  c.output.sample_interval = static_cast<int>(output.integer("sample_interval", c.output.sample_interval));
+  c.output.snapshot_interval =
+      static_cast<int>(output.integer("snapshot_interval", c.output.snapshot_interval));
+  c.output.checkpoint_interval =
+      static_cast<int>(output.integer("checkpoint_interval", c.output.checkpoint_interval));
+  c.output.spectrum_q_max = output.real("spectrum_q_max", c.output.spectrum_q_max);
+  c.output.curvature_bins = static_cast<int>(output.integer("curvature_bins", c.output.curvature_bins));
+  c.output.curvature_min = output.real("curvature_min", c.output.curvature_min);
+  c.output.curvature_max = output.real("curvature_max", c.output.curvature_max);
+  output.reject_unknown_keys();
+
+  // Ranges.
+  check_range("membrane.nx", c.membrane.nx, 3, 4096, "[3, 4096]");
+  check_range("membrane.ny", c.membrane.ny, 4, 4096, "[4, 4096]");
+  if (c.membrane.ny % 2 != 0) fail("membrane.ny", std::to_string(c.membrane.ny), "must be even");
+  if (has_link && !c.membrane.excess_area.empty())
+    throw ConfigError("membrane: give link_length or excess_area, not both");
+  check_each("membrane.link_length", c.membrane.link_length, 1.0 + 1e-9, kSqrt3 - 1e-9, "(1, sqrt(3)) a0");
+  for (std::size_t i = 0; i < c.membrane.excess_area.size(); ++i)
+    link_length_for_excess_area(c.membrane.excess_area[i]);  // throws outside the calibration
+  check_each("membrane.kappa", c.membrane.kappa, 1e-6, 1e6, "(0, 1e6] kT");
+  check_each("membrane.sigma_bare", c.membrane.sigma_bare, -1e3, 1e3, "[-1000, 1000] kT/a0^2");
+  check_range("membrane.initial_noise", c.membrane.initial_noise, 0.0, 0.2, "[0, 0.2] a0");
+  check_each("proteins.c0", c.proteins.c0, -10.0, 10.0, "[-10, 10] 1/a0");
+  check_each("proteins.epsilon2", c.proteins.epsilon2, 1e-3, 1e3, "(0, 1000] a0^2");
+  const int vertices = c.membrane.nx * c.membrane.ny;
+  for (std::size_t i = 0; i < c.proteins.count.size(); ++i) {
+    if (c.proteins.count[i] > vertices) {
+      fail("proteins.count" + (c.proteins.count.size() > 1 ? "[" + std::to_string(i) + "]" : std::string()),
+           std::to_string(c.proteins.count[i]),
+           "more fields than vertices (nx * ny = " + std::to_string(vertices) + ")");
+    }
+  }
+  if (c.proteins.cutoff != 0)
+    check_range("proteins.cutoff", c.proteins.cutoff, 1.0, 1e3, "0 (exact) or [1, 1000] a0");
+  check_range<std::int64_t>("run.steps", c.run.steps, 1, std::int64_t(1) << 50, "[1, 2^50]");
+  check_range("run.equilibration_fraction", c.run.equilibration_fraction, 0.0, 0.99, "[0, 0.99]");
+  if (seed < 0) fail("run.seed", std::to_string(seed), "allowed range [0, 2^63)");
+  c.run.seed = static_cast<std::uint64_t>(seed);
+  check_range("run.replicas", c.run.replicas, 1, 1 << 20, "[1, 2^20]");
+  check_range("run.vertex_step", c.run.vertex_step, 1e-4, 0.5, "[1e-4, 0.5] a0");
+  check_range("run.energy_check_interval", c.run.energy_check_interval, 0, 1 << 30, "[0, 2^30] (0: off)");
+  if (c.run.max_cells_per_axis < 0 || c.run.max_cells_per_axis % 2 != 0)
+    fail("run.max_cells_per_axis", std::to_string(c.run.max_cells_per_axis), "0 or an even number");
+  check_range("widom.interval", c.widom.interval, 1, 1 << 30, "[1, 2^30] steps");
+  check_range("widom.insertions", c.widom.insertions, 0, vertices,
+              "[0, nx * ny = " + std::to_string(vertices) + "] (0: no Widom)");
+  check_range("widom.curvature_cut", c.widom.curvature_cut, -10.0, 10.0, "[-10, 10] 1/a0");
+  check_range("widom.histogram_bins", c.widom.histogram_bins, 1, 100000, "[1, 100000]");
+  if (!(c.widom.histogram_max > c.widom.histogram_min))
+    fail("widom.histogram_max", std::to_string(c.widom.histogram_max), "must exceed widom.histogram_min");
+  check_range("widom.block_samples", c.widom.block_samples, 1, 1 << 30, "[1, 2^30] samples");
+  if (c.output.file.empty()) fail("output.file", "\"\"", "a file name");
+  check_range("output.sample_interval", c.output.sample_interval, 1, 1 << 30, "[1, 2^30] steps");
+  check_range("output.snapshot_interval", c.output.snapshot_interval, 0, 1 << 30,
+              "[0, 2^30] steps (0: none)");
+  check_range("output.checkpoint_interval", c.output.checkpoint_interval, 0, 1 << 30,
+              "[0, 2^30] steps (0: only at the end and on signals)");
+  check_range("output.spectrum_q_max", c.output.spectrum_q_max, 0.0, 10.0, "[0, 10] 1/a0 (0: no spectrum)");
+  check_range("output.curvature_bins", c.output.curvature_bins, 1, 100000, "[1, 100000]");
+  if (!(c.output.curvature_max > c.output.curvature_min))
+    fail("output.curvature_max", std::to_string(c.output.curvature_max), "must exceed output.curvature_min");
+  return c;
+}
+
+RunConfig load_run_config(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError("cannot read config file " + path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_run_config(text.str(), path);
+}
+
+std::vector<SweepPoint> sweep_points(const RunConfig& config) {
+  const bool by_area = !config.membrane.excess_area.empty();
+  const std::vector<Real>& lengths = by_area ? config.membrane.excess_area : config.membrane.link_length;
+  std::vector<SweepPoint> points;
+  for (Real kappa : config.membrane.kappa)
+    for (Real sigma : config.membrane.sigma_bare)
+      for (Real length : lengths)
+        for (Real c0 : config.proteins.c0)
+          for (Real epsilon2 : config.proteins.epsilon2)
+            for (int count : config.proteins.count) {
+              SweepPoint p;
+              p.parameters.kappa = kappa;
+              p.parameters.sigma_bare = sigma;
+              p.parameters.c0 = c0;
+              p.parameters.epsilon2 = epsilon2;
+              p.parameters.field_cutoff = config.proteins.cutoff;
+              p.parameters.link_length = by_area ? link_length_for_excess_area(length) : length;
+              p.excess_area_target = by_area ? length : 0.0;
+              p.protein_count = count;
+              points.push_back(p);
+            }
+  return points;
+}
+
+Real link_length_for_excess_area(Real excess_area) {
+  const auto& table = excess_area_calibration();
+  // Excess area falls with l: the table is sorted by l ascending, A/A_p descending.
+  const Real largest = table.front().excess_area, smallest = table.back().excess_area;
+  if (!(excess_area <= largest && excess_area >= smallest)) {
+    std::ostringstream range;
+    range << "allowed range [" << smallest << ", " << largest
+          << "] (the calibration of docs/validation.md; give link_length for other values)";
+    std::ostringstream v;
+    v << excess_area;
+    fail("membrane.excess_area", v.str(), range.str());
+  }
+  for (std::size_t i = 1; i < table.size(); ++i) {
+    if (excess_area >= table[i].excess_area) {
+      const auto& a = table[i - 1];
+      const auto& b = table[i];
+      const Real t = (excess_area - a.excess_area) / (b.excess_area - a.excess_area);
+      return a.link_length + t * (b.link_length - a.link_length);
+    }
+  }
+  return table.back().link_length;
+}
+
+std::int64_t equilibration_steps(const RunConfig& config) {
+  return static_cast<std::int64_t>(std::llround(config.run.equilibration_fraction * config.run.steps));
+}
+
+}  // namespace memtube

@@ -1,0 +1,120 @@
+#pragma once
+// Thin RAII layer over the HDF5 C API (and its lite API) for the results and snapshot files:
+// contiguous datasets of native numbers and strings, string and number attributes. Every failure
+// throws std::runtime_error naming the file and the object. Internal to host/io.
+#include <hdf5.h>
+#include <hdf5_hl.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace memtube::hdf5 {
+
+template <class T>
+hid_t native_type();
+template <>
+inline hid_t native_type<double>() {
+  return H5T_NATIVE_DOUBLE;
+}
+template <>
+inline hid_t native_type<int>() {
+  return H5T_NATIVE_INT;
+}
+template <>
+inline hid_t native_type<std::int64_t>() {
+  return H5T_NATIVE_INT64;
+}
+template <>
+inline hid_t native_type<std::uint32_t>() {
+  return H5T_NATIVE_UINT32;
+}
+
+// An open file or group; closes it when it goes out of scope.
+class Location {
+ public:
+  Location(hid_t id, std::string path, bool is_file) : id_(id), path_(std::move(path)), is_file_(is_file) {}
+  Location(Location&& other) noexcept
+      : id_(other.id_), path_(std::move(other.path_)), is_file_(other.is_file_) {
+    other.id_ = -1;
+  }
+  Location(const Location&) = delete;
+  Location& operator=(const Location&) = delete;
+  ~Location() {
+    if (id_ >= 0) is_file_ ? H5Fclose(id_) : H5Gclose(id_);
+  }
+
+  static Location create_file(const std::string& path);
+  static Location open_file(const std::string& path);  // read-only
+  Location create_group(const std::string& name) const;
+  Location open_group(const std::string& name) const;
+  bool has(const std::string& name) const;  // a link of that name exists here
+
+  template <class T>
+  void write(const std::string& name, const std::vector<T>& data, const std::vector<hsize_t>& dims) const {
+    hsize_t total = 1;
+    for (hsize_t d : dims) total *= d;
+    if (total != data.size()) fail(name, "size does not match its dimensions");
+    check(H5LTmake_dataset(id_, name.c_str(), static_cast<int>(dims.size()), dims.data(), native_type<T>(),
+                           data.empty() ? nullptr : data.data()),
+          name, "cannot write dataset");
+  }
+  template <class T>
+  void write(const std::string& name, const std::vector<T>& data) const {
+    write(name, data, {static_cast<hsize_t>(data.size())});
+  }
+  void write_string(const std::string& name, const std::string& text) const;
+
+  std::vector<hsize_t> dims(const std::string& name) const;
+  template <class T>
+  std::vector<T> read(const std::string& name) const {
+    hsize_t total = 1;
+    for (hsize_t d : dims(name)) total *= d;
+    std::vector<T> out(total);
+    if (total > 0)
+      check(H5LTread_dataset(id_, name.c_str(), native_type<T>(), out.data()), name, "cannot read");
+    return out;
+  }
+  std::string read_string(const std::string& name) const;
+
+  void set_attribute(const std::string& name, const std::string& value) const;
+  void set_attribute(const std::string& name, double value) const;
+  void set_attribute(const std::string& name, std::int64_t value) const;
+  std::string string_attribute(const std::string& name) const;
+  double real_attribute(const std::string& name) const;
+  std::int64_t integer_attribute(const std::string& name) const;
+
+  hid_t id() const { return id_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  [[noreturn]] void fail(const std::string& name, const std::string& what) const {
+    throw std::runtime_error(path_ + "/" + name + ": " + what);
+  }
+  void check(herr_t status, const std::string& name, const std::string& what) const {
+    if (status < 0) fail(name, what);
+  }
+
+  hid_t id_;
+  std::string path_;
+  bool is_file_;
+};
+
+// Writes through `write` into path + ".tmp", flushes it to disk and renames it over `path`, so a
+// crash at any moment leaves either the old or the new complete file.
+template <class Writer>
+void write_atomically(const std::string& path, Writer&& write);
+void sync_and_rename(const std::string& temporary, const std::string& path);
+
+template <class Writer>
+void write_atomically(const std::string& path, Writer&& write) {
+  const std::string temporary = path + ".tmp";
+  {
+    Location file = Location::create_file(temporary);
+    write(file);
+  }
+  sync_and_rename(temporary, path);
+}
+
+}  // namespace memtube::hdf5

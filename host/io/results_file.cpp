@@ -1,0 +1,502 @@
+#include "memtube/results_file.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "hdf5_io.hpp"
+
+namespace memtube {
+
+using hdf5::Location;
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+const WidomEstimate& estimate_of(const WidomAccumulator& a, int slot) {
+  if (slot == 0) return a.overall;
+  if (slot == 1) return a.planar;
+  if (slot == 2) return a.tubular;
+  return a.by_curvature[slot - 3];
+}
+WidomEstimate& estimate_of(WidomAccumulator& a, int slot) {
+  return const_cast<WidomEstimate&>(estimate_of(static_cast<const WidomAccumulator&>(a), slot));
+}
+
+// Raw accumulator state (exactly what resuming needs): five arrays over (accumulators, slots).
+struct RawEstimates {
+  std::vector<double> log_max, scaled_sum, squared_log_max, squared_scaled_sum;
+  std::vector<std::int64_t> insertions;
+
+  void append(const WidomEstimate& e) {
+    log_max.push_back(e.weights.max());
+    scaled_sum.push_back(e.weights.scaled_sum());
+    squared_log_max.push_back(e.squared_weights.max());
+    squared_scaled_sum.push_back(e.squared_weights.scaled_sum());
+    insertions.push_back(e.insertions);
+  }
+  WidomEstimate at(std::size_t i) const {
+    WidomEstimate e;
+    e.weights = LogSumExp::from_parts(log_max[i], scaled_sum[i]);
+    e.squared_weights = LogSumExp::from_parts(squared_log_max[i], squared_scaled_sum[i]);
+    e.insertions = insertions[i];
+    return e;
+  }
+  void write(const Location& g, const std::vector<hsize_t>& dims) const {
+    g.write("log_weight_max", log_max, dims);
+    g.write("scaled_weight_sum", scaled_sum, dims);
+    g.write("log_squared_weight_max", squared_log_max, dims);
+    g.write("scaled_squared_weight_sum", squared_scaled_sum, dims);
+    g.write("insertions", insertions, dims);
+  }
+  static RawEstimates read(const Location& g) {
+    return {g.read<double>("log_weight_max"), g.read<double>("scaled_weight_sum"),
+            g.read<double>("log_squared_weight_max"), g.read<double>("scaled_squared_weight_sum"),
+            g.read<std::int64_t>("insertions")};
+  }
+};
+
+template <class T, class F>
+std::vector<T> column(const std::vector<ReplicaInfo>& replicas, F&& f) {
+  std::vector<T> out;
+  for (const auto& r : replicas) out.push_back(static_cast<T>(f(r)));
+  return out;
+}
+
+double mean_of(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? std::nan("") : s / v.size();
+}
+double std_of(const std::vector<double>& v) {
+  if (v.size() < 2) return std::nan("");
+  const double m = mean_of(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / (v.size() - 1));
+}
+
+void write_widom(const Location& file, const RunRecord& record) {
+  const Location g = file.create_group("widom");
+  const WidomSettings& s = record.widom_settings;
+  g.set_attribute("interval", std::int64_t(s.interval));
+  g.set_attribute("insertions_per_sample", std::int64_t(s.insertions));
+  g.set_attribute("curvature_cut", s.curvature_cut);
+  g.set_attribute("block_samples", std::int64_t(s.block_samples));
+  g.set_attribute("samples", record.widom_samples);
+  const hsize_t R = record.widom.size(), slots = 3 + s.histogram_bins;
+  std::vector<double> edges;
+  for (int b = 0; b <= s.histogram_bins; ++b)
+    edges.push_back(s.histogram_min + (s.histogram_max - s.histogram_min) * b / s.histogram_bins);
+  g.write("curvature_edges", edges);
+
+  RawEstimates total, current, blocks;
+  for (const auto& w : record.widom) {
+    for (hsize_t k = 0; k < slots; ++k) total.append(estimate_of(w.total, k));
+    for (int k = 0; k < 3; ++k) current.append(estimate_of(w.current_block, k));
+  }
+  const hsize_t block_count = R > 0 ? record.widom.front().blocks.size() : 0;
+  for (hsize_t b = 0; b < block_count; ++b)
+    for (const auto& w : record.widom)
+      for (int k = 0; k < 3; ++k) blocks.append(estimate_of(w.blocks[b], k));
+  total.write(g.create_group("accumulators"), {R, slots});
+  current.write(g.create_group("current_block"), {R, 3});
+  blocks.write(g.create_group("blocks"), {block_count, R, 3});
+
+  // Derived estimates per replica and per point.
+  const char* names[3] = {"ex", "p", "t"};
+  std::vector<double> by_curvature;
+  for (const auto& w : record.widom)
+    for (int b = 0; b < s.histogram_bins; ++b)
+      by_curvature.push_back(w.total.by_curvature[b].excess_chemical_potential());
+  g.write("mu_by_curvature", by_curvature, {R, hsize_t(s.histogram_bins)});
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> mu, error, ess;
+    std::vector<std::int64_t> insertions;
+    std::vector<std::vector<double>> per_point(record.point_count);
+    for (std::size_t r = 0; r < R; ++r) {
+      const WidomSummary summary = summarize_widom(record.widom[r], static_cast<WidomKind>(k));
+      mu.push_back(summary.mu);
+      error.push_back(summary.block_error);
+      ess.push_back(summary.effective_sample_size);
+      insertions.push_back(summary.insertions);
+      if (std::isfinite(summary.mu)) per_point[record.replicas[r].point].push_back(summary.mu);
+    }
+    const std::string n = names[k];
+    g.write("mu_" + n, mu);
+    g.write("mu_" + n + "_block_error", error);
+    g.write("ess_" + n, ess);
+    g.write("insertions_" + n, insertions);
+    std::vector<double> point_mean, point_std;
+    for (const auto& values : per_point) {
+      point_mean.push_back(mean_of(values));
+      point_std.push_back(std_of(values));
+    }
+    g.write("point_mu_" + n + "_mean", point_mean);
+    g.write("point_mu_" + n + "_std", point_std);
+  }
+}
+
+void read_widom(const Location& file, RunRecord& record) {
+  const Location g = file.open_group("widom");
+  WidomSettings& s = record.widom_settings;
+  s.interval = static_cast<int>(g.integer_attribute("interval"));
+  s.insertions = static_cast<int>(g.integer_attribute("insertions_per_sample"));
+  s.curvature_cut = g.real_attribute("curvature_cut");
+  s.block_samples = static_cast<int>(g.integer_attribute("block_samples"));
+  record.widom_samples = g.integer_attribute("samples");
+  const auto edges = g.read<double>("curvature_edges");
+  s.histogram_bins = static_cast<int>(edges.size()) - 1;
+  s.histogram_min = edges.front();
+  s.histogram_max = edges.back();
+  const std::size_t R = record.replicas.size(), slots = 3 + s.histogram_bins;
+  const RawEstimates total = RawEstimates::read(g.open_group("accumulators"));
+  const RawEstimates current = RawEstimates::read(g.open_group("current_block"));
+  const Location blocks_group = g.open_group("blocks");
+  const RawEstimates blocks = RawEstimates::read(blocks_group);
+  const std::size_t block_count = blocks_group.dims("insertions")[0];
+  record.widom.assign(R, WidomRecord{WidomAccumulator(s), {}, WidomAccumulator(s)});
+  for (std::size_t r = 0; r < R; ++r) {
+    auto& w = record.widom[r];
+    for (std::size_t k = 0; k < slots; ++k) estimate_of(w.total, k) = total.at(r * slots + k);
+    for (int k = 0; k < 3; ++k) estimate_of(w.current_block, k) = current.at(r * 3 + k);
+    for (std::size_t b = 0; b < block_count; ++b) {
+      WidomAccumulator block(s);
+      for (int k = 0; k < 3; ++k) estimate_of(block, k) = blocks.at((b * R + r) * 3 + k);
+      w.blocks.push_back(block);
+    }
+  }
+}
+
+void write_spectrum(const Location& file, const RunRecord& record) {
+  const Location g = file.create_group("spectrum");
+  g.set_attribute("q_max", record.spectrum_q_max);
+  std::vector<std::int64_t> offsets{0}, frames;
+  std::vector<int> n, m;
+  std::vector<double> qx, qy, q, hh, h_h0, h0h0, hh_sum, h_h0_sum, h0h0_sum;
+  for (const auto& s : record.spectrum) {
+    offsets.push_back(offsets.back() + static_cast<std::int64_t>(s.q.size()));
+    frames.push_back(s.frames);
+    for (std::size_t i = 0; i < s.q.size(); ++i) {
+      n.push_back(s.q[i].n);
+      m.push_back(s.q[i].m);
+      qx.push_back(s.q[i].qx);
+      qy.push_back(s.q[i].qy);
+      q.push_back(s.q[i].q);
+      hh_sum.push_back(s.hh[i]);
+      h_h0_sum.push_back(s.h_h0[i]);
+      h0h0_sum.push_back(s.h0h0[i]);
+      const double f = s.frames > 0 ? 1.0 / s.frames : std::nan("");
+      hh.push_back(s.hh[i] * f);
+      h_h0.push_back(s.h_h0[i] * f);
+      h0h0.push_back(s.h0h0[i] * f);
+    }
+  }
+  g.write("offsets", offsets);
+  g.write("frames", frames);
+  g.write("n", n);
+  g.write("m", m);
+  g.write("qx", qx);
+  g.write("qy", qy);
+  g.write("q", q);
+  g.write("hh", hh);
+  g.write("h_h0", h_h0);
+  g.write("h0h0", h0h0);
+  g.write("hh_sum", hh_sum);
+  g.write("h_h0_sum", h_h0_sum);
+  g.write("h0h0_sum", h0h0_sum);
+}
+
+void read_spectrum(const Location& file, RunRecord& record) {
+  const Location g = file.open_group("spectrum");
+  record.spectrum_q_max = g.real_attribute("q_max");
+  const auto offsets = g.read<std::int64_t>("offsets");
+  const auto frames = g.read<std::int64_t>("frames");
+  const auto n = g.read<int>("n"), m = g.read<int>("m");
+  const auto qx = g.read<double>("qx"), qy = g.read<double>("qy"), q = g.read<double>("q");
+  const auto hh = g.read<double>("hh_sum"), h_h0 = g.read<double>("h_h0_sum"),
+             h0h0 = g.read<double>("h0h0_sum");
+  record.spectrum.clear();
+  for (std::size_t r = 0; r + 1 < offsets.size(); ++r) {
+    SpectrumAccumulator s;
+    s.frames = frames[r];
+    for (auto i = offsets[r]; i < offsets[r + 1]; ++i) {
+      s.q.push_back({n[i], m[i], qx[i], qy[i], q[i]});
+      s.hh.push_back(hh[i]);
+      s.h_h0.push_back(h_h0[i]);
+      s.h0h0.push_back(h0h0[i]);
+    }
+    record.spectrum.push_back(std::move(s));
+  }
+}
+
+std::string join_lines(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) out += l + "\n";
+  return out;
+}
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) out.push_back(line);
+  return out;
+}
+
+}  // namespace
+
+WidomSummary summarize_widom(const WidomRecord& record, WidomKind kind) {
+  const int slot = static_cast<int>(kind);
+  const WidomEstimate& e = estimate_of(record.total, slot);
+  WidomSummary s;
+  s.mu = e.excess_chemical_potential();
+  s.effective_sample_size = e.effective_sample_size();
+  s.insertions = e.insertions;
+  std::vector<double> block_mu;
+  for (const auto& b : record.blocks) {
+    const double mu = estimate_of(b, slot).excess_chemical_potential();
+    if (std::isfinite(mu)) block_mu.push_back(mu);
+  }
+  s.block_error = block_mu.size() >= 2 ? std_of(block_mu) / std::sqrt(double(block_mu.size())) : std::nan("");
+  return s;
+}
+
+void write_results_file(const std::string& path, const RunRecord& record) {
+  hdf5::write_atomically(path, [&](const Location& file) {
+    file.set_attribute("format", record.format);
+    file.set_attribute("format_version", std::int64_t(record.format_version));
+    file.set_attribute("code_version", record.code_version);
+    file.set_attribute("config_name", record.config_name);
+    file.set_attribute("seed", static_cast<std::int64_t>(record.seed));
+    file.set_attribute("total_steps", record.total_steps);
+    file.set_attribute("equilibration_steps", record.equilibration_steps);
+    file.set_attribute("status", record.status);
+    file.set_attribute("message", record.message);
+    file.set_attribute("point_count", std::int64_t(record.point_count));
+    file.write_string("config", record.config_text);
+
+    {
+      const Location g = file.create_group("replicas");
+      const auto& rs = record.replicas;
+      g.write("point", column<int>(rs, [](auto& r) { return r.point; }));
+      g.write("replica_in_point", column<int>(rs, [](auto& r) { return r.replica_in_point; }));
+      g.write("replica_id", column<std::uint32_t>(rs, [](auto& r) { return r.replica_id; }));
+      g.write("kappa", column<double>(rs, [](auto& r) { return r.parameters.kappa; }));
+      g.write("sigma_bare", column<double>(rs, [](auto& r) { return r.parameters.sigma_bare; }));
+      g.write("c0", column<double>(rs, [](auto& r) { return r.parameters.c0; }));
+      g.write("epsilon2", column<double>(rs, [](auto& r) { return r.parameters.epsilon2; }));
+      g.write("field_cutoff", column<double>(rs, [](auto& r) { return r.parameters.field_cutoff; }));
+      g.write("link_length", column<double>(rs, [](auto& r) { return r.parameters.link_length; }));
+      g.write("n_p", column<int>(rs, [](auto& r) { return r.protein_count; }));
+      g.write("excess_area_target", column<double>(rs, [](auto& r) { return r.excess_area_target; }));
+      g.write("box_x", column<double>(rs, [](auto& r) { return r.box_x; }));
+      g.write("box_y", column<double>(rs, [](auto& r) { return r.box_y; }));
+      g.write("projected_area", column<double>(rs, [](auto& r) { return r.box_x * r.box_y; }));
+    }
+    {
+      const Location g = file.create_group("series");
+      const auto& s = record.series;
+      const std::vector<hsize_t> dims{s.samples(), record.replicas.size()};
+      g.write("step", s.step);
+      g.write("production", s.production);
+      g.write("energy", s.energy, dims);
+      g.write("area", s.area, dims);
+      g.write("excess_area", s.excess_area, dims);
+      g.write("vertex_acceptance", s.vertex_acceptance, dims);
+      g.write("flip_acceptance", s.flip_acceptance, dims);
+      g.write("exchange_acceptance", s.exchange_acceptance, dims);
+      g.write("vertex_step", s.vertex_step, dims);
+    }
+    {
+      const Location g = file.create_group("curvature_histogram");
+      std::vector<double> edges, density;
+      for (int b = 0; b <= record.curvature_bins; ++b)
+        edges.push_back(record.curvature_min +
+                        (record.curvature_max - record.curvature_min) * b / record.curvature_bins);
+      const double width = (record.curvature_max - record.curvature_min) / record.curvature_bins;
+      for (std::size_t r = 0; r < record.replicas.size(); ++r) {
+        std::int64_t total = record.curvature_outside[2 * r] + record.curvature_outside[2 * r + 1];
+        for (int b = 0; b < record.curvature_bins; ++b)
+          total += record.curvature_counts[r * record.curvature_bins + b];
+        for (int b = 0; b < record.curvature_bins; ++b)
+          density.push_back(
+              total > 0 ? record.curvature_counts[r * record.curvature_bins + b] / (total * width) : 0.0);
+      }
+      const std::vector<hsize_t> dims{record.replicas.size(), hsize_t(record.curvature_bins)};
+      g.write("edges", edges);
+      g.write("counts", record.curvature_counts, dims);
+      g.write("outside", record.curvature_outside, {record.replicas.size(), 2});
+      g.write("density", density, dims);
+    }
+    write_widom(file, record);
+    write_spectrum(file, record);
+    {
+      const Location g = file.create_group("snapshots");
+      g.write("step", record.snapshot_steps);
+      g.write_string("files", join_lines(record.snapshot_files));
+    }
+    {
+      const Location g = file.create_group("checkpoint");
+      const ChainState& c = record.chain;
+      const hsize_t R = c.replica_count, N = c.vertex_count;
+      g.set_attribute("step", c.step);
+      g.write_string("move_counter_names", join_lines(record.move_counter_names));
+      const hsize_t counters = record.move_counter_names.size();
+      g.write("positions", c.positions, {R, N, 3});
+      g.write("neighbors", c.neighbors, {R, N, hsize_t(kMaxDegree)});
+      g.write("protein_vertex", c.protein_vertex, {R, hsize_t(c.max_proteins)});
+      g.write("protein_count", c.protein_count);
+      g.write("vertex_step", c.vertex_step);
+      g.write("move_counts", c.move_counts, {R, counters});
+      g.write("window_counts", c.window_counts, {R, counters});
+      g.write("sample_counts", c.sample_counts, {R, counters});
+    }
+  });
+}
+
+RunRecord read_results_file(const std::string& path) {
+  const Location file = Location::open_file(path);
+  RunRecord record;
+  if (!file.has("checkpoint") || !file.has("replicas"))
+    throw std::runtime_error(path + " is not a memtube results file (no replicas/ or checkpoint/ group)");
+  record.format = file.string_attribute("format");
+  if (record.format != "memtube-results") throw std::runtime_error(path + " is not a memtube results file");
+  record.format_version = static_cast<int>(file.integer_attribute("format_version"));
+  if (record.format_version != 1)
+    throw std::runtime_error(path + ": results format version " + std::to_string(record.format_version) +
+                             " is not supported (this memtube reads version 1)");
+  record.code_version = file.string_attribute("code_version");
+  record.config_name = file.string_attribute("config_name");
+  record.seed = static_cast<std::uint64_t>(file.integer_attribute("seed"));
+  record.total_steps = file.integer_attribute("total_steps");
+  record.equilibration_steps = file.integer_attribute("equilibration_steps");
+  record.status = file.string_attribute("status");
+  record.message = file.string_attribute("message");
+  record.point_count = static_cast<int>(file.integer_attribute("point_count"));
+  record.config_text = file.read_string("config");
+  {
+    const Location g = file.open_group("replicas");
+    const auto point = g.read<int>("point"), in_point = g.read<int>("replica_in_point"),
+               n_p = g.read<int>("n_p");
+    const auto id = g.read<std::uint32_t>("replica_id");
+    const auto kappa = g.read<double>("kappa"), sigma = g.read<double>("sigma_bare"),
+               c0 = g.read<double>("c0"), eps2 = g.read<double>("epsilon2"),
+               cutoff = g.read<double>("field_cutoff"), link = g.read<double>("link_length"),
+               target = g.read<double>("excess_area_target"), bx = g.read<double>("box_x"),
+               by = g.read<double>("box_y");
+    for (std::size_t r = 0; r < point.size(); ++r) {
+      ReplicaInfo info;
+      info.point = point[r];
+      info.replica_in_point = in_point[r];
+      info.replica_id = id[r];
+      info.parameters = {kappa[r], sigma[r], c0[r], eps2[r], cutoff[r], link[r]};
+      info.protein_count = n_p[r];
+      info.excess_area_target = target[r];
+      info.box_x = bx[r];
+      info.box_y = by[r];
+      record.replicas.push_back(info);
+    }
+  }
+  {
+    const Location g = file.open_group("series");
+    auto& s = record.series;
+    s.step = g.read<std::int64_t>("step");
+    s.production = g.read<int>("production");
+    s.energy = g.read<double>("energy");
+    s.area = g.read<double>("area");
+    s.excess_area = g.read<double>("excess_area");
+    s.vertex_acceptance = g.read<double>("vertex_acceptance");
+    s.flip_acceptance = g.read<double>("flip_acceptance");
+    s.exchange_acceptance = g.read<double>("exchange_acceptance");
+    s.vertex_step = g.read<double>("vertex_step");
+  }
+  {
+    const Location g = file.open_group("curvature_histogram");
+    const auto edges = g.read<double>("edges");
+    record.curvature_bins = static_cast<int>(edges.size()) - 1;
+    record.curvature_min = edges.front();
+    record.curvature_max = edges.back();
+    record.curvature_counts = g.read<std::int64_t>("counts");
+    record.curvature_outside = g.read<std::int64_t>("outside");
+  }
+  read_widom(file, record);
+  read_spectrum(file, record);
+  {
+    const Location g = file.open_group("snapshots");
+    record.snapshot_steps = g.read<std::int64_t>("step");
+    record.snapshot_files = split_lines(g.read_string("files"));
+  }
+  {
+    const Location g = file.open_group("checkpoint");
+    ChainState& c = record.chain;
+    c.step = g.integer_attribute("step");
+    record.move_counter_names = split_lines(g.read_string("move_counter_names"));
+    const auto dims = g.dims("positions");
+    c.replica_count = static_cast<int>(dims[0]);
+    c.vertex_count = static_cast<int>(dims[1]);
+    c.max_proteins = static_cast<int>(g.dims("protein_vertex")[1]);
+    c.positions = g.read<double>("positions");
+    c.neighbors = g.read<int>("neighbors");
+    c.protein_vertex = g.read<int>("protein_vertex");
+    c.protein_count = g.read<int>("protein_count");
+    c.vertex_step = g.read<double>("vertex_step");
+    c.move_counts = g.read<std::int64_t>("move_counts");
+    c.window_counts = g.read<std::int64_t>("window_counts");
+    c.sample_counts = g.read<std::int64_t>("sample_counts");
+  }
+  return record;
+}
+
+std::string describe_results_file(const std::string& path) {
+  const RunRecord r = read_results_file(path);
+  std::ostringstream out;
+  out << path << ": memtube results (format " << r.format_version << "), written by " << r.code_version
+      << "\n"
+      << "  config: " << r.config_name << ", seed " << r.seed << "\n"
+      << "  status: " << r.status << (r.message.empty() ? "" : " (" + r.message + ")") << "\n"
+      << "  progress: step " << r.chain.step << " of " << r.total_steps << " (equilibration "
+      << r.equilibration_steps << ")\n"
+      << "  " << r.point_count << " sweep points x replicas = " << r.replicas.size() << " replicas of "
+      << r.chain.vertex_count << " vertices\n"
+      << "  series: " << r.series.samples() << " samples; Widom: " << r.widom_samples
+      << " samples; snapshots: " << r.snapshot_steps.size() << "\n";
+  out << "  point  kappa   c0     eps2   l      n_p   A/A_p          mu_ex (mean +- std over replicas)\n";
+  for (int p = 0; p < r.point_count; ++p) {
+    std::vector<double> mus, areas;
+    const ReplicaInfo* first = nullptr;
+    for (std::size_t k = 0; k < r.replicas.size(); ++k) {
+      if (r.replicas[k].point != p) continue;
+      if (!first) first = &r.replicas[k];
+      const double mu = summarize_widom(r.widom[k], WidomKind::overall).mu;
+      if (std::isfinite(mu)) mus.push_back(mu);
+      double sum = 0;
+      int n = 0;
+      for (std::size_t s = 0; s < r.series.samples(); ++s)
+        if (r.series.production[s]) {
+          sum += r.series.excess_area[s * r.replicas.size() + k];
+          ++n;
+        }
+      if (n > 0) areas.push_back(sum / n);
+    }
+    if (!first) continue;
+    char line[256];
+    std::snprintf(line, sizeof line, "  %5d  %5.1f  %5.2f  %5.2f  %5.3f  %4d  %-13s  ", p,
+                  first->parameters.kappa, first->parameters.c0, first->parameters.epsilon2,
+                  first->parameters.link_length, first->protein_count,
+                  areas.empty() ? "-" : std::to_string(mean_of(areas)).substr(0, 6).c_str());
+    out << line;
+    if (mus.empty()) {
+      out << "-\n";
+    } else {
+      out << mean_of(mus);
+      if (mus.size() > 1) out << " +- " << std_of(mus);
+      out << "\n";
+    }
+  }
+  return out.str();
+}
+
+}  // namespace memtube

@@ -1,0 +1,541 @@
+#include "memtube/run_driver.hpp"
+
+#include <Kokkos_Core.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <memory>
+#include <ostream>
+#include <sstream>
+
+#include "memtube/geometry.hpp"
+#include "memtube/lattice.hpp"
+#include "memtube/results_file.hpp"
+#include "memtube/runtime.hpp"
+#include "memtube/sampler.hpp"
+#include "memtube/snapshot_file.hpp"
+#include "memtube/widom_insertion.hpp"
+
+namespace memtube {
+
+namespace {
+
+volatile std::sig_atomic_t stop_requested = 0;
+
+using Exec = Kokkos::DefaultExecutionSpace;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// SplitMix64: a fixed, platform-independent stream for the initial conditions.
+std::uint64_t split_mix(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+const std::vector<std::string>& move_counter_names() {
+  static const std::vector<std::string> names{"vertex_attempts",   "vertex_accepts",     "flip_attempts",
+                                              "flip_accepts",      "host_move_attempts", "host_move_accepts",
+                                              "exchange_attempts", "exchange_accepts",   "bucket_overflows",
+                                              "vertex_cell_exits", "flip_cell_exits"};
+  return names;
+}
+
+std::int64_t next_multiple(std::int64_t step, std::int64_t interval) {
+  return interval > 0 ? (step / interval + 1) * interval : std::numeric_limits<std::int64_t>::max();
+}
+
+SamplerSettings sampler_settings(const RunConfig& c) {
+  SamplerSettings s;
+  s.seed = c.run.seed;
+  s.vertex_step = c.run.vertex_step;
+  s.energy_check_interval = c.run.energy_check_interval;
+  s.max_cells_per_axis = c.run.max_cells_per_axis;
+  return s;
+}
+
+// The replica table and starting configurations of a fresh run: replica id = point * replicas + k
+// keys the lattice noise, the protein placement and every random number of the chain.
+std::vector<ReplicaSetup> fresh_replicas(const RunConfig& c, const std::vector<SweepPoint>& points,
+                                         std::vector<ReplicaInfo>& infos) {
+  std::vector<ReplicaSetup> setups;
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    for (int k = 0; k < c.run.replicas; ++k) {
+      const std::uint32_t id = static_cast<std::uint32_t>(p * c.run.replicas + k);
+      std::uint64_t stream = c.run.seed ^ (0xD1B54A32D192ED03ull * (id + 1));
+      LatticeSpec spec;
+      spec.nx = c.membrane.nx;
+      spec.ny = c.membrane.ny;
+      spec.link_length = points[p].parameters.link_length;
+      spec.z_noise = c.membrane.initial_noise;
+      spec.seed = split_mix(stream);
+      ReplicaSetup setup{build_hexagonal_lattice(spec), points[p].parameters, {}, id};
+      // Distinct random host vertices (partial Fisher-Yates).
+      std::vector<int> sites(setup.mesh.vertex_count());
+      for (std::size_t v = 0; v < sites.size(); ++v) sites[v] = static_cast<int>(v);
+      for (int f = 0; f < points[p].protein_count; ++f) {
+        const std::size_t j = f + split_mix(stream) % (sites.size() - f);
+        std::swap(sites[f], sites[j]);
+        setup.protein_vertices.push_back(sites[f]);
+      }
+      ReplicaInfo info;
+      info.point = static_cast<int>(p);
+      info.replica_in_point = k;
+      info.replica_id = id;
+      info.parameters = points[p].parameters;
+      info.protein_count = points[p].protein_count;
+      info.excess_area_target = points[p].excess_area_target;
+      info.box_x = setup.mesh.box.length[0];
+      info.box_y = setup.mesh.box.length[1];
+      infos.push_back(info);
+      setups.push_back(std::move(setup));
+    }
+  }
+  return setups;
+}
+
+// Replicas as the checkpoint left them.
+std::vector<ReplicaSetup> checkpointed_replicas(const RunRecord& record) {
+  const ChainState& c = record.chain;
+  if (c.replica_count != static_cast<int>(record.replicas.size()))
+    throw std::runtime_error("checkpoint and replica table disagree on the replica count");
+  std::vector<ReplicaSetup> setups;
+  for (int r = 0; r < c.replica_count; ++r) {
+    const ReplicaInfo& info = record.replicas[r];
+    ReplicaSetup setup;
+    setup.parameters = info.parameters;
+    setup.replica_id = info.replica_id;
+    setup.mesh.box.length = {info.box_x, info.box_y};
+    setup.mesh.box.periodic = {true, true};
+    for (int v = 0; v < c.vertex_count; ++v) {
+      const std::size_t i = static_cast<std::size_t>(r) * c.vertex_count + v;
+      setup.mesh.positions.push_back({c.positions[3 * i], c.positions[3 * i + 1], c.positions[3 * i + 2]});
+      std::vector<int> ring;
+      for (int k = 0; k < kMaxDegree && c.neighbors[i * kMaxDegree + k] >= 0; ++k)
+        ring.push_back(c.neighbors[i * kMaxDegree + k]);
+      setup.mesh.rings.push_back(std::move(ring));
+    }
+    for (int p = 0; p < c.protein_count[r]; ++p)
+      setup.protein_vertices.push_back(c.protein_vertex[r * c.max_proteins + p]);
+    setups.push_back(std::move(setup));
+  }
+  return setups;
+}
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  std::ostringstream out;
+  if (s >= 3600)
+    out << s / 3600 << "h" << std::setw(2) << std::setfill('0') << (s % 3600) / 60 << "m";
+  else if (s >= 60)
+    out << s / 60 << "m" << std::setw(2) << std::setfill('0') << s % 60 << "s";
+  else
+    out << s << "s";
+  return out.str();
+}
+
+class Run {
+ public:
+  Run(const RunConfig& config, const RunOptions& options)
+      : config_(config),
+        options_(options),
+        path_(options.output_file.empty() ? config.output.file : options.output_file) {}
+
+  RunSummary execute();
+
+ private:
+  void start_fresh(const std::vector<ReplicaSetup>& setups);
+  void log(const std::string& line) const {
+    if (options_.log) *options_.log << line << "\n" << std::flush;
+  }
+  void progress(std::int64_t step, bool force);
+  void tune(std::int64_t step);
+  void observe(std::int64_t step);
+  void widom(std::int64_t step);
+  void snapshot(std::int64_t step);
+  void checkpoint(std::int64_t step, const std::string& status, const std::string& message = "");
+  void capture_chain(std::int64_t step);
+  bool production(std::int64_t step) const { return step > record_.equilibration_steps; }
+  std::vector<std::int64_t> counts() const { return sampler_->statistics().counts; }
+
+  const RunConfig& config_;
+  const RunOptions& options_;
+  std::string path_;
+  Exec exec_;
+  RunRecord record_;
+  std::unique_ptr<Sampler<Exec>> sampler_;
+  std::int64_t tune_end_ = 0;
+  RunSummary summary_;
+  Clock::time_point started_, last_progress_;
+  std::int64_t progress_first_step_ = 0, last_progress_step_ = -1;
+};
+
+void Run::start_fresh(const std::vector<ReplicaSetup>& setups) {
+  record_.code_version = version_string();
+  record_.config_text = config_.source_text;
+  record_.config_name = config_.source_name;
+  record_.seed = config_.run.seed;
+  record_.total_steps = config_.run.steps;
+  record_.equilibration_steps = equilibration_steps(config_);
+  record_.move_counter_names = move_counter_names();
+  const std::size_t R = record_.replicas.size();
+  record_.curvature_bins = config_.output.curvature_bins;
+  record_.curvature_min = config_.output.curvature_min;
+  record_.curvature_max = config_.output.curvature_max;
+  record_.curvature_counts.assign(R * config_.output.curvature_bins, 0);
+  record_.curvature_outside.assign(R * 2, 0);
+  record_.widom_settings = config_.widom;
+  record_.widom.assign(R, WidomRecord{WidomAccumulator(config_.widom), {}, WidomAccumulator(config_.widom)});
+  record_.spectrum_q_max = config_.output.spectrum_q_max;
+  for (const auto& s : setups) {
+    record_.spectrum.push_back(config_.output.spectrum_q_max > 0
+                                   ? SpectrumAccumulator(s.mesh.box, config_.output.spectrum_q_max)
+                                   : SpectrumAccumulator());
+  }
+}
+
+void Run::progress(std::int64_t step, bool force) {
+  if (!options_.log) return;
+  const double since = std::chrono::duration<double>(Clock::now() - last_progress_).count();
+  // Terminals get a line rewritten every second; logs a line per 10% of the run.
+  const std::int64_t total = record_.total_steps;
+  const bool tenth = total >= 10 && step % std::max<std::int64_t>(1, total / 10) == 0;
+  if (!force && !(options_.progress ? since >= 1.0 : tenth)) return;
+  if (step == last_progress_step_) return;
+  last_progress_step_ = step;
+  last_progress_ = Clock::now();
+  const double elapsed = seconds_since(started_);
+  const double rate = elapsed > 0 ? (step - progress_first_step_) / elapsed : 0;
+  const double moves = rate * summary_.replicas * summary_.vertices;
+  std::ostringstream line;
+  line << "step " << step << "/" << total << " (" << std::fixed << std::setprecision(1)
+       << 100.0 * step / total << "%)  " << std::setprecision(1) << rate << " steps/s  " << std::scientific
+       << std::setprecision(2) << moves << " vertex moves/s  ETA "
+       << format_duration(rate > 0 ? (total - step) / rate : NAN);
+  if (options_.progress) {
+    *options_.log << "\r" << line.str() << "   " << std::flush;
+  } else {
+    *options_.log << line.str() << "\n" << std::flush;
+  }
+}
+
+// First half of equilibration: every 100 steps, scale delta towards 30-50% vertex acceptance.
+void Run::tune(std::int64_t step) {
+  constexpr std::int64_t window = 100;
+  if (step > tune_end_ || step % window != 0) return;
+  const auto now = counts();
+  auto& before = record_.chain.window_counts;
+  std::vector<Real> deltas = sampler_->vertex_steps();
+  for (std::size_t r = 0; r < deltas.size(); ++r) {
+    const std::size_t base = r * move_counter_count;
+    const auto tried = now[base + vertex_attempts] - before[base + vertex_attempts];
+    const auto taken = now[base + vertex_accepts] - before[base + vertex_accepts];
+    if (tried == 0) continue;
+    const double acceptance = static_cast<double>(taken) / tried;
+    if (acceptance < 0.3) deltas[r] *= 0.9;
+    if (acceptance > 0.5) deltas[r] = std::min(1.1 * deltas[r], 0.5);
+  }
+  sampler_->set_vertex_steps(deltas);
+  before = now;
+}
+
+void Run::observe(std::int64_t step) {
+  const auto& batch = sampler_->batch();
+  sum_replica_energies(exec_, batch);
+  const HostGeometry g = download_geometry(exec_, batch);
+  const int R = g.replica_count, N = g.vertex_count;
+  const auto now = counts();
+  auto& before = record_.chain.sample_counts;
+  const std::vector<Real> deltas = sampler_->vertex_steps();
+  auto& s = record_.series;
+  s.step.push_back(step);
+  s.production.push_back(production(step) ? 1 : 0);
+  const bool in_production = production(step);
+  auto ratio = [&](int r, MoveCounter attempts) {
+    const std::size_t base = static_cast<std::size_t>(r) * move_counter_count;
+    const auto tried = now[base + attempts] - before[base + attempts];
+    const auto taken = now[base + attempts + 1] - before[base + attempts + 1];
+    return tried > 0 ? static_cast<double>(taken) / tried : 0.0;
+  };
+  const Real width = (record_.curvature_max - record_.curvature_min) / record_.curvature_bins;
+  for (int r = 0; r < R; ++r) {
+    const Real energy = g.total_energy[r];
+    if (!std::isfinite(energy))
+      throw RunFailure("replica " + std::to_string(r) + ": energy is not finite at step " +
+                       std::to_string(step));
+    Real area = 0;
+    for (int v = 0; v < N; ++v) area += g.vertex_area[r * N + v];
+    const ReplicaInfo& info = record_.replicas[r];
+    s.energy.push_back(energy);
+    s.area.push_back(area);
+    s.excess_area.push_back(area / (info.box_x * info.box_y));
+    s.vertex_acceptance.push_back(ratio(r, vertex_attempts));
+    s.flip_acceptance.push_back(ratio(r, flip_attempts));
+    s.exchange_acceptance.push_back(ratio(r, exchange_attempts));
+    s.vertex_step.push_back(deltas[r]);
+    if (!in_production) continue;
+    for (int v = 0; v < N; ++v) {
+      const Real h = g.mean_curvature[r * N + v];
+      const Real x = (h - record_.curvature_min) / width;
+      if (x < 0) {
+        ++record_.curvature_outside[2 * r];
+      } else if (x >= record_.curvature_bins) {
+        ++record_.curvature_outside[2 * r + 1];
+      } else {
+        ++record_
+              .curvature_counts[static_cast<std::size_t>(r) * record_.curvature_bins + static_cast<int>(x)];
+      }
+    }
+    if (record_.spectrum_q_max > 0) {
+      const Mesh mesh = download_mesh(exec_, batch, r);
+      const std::vector<Real> field(g.spontaneous_curvature.begin() + static_cast<std::size_t>(r) * N,
+                                    g.spontaneous_curvature.begin() + static_cast<std::size_t>(r + 1) * N);
+      record_.spectrum[r].add(mesh, info.protein_count > 0 ? field : std::vector<Real>{});
+    }
+  }
+  before = now;
+}
+
+void Run::widom(std::int64_t step) {
+  const WidomSettings& w = record_.widom_settings;
+  if (w.insertions <= 0) return;
+  const WidomSample sample = widom_sample(exec_, sampler_->batch(), record_.seed, step, 0, w.insertions);
+  for (int r = 0; r < sample.replica_count; ++r) {
+    WidomRecord& acc = record_.widom[r];
+    for (int k = 0; k < sample.insertions; ++k) {
+      const std::size_t i = static_cast<std::size_t>(r) * sample.insertions + k;
+      acc.total.add(w, sample.energy[i], sample.site_curvature[i], sample.occupied[i] != 0);
+      acc.current_block.add(w, sample.energy[i], sample.site_curvature[i], sample.occupied[i] != 0);
+    }
+  }
+  ++record_.widom_samples;
+  if (record_.widom_samples % w.block_samples == 0) {
+    for (auto& acc : record_.widom) {
+      acc.blocks.push_back(acc.current_block);
+      acc.current_block = WidomAccumulator(w);
+    }
+  }
+}
+
+void Run::snapshot(std::int64_t step) {
+  const auto& batch = sampler_->batch();
+  const HostGeometry g = download_geometry(exec_, batch);
+  SnapshotFrame frame;
+  frame.step = step;
+  const int N = g.vertex_count;
+  for (int r = 0; r < g.replica_count; ++r) {
+    frame.meshes.push_back(download_mesh(exec_, batch, r));
+    frame.proteins.push_back(download_proteins(exec_, batch, r));
+    frame.mean_curvature.emplace_back(g.mean_curvature.begin() + static_cast<std::size_t>(r) * N,
+                                      g.mean_curvature.begin() + static_cast<std::size_t>(r + 1) * N);
+    frame.spontaneous_curvature.emplace_back(
+        g.spontaneous_curvature.begin() + static_cast<std::size_t>(r) * N,
+        g.spontaneous_curvature.begin() + static_cast<std::size_t>(r + 1) * N);
+  }
+  namespace fs = std::filesystem;
+  const fs::path folder = snapshot_folder(path_);
+  fs::create_directories(folder);
+  std::ostringstream name;
+  name << "step_" << std::setw(12) << std::setfill('0') << step << ".h5";
+  write_snapshot_file((folder / name.str()).string(), frame);
+  // Paths relative to the results file, whose folder also holds the XDMF sidecar.
+  const std::string relative = (folder.filename() / name.str()).string();
+  if (record_.snapshot_steps.empty() || record_.snapshot_steps.back() < step) {
+    record_.snapshot_steps.push_back(step);
+    record_.snapshot_files.push_back(relative);
+  }
+  write_xdmf(xdmf_file(path_), record_.snapshot_steps, record_.snapshot_files, g.replica_count,
+             static_cast<int>(mesh_triangles(frame.meshes.front()).size()));
+}
+
+void Run::capture_chain(std::int64_t step) {
+  const auto& batch = sampler_->batch();
+  ChainState& c = record_.chain;
+  c.step = step;
+  c.replica_count = batch.replica_count;
+  c.vertex_count = batch.vertex_count;
+  c.max_proteins = batch.max_proteins;
+  c.positions.clear();
+  c.neighbors.clear();
+  c.protein_vertex.assign(static_cast<std::size_t>(c.replica_count) * c.max_proteins, -1);
+  c.protein_count.assign(c.replica_count, 0);
+  for (int r = 0; r < c.replica_count; ++r) {
+    const Mesh mesh = download_mesh(exec_, batch, r);
+    for (const auto& p : mesh.positions) c.positions.insert(c.positions.end(), p.begin(), p.end());
+    for (const auto& ring : mesh.rings)
+      for (int k = 0; k < kMaxDegree; ++k)
+        c.neighbors.push_back(k < static_cast<int>(ring.size()) ? ring[k] : -1);
+    const auto proteins = download_proteins(exec_, batch, r);
+    c.protein_count[r] = static_cast<int>(proteins.size());
+    std::copy(proteins.begin(), proteins.end(),
+              c.protein_vertex.begin() + static_cast<std::size_t>(r) * c.max_proteins);
+  }
+  c.vertex_step = sampler_->vertex_steps();
+  c.move_counts = counts();
+}
+
+// Refreshes the caches (the resumed run starts from a fresh recomputation too, so both continue
+// bitwise alike), records the chain and rewrites the results file atomically.
+void Run::checkpoint(std::int64_t step, const std::string& status, const std::string& message) {
+  const double drift = sampler_->check_energy();
+  if (!(drift <= sampler_->settings().energy_tolerance)) {
+    std::ostringstream m;
+    m << "energy check failed at step " << step << ": relative drift " << drift;
+    throw RunFailure(m.str());
+  }
+  capture_chain(step);
+  record_.status = status;
+  record_.message = message;
+  write_results_file(path_, record_);
+}
+
+RunSummary Run::execute() {
+  started_ = last_progress_ = Clock::now();
+  summary_.output_file = path_;
+  std::vector<ReplicaSetup> setups;
+  if (options_.resume) {
+    record_ = read_results_file(path_);
+    if (record_.config_text != config_.source_text) {
+      throw ConfigError("--resume: the config differs from the one stored in " + path_ +
+                        " (resume with the same config file)");
+    }
+    if (record_.status == "failed") {
+      throw ConfigError("--resume: the run in " + path_ + " failed (" + record_.message +
+                        "); a failed run is not resumed, start it again or change the config");
+    }
+    if (record_.status == "completed") {
+      log(path_ + " holds a completed run; nothing to resume");
+      summary_.completed = true;
+      summary_.first_step = summary_.last_step = record_.chain.step;
+      return summary_;
+    }
+    setups = checkpointed_replicas(record_);
+    log("resuming " + path_ + " at step " + std::to_string(record_.chain.step));
+  } else {
+    const auto points = sweep_points(config_);
+    setups = fresh_replicas(config_, points, record_.replicas);
+    record_.point_count = static_cast<int>(points.size());
+    start_fresh(setups);
+    if (std::filesystem::exists(snapshot_folder(path_))) std::filesystem::remove_all(snapshot_folder(path_));
+  }
+  summary_.replicas = static_cast<int>(setups.size());
+  summary_.vertices = setups.front().mesh.vertex_count();
+  log("memtube run: " + std::to_string(record_.point_count) + " sweep points, " +
+      std::to_string(setups.size()) + " replicas of " + std::to_string(summary_.vertices) + " vertices on " +
+      default_backend_name() + ", " + std::to_string(record_.total_steps) + " steps -> " + path_);
+
+  sampler_ =
+      std::make_unique<Sampler<Exec>>(exec_, make_replica_batch(exec_, setups), sampler_settings(config_));
+  std::int64_t step = 0;
+  if (options_.resume) {
+    step = record_.chain.step;
+    sampler_->set_step(step);
+    sampler_->set_vertex_steps(record_.chain.vertex_step);
+    sampler_->restore_statistics(MoveStatistics{record_.chain.move_counts});
+    // Snapshots after the checkpoint belong to the lost part of the run; they are written again.
+    while (!record_.snapshot_steps.empty() && record_.snapshot_steps.back() > step) {
+      record_.snapshot_steps.pop_back();
+      record_.snapshot_files.pop_back();
+    }
+  } else {
+    record_.chain.window_counts = record_.chain.sample_counts = counts();
+    checkpoint(0, "running");
+  }
+  summary_.first_step = progress_first_step_ = step;
+  tune_end_ = config_.run.tune_vertex_step ? record_.equilibration_steps / 2 : 0;
+  const std::int64_t total = record_.total_steps, equilibration = record_.equilibration_steps;
+  const int snapshot_interval = config_.output.snapshot_interval;
+  const int checkpoint_interval = config_.output.checkpoint_interval;
+
+  try {
+    while (step < total) {
+      if (stop_requested) {
+        checkpoint(step, "interrupted", "stopped by a signal at step " + std::to_string(step));
+        summary_.interrupted = true;
+        break;
+      }
+      std::int64_t next = std::min<std::int64_t>(total, step + 100);
+      next = std::min(next, next_multiple(step, config_.output.sample_interval));
+      next = std::min(next, next_multiple(step, record_.widom_settings.interval));
+      next = std::min(next, next_multiple(step, snapshot_interval));
+      next = std::min(next, next_multiple(step, checkpoint_interval));
+      if (step < equilibration) next = std::min(next, equilibration);
+      if (options_.abort_after_step > step) next = std::min(next, options_.abort_after_step);
+
+      auto t = Clock::now();
+      sampler_->run(next - step);
+      summary_.sampling_seconds += seconds_since(t);
+      step = next;
+
+      t = Clock::now();
+      if (step <= tune_end_) tune(step);
+      if (step % config_.output.sample_interval == 0) observe(step);
+      summary_.observation_seconds += seconds_since(t);
+      t = Clock::now();
+      if (production(step) && step % record_.widom_settings.interval == 0) widom(step);
+      summary_.widom_seconds += seconds_since(t);
+      t = Clock::now();
+      if (snapshot_interval > 0 && step % snapshot_interval == 0) snapshot(step);
+      if (checkpoint_interval > 0 && step % checkpoint_interval == 0 && step < total)
+        checkpoint(step, "running");
+      summary_.output_seconds += seconds_since(t);
+      progress(step, false);
+      if (step == options_.abort_after_step) {
+        summary_.last_step = step;
+        summary_.wall_seconds = seconds_since(started_);
+        return summary_;
+      }
+    }
+    if (!summary_.interrupted) {
+      const auto t = Clock::now();
+      checkpoint(step, "completed");
+      summary_.output_seconds += seconds_since(t);
+      summary_.completed = true;
+    }
+  } catch (const std::exception& error) {
+    // Keep every measurement and the last good chain state; the file says why the run stopped.
+    record_.status = "failed";
+    record_.message = error.what();
+    try {
+      write_results_file(path_, record_);
+    } catch (const std::exception&) {
+    }
+    throw RunFailure(std::string(error.what()) + " (results up to the last checkpoint are in " + path_ + ")");
+  }
+  progress(step, true);
+  if (options_.progress && options_.log) *options_.log << "\n";
+  summary_.last_step = step;
+  summary_.wall_seconds = seconds_since(started_);
+  return summary_;
+}
+
+}  // namespace
+
+RunSummary run_simulation(const RunConfig& config, const RunOptions& options) {
+  stop_requested = 0;
+  Run run(config, options);
+  return run.execute();
+}
+
+void request_stop() noexcept { stop_requested = 1; }
+
+std::string snapshot_folder(const std::string& results_file) {
+  std::filesystem::path p(results_file);
+  return (p.parent_path() / (p.stem().string() + ".snapshots")).string();
+}
+
+std::string xdmf_file(const std::string& results_file) {
+  std::filesystem::path p(results_file);
+  return (p.parent_path() / (p.stem().string() + ".xdmf")).string();
+}
+
+}  // namespace memtube

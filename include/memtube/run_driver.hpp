@@ -1,0 +1,52 @@
+#pragma once
+// Runs a whole config: every sweep point times its replicas in one batch on the default Kokkos
+// backend, equilibration (with delta tuning), production with Widom insertions, time series,
+// P(H) and the undulation spectrum, snapshots and checkpoints, into one results file.
+// Pure C++ interface (the implementation is a Kokkos translation unit).
+#include <cstdint>
+#include <iosfwd>
+#include <stdexcept>
+#include <string>
+
+#include "memtube/run_config.hpp"
+
+namespace memtube {
+
+struct RunOptions {
+  std::string output_file;  // empty: the config's output.file
+  bool resume = false;      // continue from the checkpoint in output_file
+  bool progress = false;    // rewrite a progress line on `log` (for terminals)
+  std::ostream* log = nullptr;
+  // Tests: return right after this step as if the process had been killed there (no final write).
+  std::int64_t abort_after_step = -1;
+};
+
+struct RunSummary {
+  std::string output_file;
+  std::int64_t first_step = 0, last_step = 0;
+  bool completed = false, interrupted = false;
+  int replicas = 0, vertices = 0;
+  // Wall time and its parts (seconds): MC steps, Widom insertions, observables (series, P(H),
+  // spectrum), file output (checkpoints, snapshots).
+  double wall_seconds = 0, sampling_seconds = 0, widom_seconds = 0, observation_seconds = 0,
+         output_seconds = 0;
+};
+
+// A run that stopped on a physical or numerical failure (NaN energy, broken mesh, drift); its
+// results file was written with status "failed" and the message.
+class RunFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+RunSummary run_simulation(const RunConfig& config, const RunOptions& options);
+
+// Async-signal-safe: the running simulation writes a checkpoint at the next step boundary and
+// returns with interrupted = true. The CLI calls it from its SIGINT/SIGTERM handler.
+void request_stop() noexcept;
+
+// Where the snapshots of a results file go: <stem>.snapshots/ and the sidecar <stem>.xdmf.
+std::string snapshot_folder(const std::string& results_file);
+std::string xdmf_file(const std::string& results_file);
+
+}  // namespace memtube

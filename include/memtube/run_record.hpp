@@ -1,0 +1,90 @@
+#pragma once
+// Everything a run has measured and needs to continue, on the host: the content of the results
+// file (docs/output.md). The run driver fills it; results_file.hpp writes and reads it. Pure C++.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "memtube/replica_setup.hpp"
+#include "memtube/undulation_spectrum.hpp"
+#include "memtube/widom.hpp"
+
+namespace memtube {
+
+// One row of the replica parameter table.
+struct ReplicaInfo {
+  int point = 0;             // sweep point
+  int replica_in_point = 0;  // 0 .. replicas-1
+  std::uint32_t replica_id = 0;
+  MembraneParameters parameters;
+  int protein_count = 0;
+  Real excess_area_target = 0;  // 0: point given by link length
+  Real box_x = 0, box_y = 0;    // projected area A_p = box_x * box_y
+};
+
+// Samples every output.sample_interval steps; per-replica arrays are (samples, R) row-major.
+struct TimeSeries {
+  std::vector<std::int64_t> step;
+  std::vector<int> production;  // 1 if the sample lies in the production phase
+  std::vector<Real> energy, area, excess_area, vertex_acceptance, flip_acceptance, exchange_acceptance,
+      vertex_step;
+  std::size_t samples() const { return step.size(); }
+};
+
+// Widom accumulators of one replica, with the completed blocks of the within-run error.
+struct WidomRecord {
+  WidomAccumulator total;
+  std::vector<WidomAccumulator> blocks;  // completed blocks (block_samples samples each)
+  WidomAccumulator current_block;
+};
+
+// Configuration and chain state at the last checkpoint (rings padded with -1 to kMaxDegree).
+struct ChainState {
+  std::int64_t step = 0;
+  int replica_count = 0, vertex_count = 0, max_proteins = 0;
+  std::vector<Real> positions;              // (R, N, 3)
+  std::vector<int> neighbors;               // (R, N, kMaxDegree)
+  std::vector<int> protein_vertex;          // (R, max_proteins), -1 padded
+  std::vector<int> protein_count;           // (R)
+  std::vector<Real> vertex_step;            // (R)
+  std::vector<std::int64_t> move_counts;    // (R, move counters) since the start of the run
+  std::vector<std::int64_t> window_counts;  // counters at the start of the running tuning window
+  std::vector<std::int64_t> sample_counts;  // counters at the last time-series sample
+};
+
+struct RunRecord {
+  // Provenance.
+  std::string format = "memtube-results";
+  int format_version = 1;
+  std::string code_version, config_text, config_name;
+  std::uint64_t seed = 0;
+  std::int64_t total_steps = 0, equilibration_steps = 0;
+  std::string status = "running";  // running | completed | failed | interrupted
+  std::string message;             // why it failed or stopped
+
+  std::vector<ReplicaInfo> replicas;
+  int point_count = 0;
+  std::vector<std::string> move_counter_names;
+
+  TimeSeries series;
+  // P(H) over vertices and production samples: counts (R, bins) over [min, max); outside: clipped
+  // into the first and last bin is wrong for densities, so they are counted apart.
+  int curvature_bins = 0;
+  Real curvature_min = 0, curvature_max = 0;
+  std::vector<std::int64_t> curvature_counts;   // (R, bins)
+  std::vector<std::int64_t> curvature_outside;  // (R, 2) below min, at or above max
+
+  WidomSettings widom_settings;
+  std::vector<WidomRecord> widom;  // (R)
+  std::int64_t widom_samples = 0;
+
+  Real spectrum_q_max = 0;
+  std::vector<SpectrumAccumulator> spectrum;  // (R)
+
+  std::vector<std::int64_t> snapshot_steps;
+  std::vector<std::string> snapshot_files;  // relative to the results file's folder
+
+  ChainState chain;
+};
+
+}  // namespace memtube

@@ -1,0 +1,226 @@
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <cmath>
+#include <filesystem>
+
+#include <fstream>
+
+#include "memtube/lattice.hpp"
+#include "memtube/results_file.hpp"
+#include "memtube/snapshot_file.hpp"
+
+namespace memtube {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch_folder(const std::string& name) {
+  const fs::path folder =
+      fs::temp_directory_path() / ("memtube_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  return folder;
+}
+
+RunRecord sample_record() {
+  RunRecord r;
+  r.code_version = "test";
+  r.config_text = "[run]\nsteps = 10\n";
+  r.config_name = "inline";
+  r.seed = 77;
+  r.total_steps = 10;
+  r.equilibration_steps = 4;
+  r.point_count = 2;
+  r.move_counter_names = {"a", "b"};
+  for (int k = 0; k < 2; ++k) {
+    ReplicaInfo info;
+    info.point = k;
+    info.replica_id = 10 + k;
+    info.parameters.c0 = 0.5 + k;
+    info.protein_count = 3 * k;
+    info.box_x = 39;
+    info.box_y = 33.77;
+    r.replicas.push_back(info);
+  }
+  r.series.step = {5, 10};
+  r.series.production = {1, 1};
+  r.series.energy = {1.5, -2.25, 3.0, 4.0};
+  r.series.area = r.series.excess_area = r.series.vertex_acceptance = r.series.flip_acceptance =
+      r.series.exchange_acceptance = r.series.vertex_step = r.series.energy;
+  r.curvature_bins = 3;
+  r.curvature_min = -1;
+  r.curvature_max = 2;
+  r.curvature_counts = {1, 2, 3, 4, 5, 6};
+  r.curvature_outside = {0, 1, 2, 0};
+  r.widom_settings.histogram_bins = 4;
+  r.widom_settings.block_samples = 1;
+  for (int k = 0; k < 2; ++k) {
+    WidomRecord w{WidomAccumulator(r.widom_settings), {}, WidomAccumulator(r.widom_settings)};
+    for (int b = 0; b < 3; ++b) {
+      WidomAccumulator block(r.widom_settings);
+      for (int i = 0; i < 5; ++i) {
+        const double energy = 40.0 + 7.3 * i + b + 11 * k, curvature = 0.2 * i - 0.3;
+        block.add(r.widom_settings, energy, curvature, i == 4);
+        w.total.add(r.widom_settings, energy, curvature, i == 4);
+      }
+      w.blocks.push_back(block);
+    }
+    w.current_block.add(r.widom_settings, 55.5, 0.7, false);
+    r.widom.push_back(w);
+  }
+  r.widom_samples = 3;
+  LatticeSpec spec;
+  spec.nx = 6;
+  spec.ny = 6;
+  const Mesh mesh = build_hexagonal_lattice(spec);
+  r.spectrum_q_max = 1.5;
+  for (int k = 0; k < 2; ++k) {
+    SpectrumAccumulator s(mesh.box, 1.5);
+    for (std::size_t i = 0; i < s.q.size(); ++i) s.hh[i] = 0.1 * i + k;
+    s.frames = 4 + k;
+    r.spectrum.push_back(s);
+  }
+  r.snapshot_steps = {5};
+  r.snapshot_files = {"x.snapshots/step_5.h5"};
+  ChainState& c = r.chain;
+  c.step = 10;
+  c.replica_count = 2;
+  c.vertex_count = 3;
+  c.max_proteins = 1;
+  for (int i = 0; i < 18; ++i) c.positions.push_back(0.1 * i);
+  for (int i = 0; i < 6 * kMaxDegree; ++i) c.neighbors.push_back(i % 3 - 1);
+  c.protein_vertex = {-1, 2};
+  c.protein_count = {0, 1};
+  c.vertex_step = {0.1, 0.2};
+  c.move_counts = {1, 2, 3, 4};
+  c.window_counts = {5, 6, 7, 8};
+  c.sample_counts = {9, 10, 11, 12};
+  return r;
+}
+
+void expect_same_estimate(const WidomEstimate& a, const WidomEstimate& b) {
+  EXPECT_EQ(a.insertions, b.insertions);
+  EXPECT_EQ(a.weights.max(), b.weights.max());
+  EXPECT_EQ(a.weights.scaled_sum(), b.weights.scaled_sum());
+  EXPECT_EQ(a.squared_weights.max(), b.squared_weights.max());
+  EXPECT_EQ(a.squared_weights.scaled_sum(), b.squared_weights.scaled_sum());
+}
+
+TEST(ResultsFile, RoundTripIsExact) {
+  const fs::path folder = scratch_folder("roundtrip");
+  const RunRecord written = sample_record();
+  write_results_file((folder / "r.h5").string(), written);
+  const RunRecord read = read_results_file((folder / "r.h5").string());
+  EXPECT_EQ(read.config_text, written.config_text);
+  EXPECT_EQ(read.seed, written.seed);
+  EXPECT_EQ(read.point_count, 2);
+  ASSERT_EQ(read.replicas.size(), 2u);
+  EXPECT_EQ(read.replicas[1].replica_id, 11u);
+  EXPECT_EQ(read.replicas[1].parameters.c0, 1.5);
+  EXPECT_EQ(read.replicas[1].protein_count, 3);
+  EXPECT_EQ(read.series.step, written.series.step);
+  EXPECT_EQ(read.series.energy, written.series.energy);
+  EXPECT_EQ(read.curvature_counts, written.curvature_counts);
+  EXPECT_EQ(read.curvature_outside, written.curvature_outside);
+  EXPECT_EQ(read.curvature_bins, 3);
+  ASSERT_EQ(read.widom.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    expect_same_estimate(read.widom[k].total.overall, written.widom[k].total.overall);
+    expect_same_estimate(read.widom[k].total.planar, written.widom[k].total.planar);
+    expect_same_estimate(read.widom[k].total.by_curvature[2], written.widom[k].total.by_curvature[2]);
+    expect_same_estimate(read.widom[k].current_block.tubular, written.widom[k].current_block.tubular);
+    ASSERT_EQ(read.widom[k].blocks.size(), 3u);
+    expect_same_estimate(read.widom[k].blocks[2].overall, written.widom[k].blocks[2].overall);
+  }
+  ASSERT_EQ(read.spectrum.size(), 2u);
+  EXPECT_EQ(read.spectrum[1].hh, written.spectrum[1].hh);
+  EXPECT_EQ(read.spectrum[1].frames, 5);
+  EXPECT_EQ(read.spectrum[0].q.size(), written.spectrum[0].q.size());
+  EXPECT_EQ(read.snapshot_files, written.snapshot_files);
+  EXPECT_EQ(read.chain.positions, written.chain.positions);
+  EXPECT_EQ(read.chain.neighbors, written.chain.neighbors);
+  EXPECT_EQ(read.chain.protein_vertex, written.chain.protein_vertex);
+  EXPECT_EQ(read.chain.sample_counts, written.chain.sample_counts);
+  EXPECT_EQ(read.move_counter_names, written.move_counter_names);
+  fs::remove_all(folder);
+}
+
+TEST(ResultsFile, WidomSummaryUsesBlocksForTheError) {
+  const RunRecord r = sample_record();
+  const WidomSummary s = summarize_widom(r.widom[0], WidomKind::overall);
+  EXPECT_TRUE(std::isfinite(s.mu));
+  EXPECT_EQ(s.insertions, 15);
+  // Block mu values differ by exactly 1 kT (energies shifted by b): std of {m, m+1, m+2} = 1.
+  EXPECT_NEAR(s.block_error, 1.0 / std::sqrt(3.0), 1e-9);
+  EXPECT_GT(s.effective_sample_size, 1.0);
+  EXPECT_LT(s.effective_sample_size, 2.0);  // weights spaced by e^-7.3: one insertion dominates
+}
+
+TEST(ResultsFile, AFailedWriteLeavesThePreviousFile) {
+  const fs::path folder = scratch_folder("atomic");
+  const std::string path = (folder / "r.h5").string();
+  RunRecord first = sample_record();
+  write_results_file(path, first);
+  RunRecord broken = sample_record();
+  broken.series.energy.pop_back();  // no longer matches (samples, R): the write throws midway
+  broken.status = "broken";
+  EXPECT_THROW(write_results_file(path, broken), std::runtime_error);
+  const RunRecord read = read_results_file(path);
+  EXPECT_EQ(read.status, "running");
+  EXPECT_EQ(read.series.energy, first.series.energy);
+  fs::remove_all(folder);
+}
+
+TEST(ResultsFile, OtherFilesAreRefusedWithAReason) {
+  const fs::path folder = scratch_folder("refuse");
+  const std::string text = (folder / "not.h5").string();
+  std::ofstream(text) << "hello";
+  try {
+    read_results_file(text);
+    FAIL() << "a text file was read as results";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("not an HDF5 file"), std::string::npos);
+  }
+  EXPECT_THROW(read_results_file((folder / "missing.h5").string()), std::runtime_error);
+  fs::remove_all(folder);
+}
+
+TEST(SnapshotFile, RoundTripTrianglesAndXdmf) {
+  const fs::path folder = scratch_folder("snapshot");
+  LatticeSpec spec;
+  spec.nx = 8;
+  spec.ny = 6;
+  spec.z_noise = 0.1;
+  SnapshotFrame frame;
+  frame.step = 300;
+  for (int r = 0; r < 2; ++r) {
+    spec.seed = r;
+    frame.meshes.push_back(build_hexagonal_lattice(spec));
+    frame.proteins.push_back(r == 0 ? std::vector<int>{} : std::vector<int>{3, 7});
+    frame.mean_curvature.emplace_back(48, 0.1 * r);
+    frame.spontaneous_curvature.emplace_back(48, 0.2 * r);
+  }
+  EXPECT_EQ(mesh_triangles(frame.meshes[0]).size(), 96u);  // F = 2N on the torus
+  const std::string file = (folder / "step_300.h5").string();
+  write_snapshot_file(file, frame);
+  const SnapshotFrame read = read_snapshot_file(file);
+  EXPECT_EQ(read.step, 300);
+  ASSERT_EQ(read.meshes.size(), 2u);
+  EXPECT_EQ(read.meshes[1].positions, frame.meshes[1].positions);
+  EXPECT_EQ(read.meshes[1].rings, frame.meshes[1].rings);
+  EXPECT_EQ(read.proteins[1], frame.proteins[1]);
+  EXPECT_EQ(read.spontaneous_curvature[1], frame.spontaneous_curvature[1]);
+
+  const std::string xdmf = (folder / "run.xdmf").string();
+  write_xdmf(xdmf, {300}, {"step_300.h5"}, 2, 96);
+  std::ifstream in(xdmf);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("step_300.h5:/display/replica_1/points"), std::string::npos);
+  EXPECT_NE(text.find("NumberOfElements=\"96\""), std::string::npos);
+  EXPECT_NE(text.find("<Time Value=\"300\"/>"), std::string::npos);
+  fs::remove_all(folder);
+}
+
+}  // namespace
+}  // namespace memtube

@@ -1,0 +1,106 @@
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "memtube/run_config.hpp"
+
+namespace memtube {
+namespace {
+
+// The message of the ConfigError that parsing `text` throws ("" if it parses).
+std::string error_of(const std::string& text) {
+  try {
+    parse_run_config(text);
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(RunConfig, EmptyFileGivesTheDocumentedDefaults) {
+  const RunConfig c = parse_run_config("");
+  EXPECT_EQ(c.membrane.nx, 30);
+  EXPECT_EQ(c.membrane.ny, 30);
+  EXPECT_EQ(c.membrane.kappa, std::vector<Real>{20.0});
+  EXPECT_EQ(c.proteins.c0, std::vector<Real>{0.8});
+  EXPECT_EQ(c.proteins.epsilon2, std::vector<Real>{6.3});
+  EXPECT_EQ(c.widom.interval, 100);
+  EXPECT_EQ(c.widom.insertions, 20);
+  EXPECT_DOUBLE_EQ(c.widom.curvature_cut, 0.5);
+  EXPECT_EQ(sweep_points(c).size(), 1u);
+}
+
+TEST(RunConfig, ListsSpanACartesianProductWithCountFastest) {
+  const RunConfig c = parse_run_config(R"(
+[membrane]
+kappa = [10, 20]
+link_length = 1.3
+[proteins]
+c0 = [0.5, 0.8]
+count = [0, 4, 8]
+[run]
+replicas = 3
+)");
+  const auto points = sweep_points(c);
+  ASSERT_EQ(points.size(), 12u);
+  EXPECT_EQ(points[0].protein_count, 0);
+  EXPECT_EQ(points[1].protein_count, 4);
+  EXPECT_EQ(points[2].protein_count, 8);
+  EXPECT_DOUBLE_EQ(points[2].parameters.c0, 0.5);
+  EXPECT_DOUBLE_EQ(points[3].parameters.c0, 0.8);
+  EXPECT_DOUBLE_EQ(points[5].parameters.kappa, 10.0);
+  EXPECT_DOUBLE_EQ(points[6].parameters.kappa, 20.0);
+  EXPECT_DOUBLE_EQ(points[11].parameters.link_length, 1.3);
+  EXPECT_EQ(c.run.replicas, 3);
+}
+
+TEST(RunConfig, ExcessAreaTargetsMapThroughTheCalibration) {
+  const RunConfig c = parse_run_config("[membrane]\nexcess_area = [1.013, 1.016]\n");
+  const auto points = sweep_points(c);
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_DOUBLE_EQ(points[0].excess_area_target, 1.013);
+  // Larger excess area needs a shorter initial link.
+  EXPECT_GT(points[0].parameters.link_length, points[1].parameters.link_length);
+  EXPECT_GT(points[1].parameters.link_length, 1.0);
+  EXPECT_NE(error_of("[membrane]\nexcess_area = 2.0\n").find("membrane.excess_area = 2"), std::string::npos);
+  EXPECT_NE(error_of("[membrane]\nexcess_area = 1.02\nlink_length = 1.3\n").find("not both"),
+            std::string::npos);
+}
+
+TEST(RunConfig, BadValuesNameTheKeyTheValueAndTheRange) {
+  EXPECT_EQ(error_of("[membrane]\nkappa = -1\n"), "membrane.kappa = -1: allowed range (0, 1e6] kT");
+  EXPECT_EQ(error_of("[membrane]\nkappa = [20, 0]\n"), "membrane.kappa[1] = 0: allowed range (0, 1e6] kT");
+  EXPECT_EQ(error_of("[membrane]\nlink_length = 1.8\n"),
+            "membrane.link_length = 1.8: allowed range (1, sqrt(3)) a0");
+  EXPECT_EQ(error_of("[membrane]\nnx = 4\nny = 4\n[proteins]\ncount = [2, 17]\n"),
+            "proteins.count[1] = 17: more fields than vertices (nx * ny = 16)");
+  EXPECT_EQ(error_of("[membrane]\nny = 7\n"), "membrane.ny = 7: must be even");
+  EXPECT_EQ(error_of("[membrane]\nkappa = \"stiff\"\n"), "membrane.kappa = \"stiff\": expected a number");
+  EXPECT_EQ(error_of("[run]\nsteps = 1.5\n"), "run.steps = 1.5: expected an integer");
+  EXPECT_EQ(error_of("[membrane]\nkappa = []\n"),
+            "membrane.kappa = []: expected a value or a non-empty list");
+  EXPECT_EQ(error_of("[run]\ntune_vertex_step = 1\n"), "run.tune_vertex_step = 1: expected true or false");
+  EXPECT_EQ(error_of("[widom]\ninsertions = 901\n"),
+            "widom.insertions = 901: allowed range [0, nx * ny = 900] (0: no Widom)");
+}
+
+TEST(RunConfig, UnknownKeysAndSectionsAreErrors) {
+  const std::string key = error_of("[membrane]\nkapa = 20\n");
+  EXPECT_NE(key.find("unknown key membrane.kapa"), std::string::npos) << key;
+  EXPECT_NE(key.find("kappa"), std::string::npos) << key;  // lists the keys it knows
+  EXPECT_NE(error_of("[proteinz]\n").find("unknown section [proteinz]"), std::string::npos);
+  EXPECT_NE(error_of("membrane = 3\n").find("must be a [section]"), std::string::npos);
+}
+
+TEST(RunConfig, SyntaxErrorsGiveLineAndColumn) {
+  const std::string message = error_of("[membrane]\nkappa = = 3\n");
+  EXPECT_EQ(message.rfind("<string>:2:", 0), 0u) << message;
+  EXPECT_NE(message.find("TOML syntax error"), std::string::npos);
+}
+
+TEST(RunConfig, MissingFileIsAConfigError) {
+  EXPECT_THROW(load_run_config("/nonexistent/memtube.toml"), ConfigError);
+}
+
+}  // namespace
+}  // namespace memtube

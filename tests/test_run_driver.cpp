@@ -1,0 +1,183 @@
+// Whole runs through the driver on the default backend: outputs as documented, resume bitwise
+// identical to an uninterrupted run, clear refusals.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "memtube/results_file.hpp"
+#include "memtube/run_driver.hpp"
+#include "memtube/snapshot_file.hpp"
+#include "memtube/topology_validator.hpp"
+
+namespace memtube {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kConfig = R"(
+[membrane]
+nx = 12
+ny = 12
+link_length = 1.3
+[proteins]
+c0 = 0.8
+count = [0, 3]
+[run]
+steps = 600
+equilibration_fraction = 0.5
+seed = 9
+replicas = 2
+energy_check_interval = 100
+[widom]
+interval = 50
+insertions = 10
+block_samples = 2
+[output]
+sample_interval = 50
+snapshot_interval = 200
+checkpoint_interval = 300
+)";
+
+struct RunFolder {
+  fs::path folder;
+  explicit RunFolder(const std::string& name)
+      : folder(fs::temp_directory_path() / ("memtube_run_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+  }
+  ~RunFolder() { fs::remove_all(folder); }
+  std::string file(const std::string& name) const { return (folder / name).string(); }
+};
+
+RunOptions options_for(const std::string& file) {
+  RunOptions o;
+  o.output_file = file;
+  return o;
+}
+
+TEST(RunDriver, WritesEveryDocumentedOutput) {
+  RunFolder dir("outputs");
+  const RunConfig config = parse_run_config(kConfig);
+  const RunSummary summary = run_simulation(config, options_for(dir.file("r.h5")));
+  EXPECT_TRUE(summary.completed);
+  EXPECT_EQ(summary.last_step, 600);
+  const RunRecord r = read_results_file(dir.file("r.h5"));
+  EXPECT_EQ(r.status, "completed");
+  EXPECT_EQ(r.config_text, config.source_text);
+  EXPECT_EQ(r.point_count, 2);
+  ASSERT_EQ(r.replicas.size(), 4u);
+  EXPECT_EQ(r.replicas[3].point, 1);
+  EXPECT_EQ(r.replicas[3].protein_count, 3);
+  // Series every 50 steps, production after step 300.
+  ASSERT_EQ(r.series.samples(), 12u);
+  EXPECT_EQ(r.series.step.front(), 50);
+  EXPECT_EQ(r.series.production[5], 0);
+  EXPECT_EQ(r.series.production[6], 1);
+  for (std::size_t i = 0; i < r.series.energy.size(); ++i) {
+    EXPECT_TRUE(std::isfinite(r.series.energy[i]));
+    EXPECT_GT(r.series.excess_area[i], 1.0);
+    EXPECT_LT(r.series.excess_area[i], 1.3);
+    EXPECT_GT(r.series.vertex_acceptance[i], 0.05);
+  }
+  // P(H): every vertex of every production sample counted once.
+  for (int k = 0; k < 4; ++k) {
+    std::int64_t total = r.curvature_outside[2 * k] + r.curvature_outside[2 * k + 1];
+    for (int b = 0; b < r.curvature_bins; ++b) total += r.curvature_counts[k * r.curvature_bins + b];
+    EXPECT_EQ(total, 6 * 144);
+  }
+  // Widom: samples at 350, 400, ..., 600, blocks of two.
+  EXPECT_EQ(r.widom_samples, 6);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(r.widom[k].total.overall.insertions, 60);
+    EXPECT_EQ(r.widom[k].blocks.size(), 3u);
+    EXPECT_EQ(r.widom[k].total.planar.insertions + r.widom[k].total.tubular.insertions, 60);
+    const double mu = summarize_widom(r.widom[k], WidomKind::overall).mu;
+    EXPECT_TRUE(std::isfinite(mu));
+    EXPECT_GT(mu, 0.0);
+    EXPECT_LT(mu, 126.67 + 200);  // positive and of the order of the flat-membrane cost
+  }
+  EXPECT_EQ(r.spectrum[0].frames, 6);
+  EXPECT_FALSE(r.spectrum[0].q.empty());
+  // Snapshots at 200, 400, 600, each a readable file listed in the XDMF sidecar.
+  ASSERT_EQ(r.snapshot_steps, (std::vector<std::int64_t>{200, 400, 600}));
+  std::ifstream xdmf(xdmf_file(dir.file("r.h5")));
+  const std::string text((std::istreambuf_iterator<char>(xdmf)), std::istreambuf_iterator<char>());
+  for (const auto& name : r.snapshot_files) {
+    EXPECT_NE(text.find(name + ":/display/replica_3/points"), std::string::npos) << name;
+    const SnapshotFrame frame = read_snapshot_file((dir.folder / name).string());
+    ASSERT_EQ(frame.meshes.size(), 4u);
+    EXPECT_EQ(frame.proteins[3].size(), 3u);
+    TopologyRules rules;
+    rules.check_tethers = true;
+    EXPECT_TRUE(validate_topology(frame.meshes[2], rules).ok());
+  }
+  // The final chain state is the configuration of the last snapshot.
+  const SnapshotFrame last = read_snapshot_file((dir.folder / r.snapshot_files.back()).string());
+  EXPECT_EQ(last.meshes[1].positions[17][2], r.chain.positions[(144 + 17) * 3 + 2]);
+}
+
+TEST(RunDriver, ResumeIsBitwiseIdenticalToAnUninterruptedRun) {
+  RunFolder dir("resume");
+  const RunConfig config = parse_run_config(kConfig);
+  run_simulation(config, options_for(dir.file("whole.h5")));
+
+  RunOptions first = options_for(dir.file("split.h5"));
+  first.abort_after_step = 450;  // killed between the checkpoints at 300 and 600
+  const RunSummary stopped = run_simulation(config, first);
+  EXPECT_FALSE(stopped.completed);
+  const RunRecord partial = read_results_file(dir.file("split.h5"));
+  EXPECT_EQ(partial.status, "running");
+  EXPECT_EQ(partial.chain.step, 300);  // what a kill leaves: everything up to the last checkpoint
+  EXPECT_EQ(partial.series.samples(), 6u);
+
+  RunOptions again = options_for(dir.file("split.h5"));
+  again.resume = true;
+  const RunSummary resumed = run_simulation(config, again);
+  EXPECT_TRUE(resumed.completed);
+  EXPECT_EQ(resumed.first_step, 300);
+
+  const RunRecord a = read_results_file(dir.file("whole.h5"));
+  const RunRecord b = read_results_file(dir.file("split.h5"));
+  EXPECT_EQ(a.chain.positions, b.chain.positions);
+  EXPECT_EQ(a.chain.neighbors, b.chain.neighbors);
+  EXPECT_EQ(a.chain.protein_vertex, b.chain.protein_vertex);
+  EXPECT_EQ(a.chain.move_counts, b.chain.move_counts);
+  EXPECT_EQ(a.chain.vertex_step, b.chain.vertex_step);
+  EXPECT_EQ(a.series.energy, b.series.energy);
+  EXPECT_EQ(a.series.excess_area, b.series.excess_area);
+  EXPECT_EQ(a.curvature_counts, b.curvature_counts);
+  EXPECT_EQ(a.spectrum[3].hh, b.spectrum[3].hh);
+  EXPECT_EQ(a.snapshot_steps, b.snapshot_steps);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(a.widom[k].total.overall.weights.scaled_sum(), b.widom[k].total.overall.weights.scaled_sum());
+    EXPECT_EQ(a.widom[k].total.overall.weights.max(), b.widom[k].total.overall.weights.max());
+    EXPECT_EQ(a.widom[k].blocks.size(), b.widom[k].blocks.size());
+  }
+}
+
+TEST(RunDriver, ResumeRefusesAnotherConfigAndACompletedRunIsLeftAlone) {
+  RunFolder dir("refuse");
+  const RunConfig config = parse_run_config(kConfig);
+  RunOptions first = options_for(dir.file("r.h5"));
+  first.abort_after_step = 300;
+  run_simulation(config, first);
+  RunOptions again = options_for(dir.file("r.h5"));
+  again.resume = true;
+  const RunConfig other = parse_run_config(std::string(kConfig) + "\n# edited\n");
+  EXPECT_THROW(run_simulation(other, again), ConfigError);
+  EXPECT_TRUE(run_simulation(config, again).completed);
+  const auto written = fs::last_write_time(dir.file("r.h5"));
+  const RunSummary nothing = run_simulation(config, again);
+  EXPECT_TRUE(nothing.completed);
+  EXPECT_EQ(nothing.first_step, 600);
+  EXPECT_EQ(fs::last_write_time(dir.file("r.h5")), written);
+  RunOptions missing = options_for(dir.file("none.h5"));
+  missing.resume = true;
+  EXPECT_THROW(run_simulation(config, missing), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace memtube
