@@ -1,7 +1,14 @@
 #!/usr/bin/env bash
-# README main-job command. Until the sampler lands (issues 3-4) the demo builds memtube and runs
-# its self-check: lattice, topology validation, geometry and field energy on the default backend.
+# README main-job command: builds memtube (scripts/setup.sh), runs the demo sweep of
+# configs/demo.toml (12 x 12 membranes, C0 0.6 and 0.8, 0/4/8 protein fields, 2 replicas each)
+# and prints what the results file holds. Results go to results/demo/ (override: MEMTUBE_DEMO_DIR).
 set -euo pipefail
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$repo_root/scripts/setup.sh"
-OMP_PROC_BIND=false "$repo_root/build/openmp/memtube" info "$@"
+out_dir="${MEMTUBE_DEMO_DIR:-$repo_root/results/demo}"
+mkdir -p "$out_dir"
+memtube="$repo_root/build/openmp/memtube"
+export OMP_PROC_BIND=false
+"$memtube" run "$repo_root/configs/demo.toml" --output "$out_dir/demo_results.h5" "$@"
+"$memtube" info "$out_dir/demo_results.h5"
+echo "demo: results in $out_dir (demo_results.h5, snapshots in demo_results.snapshots/, open demo_results.xdmf in ParaView)"

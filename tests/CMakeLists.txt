@@ -10,6 +10,7 @@ add_executable(memtube_host_tests
   test_run_config.cpp
   test_results_file.cpp)
 target_link_libraries(memtube_host_tests PRIVATE memtube_io GTest::gtest_main)
+target_compile_definitions(memtube_host_tests PRIVATE MEMTUBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(memtube_host_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "host."
                      PROPERTIES LABELS unit)
 
@@ -41,3 +42,7 @@ target_link_libraries(memtube_validate PRIVATE memtube_core GTest::gtest)
 memtube_kokkos_target(memtube_validate)
 add_test(NAME validate.membrane COMMAND memtube_validate)
 set_tests_properties(validate.membrane PROPERTIES LABELS validate TIMEOUT 7200 ENVIRONMENT "OMP_PROC_BIND=false")
+
+# The command line end to end: exit codes, messages, signals, kill -9 and resume (tests/cli).
+add_test(NAME cli.commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:memtube>)
+set_tests_properties(cli.commands PROPERTIES LABELS unit TIMEOUT 120 ENVIRONMENT "OMP_PROC_BIND=false")

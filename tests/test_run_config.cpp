@@ -104,3 +104,23 @@ TEST(RunConfig, MissingFileIsAConfigError) {
 
 }  // namespace
 }  // namespace memtube
+
+namespace memtube {
+namespace {
+
+// Every config the repository ships parses and describes the sweep its comments promise.
+TEST(RunConfig, ShippedConfigsAreValid) {
+  const std::string root = MEMTUBE_SOURCE_DIR;
+  const RunConfig demo = load_run_config(root + "/configs/demo.toml");
+  EXPECT_EQ(sweep_points(demo).size() * demo.run.replicas, 12u);
+  for (const char* area : {"1.013", "1.016", "1.029"}) {
+    const RunConfig paper = load_run_config(root + "/configs/paper/table1_excess_area_" + area + ".toml");
+    const auto points = sweep_points(paper);
+    EXPECT_EQ(points.size() * paper.run.replicas, 1024u);
+    EXPECT_EQ(paper.run.steps, 3000000);
+    EXPECT_DOUBLE_EQ(points.front().excess_area_target, std::stod(area));
+  }
+}
+
+}  // namespace
+}  // namespace memtube

@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# Command-line behaviour of memtube (docs/cli.md): version, exit codes and messages on bad input,
+# SIGINT/SIGTERM checkpoints, kill -9 safety of the results file, resume.
+# Usage: test_cli.sh MEMTUBE_EXECUTABLE
+set -uo pipefail
+memtube="$(realpath "$1")"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+failures=0
+check() {  # check DESCRIPTION COMMAND...: the command must succeed
+  local what="$1"; shift
+  if "$@"; then echo "ok   - $what"; else echo "FAIL - $what"; failures=$((failures + 1)); fi
+}
+expect_exit() {  # expect_exit CODE LOGFILE COMMAND...
+  local code="$1" log="$2"; shift 2
+  "$@" >"$log" 2>&1
+  local got=$?
+  [[ $got -eq $code ]] || { echo "  exit $got, expected $code: $(tail -3 "$log")"; return 1; }
+}
+
+check "--version prints the version" bash -c "'$memtube' --version | grep -q '^memtube [0-9]'"
+
+printf '[membrane]\nkappa = -1\n' > bad.toml
+check "bad value: exit 2" expect_exit 2 bad.log "$memtube" run bad.toml
+check "bad value: message names key, value and range" \
+  grep -q "membrane.kappa = -1: allowed range (0, 1e6\] kT" bad.log
+printf '[run]\nstep = 10\n' > typo.toml
+check "unknown key: exit 2" expect_exit 2 typo.log "$memtube" run typo.toml
+check "unknown key: named" grep -q "unknown key run.step" typo.log
+check "missing config: exit 2" expect_exit 2 missing.log "$memtube" run nothing.toml
+check "info on a non-results file: exit 2" expect_exit 2 info_bad.log "$memtube" info bad.toml
+[[ ! -e memtube_results.h5 ]]; check "nothing is written before validation passes" test $? -eq 0
+
+cat > long.toml <<'TOML'
+[membrane]
+nx = 12
+ny = 12
+[proteins]
+count = 2
+[run]
+steps = 400000
+replicas = 1
+[output]
+file = "long.h5"
+checkpoint_interval = 500
+TOML
+"$memtube" run long.toml --threads 1 >long.log 2>&1 &
+pid=$!
+sleep 3
+kill -INT $pid
+wait $pid
+code=$?
+check "SIGINT: exit 3 after a checkpoint" test $code -eq 3
+check "SIGINT: status interrupted" bash -c "'$memtube' info long.h5 | grep -q 'status: interrupted'"
+step1=$("$memtube" info long.h5 | sed -n 's/.*progress: step \([0-9]*\) of.*/\1/p')
+check "SIGINT: progress recorded (step $step1)" test "${step1:-0}" -gt 0
+
+"$memtube" run long.toml --resume --threads 1 >resume.log 2>&1 &
+pid=$!
+sleep 3
+kill -KILL $pid
+wait $pid 2>/dev/null
+check "kill -9: the results file is still readable" bash -c "'$memtube' info long.h5 > after_kill.txt"
+step2=$(sed -n 's/.*progress: step \([0-9]*\) of.*/\1/p' after_kill.txt)
+check "kill -9: checkpoints after the resume were kept (step $step2 > $step1)" test "${step2:-0}" -gt "${step1:-0}"
+check "kill -9: no temporary file is mistaken for results" bash -c "'$memtube' info long.h5 | grep -q 'status: running'"
+
+"$memtube" run long.toml --resume --threads 1 >resume2.log 2>&1 &
+pid=$!
+sleep 2
+kill -TERM $pid
+wait $pid
+check "SIGTERM after resume: exit 3" test $? -eq 3
+check "resume log says where it resumed" grep -q "resuming long.h5 at step $step2" resume2.log
+
+printf '[membrane]\nnx = 12\nny = 12\n[run]\nsteps = 400001\nreplicas = 1\n[output]\nfile = "long.h5"\n' > other.toml
+check "resume with another config: exit 2" expect_exit 2 other.log "$memtube" run other.toml --resume
+check "resume with another config: explained" grep -q "config differs" other.log
+
+[[ $failures -eq 0 ]] && echo "all CLI checks passed" || { echo "$failures CLI checks failed"; exit 1; }
