@@ -447,8 +447,8 @@ RunSummary Run::execute() {
       record_.snapshot_files.pop_back();
     }
   } else {
+    capture_chain(0);  // the starting state, so that even a failure at step 0 leaves a full file
     record_.chain.window_counts = record_.chain.sample_counts = counts();
-    checkpoint(0, "running");
   }
   summary_.first_step = progress_first_step_ = step;
   tune_end_ = config_.run.tune_vertex_step ? record_.equilibration_steps / 2 : 0;
@@ -457,6 +457,7 @@ RunSummary Run::execute() {
   const int checkpoint_interval = config_.output.checkpoint_interval;
 
   try {
+    if (!options_.resume) checkpoint(0, "running");
     while (step < total) {
       if (stop_requested) {
         checkpoint(step, "interrupted", "stopped by a signal at step " + std::to_string(step));
@@ -507,7 +508,9 @@ RunSummary Run::execute() {
     record_.message = error.what();
     try {
       write_results_file(path_, record_);
-    } catch (const std::exception&) {
+    } catch (const std::exception& write_error) {
+      throw RunFailure(std::string(error.what()) +
+                       "; the results file could not be written either: " + write_error.what());
     }
     throw RunFailure(std::string(error.what()) + " (results up to the last checkpoint are in " + path_ + ")");
   }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 
 #include "memtube/results_file.hpp"
 #include "memtube/run_driver.hpp"
@@ -177,6 +178,31 @@ TEST(RunDriver, ResumeRefusesAnotherConfigAndACompletedRunIsLeftAlone) {
   RunOptions missing = options_for(dir.file("none.h5"));
   missing.resume = true;
   EXPECT_THROW(run_simulation(config, missing), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace memtube
+
+namespace memtube {
+namespace {
+
+TEST(RunDriver, ANonFiniteEnergyStopsTheRunAndTheFileSaysWhy) {
+  RunFolder dir("failure");
+  RunConfig config = parse_run_config(kConfig);
+  config.membrane.kappa = {std::nan("")};  // cannot come from a config file: validation refuses it
+  try {
+    run_simulation(config, options_for(dir.file("r.h5")));
+    FAIL() << "a NaN energy did not stop the run";
+  } catch (const RunFailure& failure) {
+    EXPECT_NE(std::string(failure.what()).find("not finite"), std::string::npos) << failure.what();
+  }
+  const RunRecord r = read_results_file(dir.file("r.h5"));
+  EXPECT_EQ(r.status, "failed");
+  EXPECT_NE(r.message.find("not finite"), std::string::npos);
+  EXPECT_EQ(r.replicas.size(), 4u);
+  RunOptions again = options_for(dir.file("r.h5"));
+  again.resume = true;
+  EXPECT_THROW(run_simulation(config, again), ConfigError);  // a failed run is not resumed
 }
 
 }  // namespace
