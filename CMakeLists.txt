@@ -54,6 +54,20 @@ target_link_libraries(memtube_io PUBLIC memtube_host PRIVATE tomlplusplus::tomlp
                       ${HDF5_C_LIBRARIES})
 target_compile_options(memtube_io PRIVATE ${MEMTUBE_WARNINGS})
 
+# Pure C++ analysis of results files (Eigen, FFTW): memtube analyze.
+find_package(Eigen3 3.4 CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+add_library(memtube_analysis STATIC
+  host/analysis/analyze.cpp
+  host/analysis/curvature_modes.cpp
+  host/analysis/spectrum_fit.cpp
+  host/analysis/transition_analysis.cpp
+  host/analysis/tubule_analysis.cpp)
+target_include_directories(memtube_analysis PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(memtube_analysis PUBLIC memtube_io PRIVATE Eigen3::Eigen PkgConfig::FFTW3)
+target_compile_options(memtube_analysis PRIVATE ${MEMTUBE_WARNINGS})
+
 # Kokkos library: replica batches, kernels and the host algorithms that launch them.
 add_library(memtube_core STATIC
   host/replica_batch.cpp
@@ -71,7 +85,7 @@ memtube_kokkos_target(memtube_core)
 find_package(CLI11 CONFIG REQUIRED)
 add_library(memtube_cli STATIC host/cli/cli.cpp)
 target_include_directories(memtube_cli PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(memtube_cli PUBLIC memtube_io PRIVATE memtube_core CLI11::CLI11)
+target_link_libraries(memtube_cli PUBLIC memtube_analysis PRIVATE memtube_core CLI11::CLI11)
 target_compile_definitions(memtube_cli PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")
 target_compile_options(memtube_cli PRIVATE ${MEMTUBE_WARNINGS})
 

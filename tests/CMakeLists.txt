@@ -8,8 +8,9 @@ add_executable(memtube_host_tests
   test_topology_validator.cpp
   test_spectrum.cpp
   test_run_config.cpp
-  test_results_file.cpp)
-target_link_libraries(memtube_host_tests PRIVATE memtube_io GTest::gtest_main)
+  test_results_file.cpp
+  test_analysis.cpp)
+target_link_libraries(memtube_host_tests PRIVATE memtube_analysis GTest::gtest_main)
 target_compile_definitions(memtube_host_tests PRIVATE MEMTUBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(memtube_host_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "host."
                      PROPERTIES LABELS unit)
@@ -28,7 +29,7 @@ add_executable(memtube_tests
   test_detailed_balance.cpp
   test_widom.cpp
   test_run_driver.cpp)
-target_link_libraries(memtube_tests PRIVATE memtube_core GTest::gtest)
+target_link_libraries(memtube_tests PRIVATE memtube_core memtube_analysis GTest::gtest)
 memtube_kokkos_target(memtube_tests)
 foreach(threads 1 2)
   gtest_discover_tests(memtube_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "threads${threads}."

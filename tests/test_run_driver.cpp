@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <sstream>
 
 #include "memtube/results_file.hpp"
 #include "memtube/run_driver.hpp"
@@ -203,6 +205,75 @@ TEST(RunDriver, ANonFiniteEnergyStopsTheRunAndTheFileSaysWhy) {
   RunOptions again = options_for(dir.file("r.h5"));
   again.resume = true;
   EXPECT_THROW(run_simulation(config, again), ConfigError);  // a failed run is not resumed
+}
+
+}  // namespace
+}  // namespace memtube
+
+#include "memtube/analyze.hpp"
+
+namespace memtube {
+namespace {
+
+// Reads a CSV into its header and rows of fields.
+std::vector<std::vector<std::string>> read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> fields;
+    std::stringstream s(line);
+    for (std::string f; std::getline(s, f, ',');) fields.push_back(f);
+    if (!line.empty() && line.back() == ',') fields.push_back("");
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
+  RunFolder dir("analyze");
+  const RunConfig config = parse_run_config(kConfig);
+  run_simulation(config, options_for(dir.file("r.h5")));
+  AnalyzeOptions options;
+  options.out_dir = dir.file("tables");
+  const AnalyzeReport report = analyze_results(dir.file("r.h5"), options);
+  const std::map<std::string, std::string> headers{
+      {"mu_ex.csv",
+       "point,kappa,c0,epsilon2,link_length,excess_area,n_p,mu_ex,mu_ex_err,mu_p,mu_p_err,mu_t,mu_t_err,"
+       "excess_area_err,ess_ex,ess_p,ess_t,replicas"},
+      {"transition.csv",
+       "kappa,c0,epsilon2,excess_area,n_p_crit,mu_max,mu_max_err,dmu_pt_after,dmu_pt_after_err,n_p_drop,"
+       "sigma_star,sigma_star_err,link_length,points"},
+      {"micelle.csv", "kappa,c0,epsilon2,excess_area,zeta,zeta_err,n_p_star,n_p_star_err,rms,points"},
+      {"spectrum.csv", "point,q,hq2,hq2_err,h_h0q,h0q2,modes,replicas"},
+      {"tension.csv", "point,kappa_fit,kappa_err,sigma_fit,sigma_err,method,q_max,bins,reduced_chi2"},
+      {"tubes.csv", "point,n_p,n_tubes,n_tubes_err,n_vpt,n_vpt_err,n_ppt,n_ppt_err,n_1,n_1_err,frames"},
+      {"curvature_hist.csv", "point,h_low,h_high,density"},
+      {"curvature_modes.csv", "point,n_p,bimodal,main_mode,second_mode,cut"}};
+  EXPECT_EQ(report.files.size(), headers.size());
+  for (const auto& [name, header] : headers) {
+    const std::string path = dir.file("tables/" + name);
+    ASSERT_TRUE(fs::exists(path)) << name;
+    const auto rows = read_csv(path);
+    ASSERT_GE(rows.size(), 2u) << name;
+    std::string joined;
+    for (std::size_t i = 0; i < rows[0].size(); ++i) joined += (i ? "," : "") + rows[0][i];
+    EXPECT_EQ(joined, header) << name;
+    for (std::size_t r = 1; r < rows.size(); ++r) {
+      EXPECT_EQ(rows[r].size(), rows[0].size()) << name << " row " << r;
+      for (const auto& f : rows[r]) EXPECT_EQ(f.find("nan"), std::string::npos) << name << " row " << r;
+    }
+  }
+  // Two points: mu_ex rows carry the replica means of the results file.
+  const auto mu = read_csv(dir.file("tables/mu_ex.csv"));
+  ASSERT_EQ(mu.size(), 3u);
+  EXPECT_EQ(mu[2][6], "3");
+  const RunRecord record = read_results_file(dir.file("r.h5"));
+  const double expected = 0.5 * (summarize_widom(record.widom[2], WidomKind::overall).mu +
+                                 summarize_widom(record.widom[3], WidomKind::overall).mu);
+  EXPECT_NEAR(std::stod(mu[2][7]), expected, 1e-8 * std::abs(expected));
+  // Tubes: two production snapshots (400, 600) per replica.
+  const auto tubes = read_csv(dir.file("tables/tubes.csv"));
+  EXPECT_EQ(tubes[1][10], "4");
 }
 
 }  // namespace

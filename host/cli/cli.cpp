@@ -7,6 +7,7 @@
 #include <exception>
 #include <iostream>
 
+#include "memtube/analyze.hpp"
 #include "memtube/results_file.hpp"
 #include "memtube/run_config.hpp"
 #include "memtube/run_driver.hpp"
@@ -77,6 +78,21 @@ int cli_main(int argc, char** argv) {
   run->add_option("--threads", run_threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
       ->check(CLI::NonNegativeNumber);
 
+  auto* analyze =
+      app.add_subcommand("analyze", "The paper's tables from a results file, as CSV (docs/analysis.md)");
+  std::string analyze_path;
+  AnalyzeOptions analyze_options;
+  analyze->add_option("RESULTS", analyze_path, "memtube results file (.h5)")->required();
+  analyze->add_option("--out", analyze_options.out_dir, "Folder for the CSV tables (default: .)");
+  analyze->add_option("--q-max", analyze_options.fit_q_max, "Largest |q| of the kappa, sigma fits (1/a0)")
+      ->check(CLI::PositiveNumber);
+  analyze
+      ->add_option("--bin-width", analyze_options.spectrum_bin_width, "|q| bin width of the spectrum (1/a0)")
+      ->check(CLI::PositiveNumber);
+  analyze->add_option("--tube-cut", analyze_options.tube_cut, "H threshold of tubule vertices (1/a0)");
+  analyze->add_option("--tube-min-size", analyze_options.tube_min_size, "Vertices of the smallest tubule")
+      ->check(CLI::PositiveNumber);
+
   auto* info =
       app.add_subcommand("info", "What a results file holds, or (without FILE) the build and a self-check");
   std::string results_path;
@@ -101,6 +117,17 @@ int cli_main(int argc, char** argv) {
     return kExitSuccess;
   }
   if (*run) return run_command(config_path, output, resume, run_threads);
+  if (*analyze) {
+    try {
+      const AnalyzeReport report = analyze_results(analyze_path, analyze_options);
+      std::cout << report.summary;
+      for (const auto& file : report.files) std::cout << "  wrote " << file << "\n";
+      return kExitSuccess;
+    } catch (const std::exception& error) {
+      std::cerr << "memtube analyze: " << error.what() << "\n";
+      return kExitBadInput;
+    }
+  }
   if (*info) {
     if (!results_path.empty()) {
       try {

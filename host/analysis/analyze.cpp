@@ -1,0 +1,365 @@
+#include "memtube/analyze.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <tuple>
+
+#include "memtube/curvature_modes.hpp"
+#include "memtube/results_file.hpp"
+#include "memtube/snapshot_file.hpp"
+#include "memtube/spectrum_fit.hpp"
+#include "memtube/transition_analysis.hpp"
+#include "memtube/tubule_analysis.hpp"
+
+namespace memtube {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Mean and its error of per-replica values: standard deviation over replicas (as [S] reports
+// its four replicas), or `single_error` when there is one replica.
+struct Estimate {
+  double mean = std::nan(""), error = std::nan("");
+};
+
+Estimate over_replicas(const std::vector<double>& values, double single_error) {
+  Estimate e;
+  std::vector<double> finite;
+  for (double v : values)
+    if (std::isfinite(v)) finite.push_back(v);
+  if (finite.empty()) {
+    // All infinite (no weight) or empty: report the common infinity if there is one.
+    if (!values.empty()) e.mean = values.front();
+    return e;
+  }
+  double s = 0;
+  for (double v : finite) s += v;
+  e.mean = s / finite.size();
+  if (finite.size() == 1) {
+    e.error = single_error;
+    return e;
+  }
+  double q = 0;
+  for (double v : finite) q += (v - e.mean) * (v - e.mean);
+  e.error = std::sqrt(q / (finite.size() - 1));
+  return e;
+}
+
+// Standard error of the mean of a correlated series from 5 blocks.
+double block_error(const std::vector<double>& series) {
+  constexpr int blocks = 5;
+  if (series.size() < 2 * blocks) return std::nan("");
+  const std::size_t length = series.size() / blocks;
+  std::vector<double> means;
+  for (int b = 0; b < blocks; ++b) {
+    double s = 0;
+    for (std::size_t i = b * length; i < (b + 1) * length; ++i) s += series[i];
+    means.push_back(s / length);
+  }
+  double m = 0;
+  for (double v : means) m += v / blocks;
+  double q = 0;
+  for (double v : means) q += (v - m) * (v - m);
+  return std::sqrt(q / (blocks - 1) / blocks);
+}
+
+class Csv {
+ public:
+  Csv(const fs::path& path, const std::vector<std::string>& columns) : path_(path), out_(path) {
+    if (!out_) throw std::runtime_error("cannot write " + path.string());
+    for (std::size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
+    out_ << "\n";
+    columns_ = columns.size();
+  }
+  Csv& operator<<(double v) {
+    char text[32];
+    if (std::isnan(v)) return put("");  // not defined here (docs/analysis.md)
+    if (std::isinf(v)) {
+      std::snprintf(text, sizeof text, v > 0 ? "inf" : "-inf");
+    } else {
+      std::snprintf(text, sizeof text, "%.10g", v);
+    }
+    return put(text);
+  }
+  Csv& operator<<(int v) { return put(std::to_string(v)); }
+  Csv& operator<<(const std::string& v) { return put(v); }
+  std::string path() const { return path_.string(); }
+
+ private:
+  Csv& put(const std::string& text) {
+    out_ << (field_ ? "," : "") << text;
+    if (++field_ == columns_) {
+      out_ << "\n";
+      field_ = 0;
+    }
+    return *this;
+  }
+  fs::path path_;
+  std::ofstream out_;
+  std::size_t columns_ = 0, field_ = 0;
+};
+
+struct Point {
+  std::vector<int> replicas;
+  const ReplicaInfo* info = nullptr;
+  Estimate excess_area;
+  Estimate mu[3];
+  double ess[3] = {0, 0, 0};
+  std::vector<SpectrumBin> spectrum;
+  TensionFit fits[2];
+  Estimate tubes, vertices_per_tube, proteins_per_tube, free_fields;
+  int frames = 0;
+};
+
+// Points that differ only in n_P form one transition curve.
+using GroupKey = std::tuple<double, double, double, double, double, double>;
+GroupKey group_of(const ReplicaInfo& r) {
+  return {r.parameters.kappa,    r.parameters.sigma_bare,  r.parameters.c0,
+          r.parameters.epsilon2, r.parameters.link_length, r.excess_area_target};
+}
+
+}  // namespace
+
+AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOptions& options) {
+  const RunRecord record = read_results_file(results_file);
+  fs::create_directories(options.out_dir);
+  const fs::path out(options.out_dir);
+  const std::size_t R = record.replicas.size();
+  AnalyzeReport report;
+  std::vector<Point> points(record.point_count);
+  for (std::size_t r = 0; r < R; ++r) {
+    Point& p = points.at(record.replicas[r].point);
+    p.replicas.push_back(static_cast<int>(r));
+    if (!p.info) p.info = &record.replicas[r];
+  }
+
+  // Excess area and chemical potentials per point.
+  for (Point& p : points) {
+    std::vector<double> areas;
+    std::vector<double> single_series;
+    for (int r : p.replicas) {
+      std::vector<double> series;
+      for (std::size_t s = 0; s < record.series.samples(); ++s)
+        if (record.series.production[s]) series.push_back(record.series.excess_area[s * R + r]);
+      double sum = 0;
+      for (double v : series) sum += v;
+      areas.push_back(series.empty() ? std::nan("") : sum / series.size());
+      if (p.replicas.size() == 1) single_series = series;
+    }
+    p.excess_area = over_replicas(areas, block_error(single_series));
+    for (int k = 0; k < 3; ++k) {
+      std::vector<double> mus;
+      double single = std::nan("");
+      double ess = 0;
+      for (int r : p.replicas) {
+        const WidomSummary s = summarize_widom(record.widom[r], static_cast<WidomKind>(k));
+        mus.push_back(s.mu);
+        single = s.block_error;
+        ess += s.effective_sample_size;
+      }
+      p.mu[k] = over_replicas(mus, single);
+      p.ess[k] = ess / p.replicas.size();
+    }
+  }
+
+  // Undulation spectra and tension fits.
+  for (Point& p : points) {
+    std::vector<SpectrumAccumulator> spectra;
+    for (int r : p.replicas)
+      if (r < static_cast<int>(record.spectrum.size())) spectra.push_back(record.spectrum[r]);
+    if (spectra.empty() || spectra.front().q.empty()) continue;
+    p.spectrum = bin_spectrum(spectra, options.spectrum_bin_width, record.spectrum_q_max);
+    const double area = p.info->box_x * p.info->box_y;
+    p.fits[0] = fit_simple(p.spectrum, area, options.fit_q_max);
+    p.fits[1] = fit_with_field(p.spectrum, area, options.fit_q_max);
+  }
+
+  // Tubules from the production snapshots.
+  const fs::path folder = fs::path(results_file).parent_path();
+  std::vector<std::vector<std::vector<double>>> census(points.size());  // point -> quantity -> values
+  std::vector<std::vector<TubeCensus>> per_replica(R);
+  for (std::size_t s = 0; s < record.snapshot_steps.size(); ++s) {
+    if (record.snapshot_steps[s] <= record.equilibration_steps) continue;
+    const fs::path file = folder / record.snapshot_files[s];
+    if (!fs::exists(file))
+      throw std::runtime_error("snapshot " + file.string() + " listed in the results is missing");
+    const SnapshotFrame frame = read_snapshot_file(file.string());
+    for (std::size_t r = 0; r < frame.meshes.size() && r < R; ++r) {
+      per_replica[r].push_back(count_tubes(frame.meshes[r], frame.mean_curvature[r], frame.proteins[r],
+                                           options.tube_cut, options.tube_min_size));
+    }
+  }
+  for (Point& p : points) {
+    std::vector<double> tubes, vpt, ppt, free_fields, single_tubes;
+    for (int r : p.replicas) {
+      const auto& frames = per_replica[r];
+      if (frames.empty()) continue;
+      double t = 0, v = 0, f = 0, n1 = 0;
+      int with_tubes = 0;
+      for (const auto& c : frames) {
+        t += c.tubes;
+        n1 += c.proteins_outside;
+        if (c.tubes > 0) {
+          v += c.vertices_per_tube;
+          f += c.proteins_per_tube;
+          ++with_tubes;
+        }
+      }
+      tubes.push_back(t / frames.size());
+      free_fields.push_back(n1 / frames.size());
+      vpt.push_back(with_tubes ? v / with_tubes : 0.0);
+      ppt.push_back(with_tubes ? f / with_tubes : 0.0);
+      p.frames += static_cast<int>(frames.size());
+      if (p.replicas.size() == 1)
+        for (const auto& c : frames) single_tubes.push_back(c.tubes);
+    }
+    p.tubes = over_replicas(tubes, block_error(single_tubes));
+    p.vertices_per_tube = over_replicas(vpt, std::nan(""));
+    p.proteins_per_tube = over_replicas(ppt, std::nan(""));
+    p.free_fields = over_replicas(free_fields, std::nan(""));
+  }
+
+  // Tables.
+  {
+    Csv csv(out / "mu_ex.csv", {"point", "kappa", "c0", "epsilon2", "link_length", "excess_area", "n_p",
+                                "mu_ex", "mu_ex_err", "mu_p", "mu_p_err", "mu_t", "mu_t_err",
+                                "excess_area_err", "ess_ex", "ess_p", "ess_t", "replicas"});
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Point& p = points[i];
+      csv << int(i) << p.info->parameters.kappa << p.info->parameters.c0 << p.info->parameters.epsilon2
+          << p.info->parameters.link_length << p.excess_area.mean << p.info->protein_count << p.mu[0].mean
+          << p.mu[0].error << p.mu[1].mean << p.mu[1].error << p.mu[2].mean << p.mu[2].error
+          << p.excess_area.error << p.ess[0] << p.ess[1] << p.ess[2] << int(p.replicas.size());
+    }
+    report.files.push_back(csv.path());
+  }
+  std::map<GroupKey, std::vector<int>> groups;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    groups[group_of(*points[i].info)].push_back(static_cast<int>(i));
+  {
+    Csv transition(out / "transition.csv", {"kappa", "c0", "epsilon2", "excess_area", "n_p_crit", "mu_max",
+                                            "mu_max_err", "dmu_pt_after", "dmu_pt_after_err", "n_p_drop",
+                                            "sigma_star", "sigma_star_err", "link_length", "points"});
+    Csv micelle(out / "micelle.csv", {"kappa", "c0", "epsilon2", "excess_area", "zeta", "zeta_err",
+                                      "n_p_star", "n_p_star_err", "rms", "points"});
+    for (const auto& [key, members] : groups) {
+      std::vector<ChemicalPotentialPoint> curve;
+      for (int i : members) {
+        const Point& p = points[i];
+        curve.push_back({p.info->protein_count, p.mu[0].mean, p.mu[0].error, p.mu[1].mean, p.mu[1].error,
+                         p.mu[2].mean, p.mu[2].error});
+      }
+      const Transition t = find_transition(curve);
+      const Point& first = points[members.front()];
+      // The group's excess area: the target when the config gave one, else the measured A/A_p
+      // at its smallest n_P.
+      int lowest = members.front();
+      for (int i : members)
+        if (points[i].info->protein_count < points[lowest].info->protein_count) lowest = i;
+      const double area = first.info->excess_area_target > 0 ? first.info->excess_area_target
+                                                             : points[lowest].excess_area.mean;
+      double sigma_star = std::nan(""), sigma_star_err = std::nan("");
+      for (int i : members)
+        if (points[i].info->protein_count == t.n_p_crit && points[i].fits[1].ok) {
+          sigma_star = points[i].fits[1].sigma;
+          sigma_star_err = points[i].fits[1].sigma_err;
+        }
+      transition << first.info->parameters.kappa << first.info->parameters.c0
+                 << first.info->parameters.epsilon2 << area << t.n_p_crit << t.mu_max << t.mu_max_err
+                 << t.dmu_pt_after << t.dmu_pt_after_err << t.n_p_drop << sigma_star << sigma_star_err
+                 << first.info->parameters.link_length << int(members.size());
+      std::vector<double> n_p, n_1, n_ppt;
+      for (int i : members) {
+        if (points[i].frames == 0) continue;
+        n_p.push_back(points[i].info->protein_count);
+        n_1.push_back(points[i].free_fields.mean);
+        n_ppt.push_back(points[i].proteins_per_tube.mean);
+      }
+      const MicelleFit fit = fit_micelle_model(n_p, n_1, n_ppt);
+      micelle << first.info->parameters.kappa << first.info->parameters.c0 << first.info->parameters.epsilon2
+              << area << (fit.converged ? fit.zeta : std::nan("")) << fit.zeta_err
+              << (fit.converged ? fit.n_star : std::nan("")) << fit.n_star_err << fit.rms << int(n_p.size());
+    }
+    report.files.push_back(transition.path());
+    report.files.push_back(micelle.path());
+  }
+  {
+    Csv spectrum(out / "spectrum.csv",
+                 {"point", "q", "hq2", "hq2_err", "h_h0q", "h0q2", "modes", "replicas"});
+    Csv tension(out / "tension.csv", {"point", "kappa_fit", "kappa_err", "sigma_fit", "sigma_err", "method",
+                                      "q_max", "bins", "reduced_chi2"});
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      for (const auto& b : points[i].spectrum)
+        spectrum << int(i) << b.q << b.hh << b.hh_err << b.h_h0 << b.h0h0 << b.modes << b.replicas;
+      for (const auto& f : points[i].fits) {
+        if (f.method.empty()) continue;
+        tension << int(i) << f.kappa << f.kappa_err << f.sigma << f.sigma_err << f.method << f.q_max << f.bins
+                << f.reduced_chi2;
+      }
+    }
+    report.files.push_back(spectrum.path());
+    report.files.push_back(tension.path());
+  }
+  {
+    Csv tubes(out / "tubes.csv", {"point", "n_p", "n_tubes", "n_tubes_err", "n_vpt", "n_vpt_err", "n_ppt",
+                                  "n_ppt_err", "n_1", "n_1_err", "frames"});
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Point& p = points[i];
+      tubes << int(i) << p.info->protein_count << p.tubes.mean << p.tubes.error << p.vertices_per_tube.mean
+            << p.vertices_per_tube.error << p.proteins_per_tube.mean << p.proteins_per_tube.error
+            << p.free_fields.mean << p.free_fields.error << p.frames;
+    }
+    report.files.push_back(tubes.path());
+  }
+  {
+    Csv hist(out / "curvature_hist.csv", {"point", "h_low", "h_high", "density"});
+    Csv modes(out / "curvature_modes.csv", {"point", "n_p", "bimodal", "main_mode", "second_mode", "cut"});
+    const int bins = record.curvature_bins;
+    const double width = (record.curvature_max - record.curvature_min) / bins;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      std::vector<double> counts(bins, 0.0), edges;
+      double total = 0;
+      for (int r : points[i].replicas) {
+        for (int b = 0; b < bins; ++b) counts[b] += record.curvature_counts[r * bins + b];
+        total += record.curvature_outside[2 * r] + record.curvature_outside[2 * r + 1];
+      }
+      for (double c : counts) total += c;
+      std::vector<double> density;
+      for (int b = 0; b <= bins; ++b) edges.push_back(record.curvature_min + b * width);
+      for (int b = 0; b < bins; ++b) {
+        density.push_back(total > 0 ? counts[b] / (total * width) : 0.0);
+        hist << int(i) << edges[b] << edges[b + 1] << density[b];
+      }
+      const CurvatureModes m = find_curvature_modes(edges, density);
+      modes << int(i) << points[i].info->protein_count << int(m.bimodal) << m.main_mode
+            << (m.bimodal ? m.second_mode : std::nan("")) << (m.bimodal ? m.cut : std::nan(""));
+    }
+    report.files.push_back(hist.path());
+    report.files.push_back(modes.path());
+  }
+  std::ostringstream summary;
+  summary << results_file << ": " << points.size() << " points, " << R << " replicas, status "
+          << record.status << "\n";
+  for (const auto& [key, members] : groups) {
+    std::vector<ChemicalPotentialPoint> curve;
+    for (int i : members)
+      curve.push_back({points[i].info->protein_count, points[i].mu[0].mean, points[i].mu[0].error,
+                       points[i].mu[1].mean, points[i].mu[1].error, points[i].mu[2].mean,
+                       points[i].mu[2].error});
+    const Transition t = find_transition(curve);
+    const auto& info = *points[members.front()].info;
+    summary << "  kappa " << info.parameters.kappa << ", C0 " << info.parameters.c0 << ", eps2 "
+            << info.parameters.epsilon2 << ", l " << info.parameters.link_length << ": n_P^crit "
+            << (t.n_p_crit >= 0 ? std::to_string(t.n_p_crit) : std::string("none in range")) << "\n";
+  }
+  report.summary = summary.str();
+  return report;
+}
+
+}  // namespace memtube

@@ -1,0 +1,39 @@
+#pragma once
+// Tubules and the micelle model (METHOD.md section 7): clusters of vertices with H >= cut that
+// are connected through mesh edges (periodic wrap comes with the topology), the proteins inside
+// and outside them, and the fit of zeta and n_P* to n_1(n_P). Pure C++.
+#include <vector>
+
+#include "memtube/mesh.hpp"
+
+namespace memtube {
+
+struct TubeCensus {
+  int tubes = 0;                 // clusters with at least min_size vertices
+  double vertices_per_tube = 0;  // n_vpt (0 without tubes)
+  double proteins_per_tube = 0;  // n_ppt (0 without tubes)
+  int proteins_outside = 0;      // n_1: fields on vertices outside every tube
+  std::vector<int> cluster_of;   // per vertex: tube index or -1
+};
+
+// Clusters of vertices with mean_curvature >= cut connected through ring edges; clusters below
+// min_size vertices do not count as tubes (their fields count in n_1).
+TubeCensus count_tubes(const Mesh& mesh, const std::vector<double>& mean_curvature,
+                       const std::vector<int>& protein_vertices, double cut = 0.5, int min_size = 3);
+
+// Micelle model n_P = n_1 [1 + (2 n_1 / n_P*)^(M - 1)] with M = zeta n_ppt.
+double micelle_total(double n_1, double zeta, double n_ppt, double n_star);
+// n_1 for a given n_P (bisection on [0, n_P]; micelle_total grows monotonically in n_1).
+double micelle_free_fields(double n_p, double zeta, double n_ppt, double n_star);
+
+struct MicelleFit {
+  double zeta = 0, zeta_err = 0, n_star = 0, n_star_err = 0, rms = 0;
+  bool converged = false;
+};
+
+// Least squares of measured n_1 against the model's n_1(n_P) over (zeta, n_P*), with errors from
+// the curvature of the cost (Gauss-Newton); n_ppt per point enters as measured. Needs >= 3 points.
+MicelleFit fit_micelle_model(const std::vector<double>& n_p, const std::vector<double>& n_1,
+                             const std::vector<double>& n_ppt);
+
+}  // namespace memtube

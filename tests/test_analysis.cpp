@@ -1,0 +1,197 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "memtube/curvature_modes.hpp"
+#include "memtube/lattice.hpp"
+#include "memtube/spectrum_fit.hpp"
+#include "memtube/transition_analysis.hpp"
+#include "memtube/tubule_analysis.hpp"
+
+namespace memtube {
+namespace {
+
+// Spectra of replicas whose modes are drawn from the Gaussian theory:
+// h_q complex normal with <|h_q|^2> = 1 / (A_p (kappa q^4 + sigma q^2)).
+std::vector<SpectrumAccumulator> gaussian_spectra(const Box& box, double kappa, double sigma, int replicas,
+                                                  int frames, unsigned seed) {
+  std::mt19937_64 engine(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double area = box.length[0] * box.length[1];
+  std::vector<SpectrumAccumulator> out;
+  for (int r = 0; r < replicas; ++r) {
+    SpectrumAccumulator s(box, 1.0);
+    for (int f = 0; f < frames; ++f) {
+      for (std::size_t i = 0; i < s.q.size(); ++i) {
+        const double q2 = s.q[i].q * s.q[i].q;
+        const double variance = 1.0 / (area * (kappa * q2 * q2 + sigma * q2));
+        const double re = normal(engine) * std::sqrt(variance / 2),
+                     im = normal(engine) * std::sqrt(variance / 2);
+        s.hh[i] += re * re + im * im;
+      }
+      ++s.frames;
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+TEST(SpectrumFit, RecoversKappaAndSigmaOfTheGaussianTheory) {
+  LatticeSpec spec;  // 30 x 30, l = 1.3
+  const Mesh mesh = build_hexagonal_lattice(spec);
+  const double area = mesh.box.length[0] * mesh.box.length[1];
+  for (unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+    const auto spectra = gaussian_spectra(mesh.box, 20.0, 0.5, 4, 200, seed);
+    const auto bins = bin_spectrum(spectra, 0.02, 1.0);
+    ASSERT_GE(bins.size(), 5u);
+    const TensionFit simple = fit_simple(bins, area, 1.0);
+    ASSERT_TRUE(simple.ok);
+    EXPECT_NEAR(simple.kappa, 20.0, 3 * simple.kappa_err) << "seed " << seed;
+    EXPECT_NEAR(simple.sigma, 0.5, 3 * simple.sigma_err) << "seed " << seed;
+    EXPECT_LT(simple.kappa_err, 2.0);  // the test can fail: errors are of a useful size
+    // Without fields the paper's relation is the simple one.
+    const TensionFit field = fit_with_field(bins, area, 1.0);
+    EXPECT_NEAR(field.kappa, 20.0, 3 * field.kappa_err);
+    EXPECT_NEAR(field.sigma, 0.5, 3 * field.sigma_err);
+  }
+}
+
+TEST(SpectrumFit, TheFieldRelationRemovesTheSpontaneousCurvatureTerms) {
+  // Exact averages of a membrane coupled to a field: S_hh from the relation with given X, S_00.
+  LatticeSpec spec;
+  const Mesh mesh = build_hexagonal_lattice(spec);
+  const double area = mesh.box.length[0] * mesh.box.length[1], kappa = 15.0, sigma = 1.2;
+  SpectrumAccumulator s(mesh.box, 1.0);
+  s.frames = 1;
+  for (std::size_t i = 0; i < s.q.size(); ++i) {
+    const double q2 = s.q[i].q * s.q[i].q;
+    s.h0h0[i] = 2e-4;
+    s.h_h0[i] = 1e-3 / (1 + q2);
+    s.hh[i] = (1.0 / area - kappa * (s.h0h0[i] - 2 * q2 * s.h_h0[i])) / (kappa * q2 * q2 + sigma * q2);
+  }
+  const auto bins = bin_spectrum({s}, 0.02, 1.0);
+  const TensionFit field = fit_with_field(bins, area, 1.0);
+  // Exact up to the binning (modes of one bin differ slightly in |q|).
+  EXPECT_NEAR(field.kappa, kappa, 1e-3 * kappa);
+  EXPECT_NEAR(field.sigma, sigma, 1e-3 * sigma);
+  const TensionFit simple = fit_simple(bins, area, 1.0);
+  EXPECT_GT(std::abs(simple.kappa - kappa), 0.5);  // the simple relation is biased here
+}
+
+TEST(GridSpectrum, FftwEqualsTheDirectSum) {
+  const int gx = 30, gy = 26;
+  std::mt19937_64 engine(5);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  std::vector<double> heights(gx * gy);
+  for (double& h : heights) h = uniform(engine);
+  Box box;
+  box.length = {39.0, 33.77};
+  box.periodic = {true, true};
+  const auto q = wave_vectors(box, 2.0);
+  const auto fast = grid_power(heights, gx, gy, q), slow = grid_power_direct(heights, gx, gy, q);
+  ASSERT_EQ(fast.size(), q.size());
+  for (std::size_t i = 0; i < q.size(); ++i) EXPECT_NEAR(fast[i], slow[i], 1e-14 + 1e-10 * slow[i]) << i;
+}
+
+TEST(GridSpectrum, InterpolatedHeightsRecoverASingleMode) {
+  LatticeSpec spec;
+  Mesh mesh = build_hexagonal_lattice(spec);
+  const double qx = 2 * kPi * 2 / mesh.box.length[0], qy = 2 * kPi / mesh.box.length[1], a = 0.3;
+  for (auto& p : mesh.positions) p[2] = a * std::cos(qx * p[0] + qy * p[1]);
+  const auto heights = grid_heights(mesh, 30, 26);
+  const auto q = wave_vectors(mesh.box, 1.0);
+  const auto power = grid_power(heights, 30, 26, q);
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    if (q[i].n == 2 && q[i].m == 1) {
+      EXPECT_NEAR(power[i], a * a / 4, 0.03 * a * a / 4);  // |h_q|^2 = (a/2)^2, linear interpolation
+    } else {
+      EXPECT_LT(power[i], 1e-3 * a * a / 4);
+    }
+  }
+}
+
+TEST(Tubules, ClustersFollowEdgesAcrossThePeriodicBoundary) {
+  LatticeSpec spec;
+  spec.nx = 10;
+  spec.ny = 10;
+  const Mesh mesh = build_hexagonal_lattice(spec);
+  std::vector<double> h(100, 0.0);
+  // Cluster A: a row segment across the x boundary (vertices 8, 9 and 0, 1 of row 0).
+  for (int v : {8, 9, 0, 1}) h[v] = 0.9;
+  // Cluster B: three vertices in the middle of row 5.
+  for (int v : {54, 55, 56}) h[v] = 0.6;
+  // Too small to count: two vertices of row 8.
+  for (int v : {84, 85}) h[v] = 0.7;
+  const TubeCensus c = count_tubes(mesh, h, {0, 55, 56, 84, 30}, 0.5, 3);
+  EXPECT_EQ(c.tubes, 2);
+  EXPECT_DOUBLE_EQ(c.vertices_per_tube, 3.5);
+  EXPECT_DOUBLE_EQ(c.proteins_per_tube, 1.5);  // one field in A, two in B
+  EXPECT_EQ(c.proteins_outside, 2);            // on the small cluster and on flat vertex 30
+  EXPECT_EQ(c.cluster_of[9], c.cluster_of[0]);
+  EXPECT_NE(c.cluster_of[0], c.cluster_of[55]);
+  EXPECT_EQ(c.cluster_of[84], -1);
+  // Raising the cut below 0.6 removes cluster B.
+  EXPECT_EQ(count_tubes(mesh, h, {}, 0.65, 3).tubes, 1);
+}
+
+TEST(Transition, PaperCriterionAndDropOnASyntheticCurve) {
+  std::vector<ChemicalPotentialPoint> curve;
+  for (int n = 0; n <= 20; n += 2) {
+    ChemicalPotentialPoint p;
+    p.n_p = n;
+    p.mu_ex = n < 12 ? 50 + 3 * n : 40;  // rises, then drops at 12
+    p.mu_ex_err = 2;
+    p.mu_p = p.mu_ex + (n < 12 ? 0 : 30);
+    p.mu_t = n < 10 ? INFINITY : (n < 12 ? 60 : p.mu_ex - 30);
+    p.mu_p_err = p.mu_t_err = 1;
+    curve.push_back(p);
+  }
+  std::swap(curve[1], curve[7]);  // order does not matter
+  const Transition t = find_transition(curve);
+  EXPECT_EQ(t.n_p_crit, 12);  // mu_p - mu_t = 60 > mu_ex = 40 first at 12
+  EXPECT_DOUBLE_EQ(t.mu_max, 50 + 3 * 10);
+  EXPECT_DOUBLE_EQ(t.dmu_pt_after, 60);
+  EXPECT_NEAR(t.dmu_pt_after_err, std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(t.n_p_drop, 12);
+  // No tubular insertions anywhere: no transition.
+  for (auto& p : curve) p.mu_t = INFINITY;
+  EXPECT_EQ(find_transition(curve).n_p_crit, -1);
+}
+
+TEST(Micelle, FitRecoversTheModelParameters) {
+  const double zeta = 8.0, n_star = 14.0, n_ppt = 4.0;
+  std::vector<double> n_p, n_1, ppt;
+  for (int n = 2; n <= 30; n += 2) {
+    n_p.push_back(n);
+    n_1.push_back(micelle_free_fields(n, zeta, n_ppt, n_star));
+    ppt.push_back(n_ppt);
+  }
+  EXPECT_NEAR(micelle_total(n_1[5], zeta, n_ppt, n_star), n_p[5], 1e-9);
+  const MicelleFit fit = fit_micelle_model(n_p, n_1, ppt);
+  ASSERT_TRUE(fit.converged);
+  EXPECT_NEAR(fit.zeta, zeta, 1e-3 * zeta);
+  EXPECT_NEAR(fit.n_star, n_star, 1e-3 * n_star);
+  EXPECT_LT(fit.rms, 1e-6);
+}
+
+TEST(CurvatureModes, BimodalOnlyWithASeparatedSecondPeak) {
+  std::vector<double> edges, one, two;
+  for (int b = 0; b <= 100; ++b) edges.push_back(-1.0 + 0.025 * b);
+  for (int b = 0; b < 100; ++b) {
+    const double h = 0.5 * (edges[b] + edges[b + 1]);
+    one.push_back(std::exp(-h * h / (2 * 0.1 * 0.1)));
+    two.push_back(one.back() + 0.05 * std::exp(-(h - 0.8) * (h - 0.8) / (2 * 0.08 * 0.08)));
+  }
+  const CurvatureModes flat = find_curvature_modes(edges, one);
+  EXPECT_FALSE(flat.bimodal);
+  EXPECT_NEAR(flat.main_mode, 0.0, 0.03);
+  const CurvatureModes tubes = find_curvature_modes(edges, two);
+  EXPECT_TRUE(tubes.bimodal);
+  EXPECT_NEAR(tubes.second_mode, 0.8, 0.05);
+  EXPECT_GT(tubes.cut, 0.3);
+  EXPECT_LT(tubes.cut, 0.7);
+}
+
+}  // namespace
+}  // namespace memtube
