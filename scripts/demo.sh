@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # README main-job command: builds memtube (scripts/setup.sh), runs the demo sweep of
 # configs/demo.toml (12 x 12 membranes, C0 0.6 and 0.8, 0/4/8 protein fields, 2 replicas each)
-# and prints what the results file holds. Results go to results/demo/ (override: MEMTUBE_DEMO_DIR).
+# prints what the results file holds, analyses it (CSV tables) and plots the paper's figures.
+# Results go to results/demo/ (override: MEMTUBE_DEMO_DIR).
 set -euo pipefail
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$repo_root/scripts/setup.sh"
@@ -11,4 +12,7 @@ memtube="$repo_root/build/openmp/memtube"
 export OMP_PROC_BIND=false
 "$memtube" run "$repo_root/configs/demo.toml" --output "$out_dir/demo_results.h5" "$@"
 "$memtube" info "$out_dir/demo_results.h5"
-echo "demo: results in $out_dir (demo_results.h5, snapshots in demo_results.snapshots/, open demo_results.xdmf in ParaView)"
+"$memtube" analyze "$out_dir/demo_results.h5" --out "$out_dir/tables"
+/usr/bin/python3 "$repo_root/tools/plot_results.py" "$out_dir/tables" --out "$out_dir/plots"
+echo "demo: results in $out_dir: demo_results.h5 (docs/output.md), tables/*.csv (docs/analysis.md),"
+echo "      plots/*.png|pdf, snapshots in demo_results.snapshots/ (open demo_results.xdmf in ParaView)"

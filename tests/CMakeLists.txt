@@ -45,5 +45,5 @@ add_test(NAME validate.membrane COMMAND memtube_validate)
 set_tests_properties(validate.membrane PROPERTIES LABELS validate TIMEOUT 7200 ENVIRONMENT "OMP_PROC_BIND=false")
 
 # The command line end to end: exit codes, messages, signals, kill -9 and resume (tests/cli).
-add_test(NAME cli.commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:memtube>)
+add_test(NAME cli.commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:memtube> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.commands PROPERTIES LABELS unit TIMEOUT 120 ENVIRONMENT "OMP_PROC_BIND=false")

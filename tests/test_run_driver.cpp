@@ -239,7 +239,7 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
   const std::map<std::string, std::string> headers{
       {"mu_ex.csv",
        "point,kappa,c0,epsilon2,link_length,excess_area,n_p,mu_ex,mu_ex_err,mu_p,mu_p_err,mu_t,mu_t_err,"
-       "excess_area_err,ess_ex,ess_p,ess_t,replicas"},
+       "excess_area_err,ess_ex,ess_p,ess_t,replicas,projected_area"},
       {"transition.csv",
        "kappa,c0,epsilon2,excess_area,n_p_crit,mu_max,mu_max_err,dmu_pt_after,dmu_pt_after_err,n_p_drop,"
        "sigma_star,sigma_star_err,link_length,points"},

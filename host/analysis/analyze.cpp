@@ -229,13 +229,14 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   {
     Csv csv(out / "mu_ex.csv", {"point", "kappa", "c0", "epsilon2", "link_length", "excess_area", "n_p",
                                 "mu_ex", "mu_ex_err", "mu_p", "mu_p_err", "mu_t", "mu_t_err",
-                                "excess_area_err", "ess_ex", "ess_p", "ess_t", "replicas"});
+                                "excess_area_err", "ess_ex", "ess_p", "ess_t", "replicas", "projected_area"});
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Point& p = points[i];
       csv << int(i) << p.info->parameters.kappa << p.info->parameters.c0 << p.info->parameters.epsilon2
           << p.info->parameters.link_length << p.excess_area.mean << p.info->protein_count << p.mu[0].mean
           << p.mu[0].error << p.mu[1].mean << p.mu[1].error << p.mu[2].mean << p.mu[2].error
-          << p.excess_area.error << p.ess[0] << p.ess[1] << p.ess[2] << int(p.replicas.size());
+          << p.excess_area.error << p.ess[0] << p.ess[1] << p.ess[2] << int(p.replicas.size())
+          << p.info->box_x * p.info->box_y;
     }
     report.files.push_back(csv.path());
   }

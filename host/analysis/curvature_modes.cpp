@@ -17,9 +17,9 @@ CurvatureModes find_curvature_modes(const std::vector<double>& edges, const std:
   auto centre = [&](int b) { return 0.5 * (edges[b] + edges[b + 1]); };
   const int top = static_cast<int>(std::max_element(smooth.begin(), smooth.end()) - smooth.begin());
   modes.main_mode = centre(top);
-  // Best second peak: the local maximum with the deepest valley (relative to its height) towards
-  // the main peak.
-  double best_depth = 0;
+  // Second peak: the highest local maximum whose valley towards the main peak is deeper than half
+  // its height (a shallow shoulder is not a mode).
+  double best_height = 0;
   for (int b = 1; b + 1 < bins; ++b) {
     if (b == top || smooth[b] < smooth[b - 1] || smooth[b] < smooth[b + 1]) continue;
     if (smooth[b] < 0.002 * smooth[top]) continue;
@@ -27,8 +27,8 @@ CurvatureModes find_curvature_modes(const std::vector<double>& edges, const std:
     const int valley =
         static_cast<int>(std::min_element(smooth.begin() + lo, smooth.begin() + hi + 1) - smooth.begin());
     const double depth = 1.0 - smooth[valley] / smooth[b];
-    if (depth > 0.5 && depth > best_depth) {
-      best_depth = depth;
+    if (depth > 0.5 && smooth[b] > best_height) {
+      best_height = smooth[b];
       modes.bimodal = true;
       modes.second_mode = centre(b);
       modes.cut = centre(valley);

@@ -13,7 +13,8 @@ struct CurvatureModes {
 };
 
 // density over bins [edges[b], edges[b+1]); smoothed over 5 bins. Bimodal when a second local
-// maximum above 0.2 % of the highest is separated from it by a valley below half its own height.
+// maximum above 0.2 % of the highest is separated from it by a valley below half its own height;
+// of several such maxima the highest is the second mode.
 CurvatureModes find_curvature_modes(const std::vector<double>& edges, const std::vector<double>& density);
 
 }  // namespace memtube

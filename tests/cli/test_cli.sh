@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Command-line behaviour of memtube (docs/cli.md): version, exit codes and messages on bad input,
 # SIGINT/SIGTERM checkpoints, kill -9 safety of the results file, resume.
-# Usage: test_cli.sh MEMTUBE_EXECUTABLE
+# Usage: test_cli.sh MEMTUBE_EXECUTABLE SOURCE_DIR
 set -uo pipefail
 memtube="$(realpath "$1")"
+source_dir="$(realpath "$2")"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 cd "$work"
@@ -77,5 +78,32 @@ check "resume log says where it resumed" grep -q "resuming long.h5 at step $step
 printf '[membrane]\nnx = 12\nny = 12\n[run]\nsteps = 400001\nreplicas = 1\n[output]\nfile = "long.h5"\n' > other.toml
 check "resume with another config: exit 2" expect_exit 2 other.log "$memtube" run other.toml --resume
 check "resume with another config: explained" grep -q "config differs" other.log
+
+cat > short.toml <<'TOML'
+[membrane]
+nx = 12
+ny = 12
+[proteins]
+count = [0, 3]
+[run]
+steps = 400
+replicas = 2
+[output]
+file = "short.h5"
+sample_interval = 20
+snapshot_interval = 100
+TOML
+check "short run completes" expect_exit 0 short.log "$memtube" run short.toml
+check "analyze: exit 0" expect_exit 0 analyze.log "$memtube" analyze short.h5 --out tables
+for t in mu_ex transition micelle spectrum tension tubes curvature_hist curvature_modes; do
+  check "analyze wrote $t.csv with rows" bash -c "[[ \$(wc -l < tables/$t.csv) -ge 2 ]]"
+done
+check "analyze on a missing file: exit 2" expect_exit 2 analyze_bad.log "$memtube" analyze none.h5
+if /usr/bin/python3 -c "import matplotlib, numpy" 2>/dev/null; then
+  check "plots from the tables" /usr/bin/python3 "$source_dir/tools/plot_results.py" tables --out plots
+  for p in curvature_hist mu_vs_np spectra tubes micelle; do
+    check "plot $p.png and $p.pdf" test -s plots/$p.png -a -s plots/$p.pdf
+  done
+fi
 
 [[ $failures -eq 0 ]] && echo "all CLI checks passed" || { echo "$failures CLI checks failed"; exit 1; }
