@@ -74,6 +74,17 @@ void SweepNoProteins(benchmark::State& state) { run_sweeps(state, 0, 0.0); }
 
 BENCHMARK(Sweep)->Arg(1)->Arg(4)->Arg(16)->Arg(64)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(SweepCutoff)->Arg(1)->Arg(16)->Arg(64)->UseManualTime()->Unit(benchmark::kMillisecond);
+#if defined(KOKKOS_ENABLE_CUDA)
+// A GPU fills only with thousands of replicas (bench/gpu_check.sh).
+BENCHMARK(Sweep)->Arg(256)->Arg(1024)->Arg(4096)->Arg(16384)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(SweepCutoff)
+    ->Arg(256)
+    ->Arg(1024)
+    ->Arg(4096)
+    ->Arg(16384)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+#endif
 BENCHMARK(SweepNoProteins)->Arg(1)->Arg(16)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -248,6 +248,9 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
       {"tension.csv", "point,kappa_fit,kappa_err,sigma_fit,sigma_err,method,q_max,bins,reduced_chi2"},
       {"tubes.csv", "point,n_p,n_tubes,n_tubes_err,n_vpt,n_vpt_err,n_ppt,n_ppt_err,n_1,n_1_err,frames"},
       {"curvature_hist.csv", "point,h_low,h_high,density"},
+      {"observables.csv",
+       "point,n_p,energy,energy_err,excess_area,excess_area_err,vertex_acceptance,flip_acceptance,"
+       "exchange_acceptance,vertex_step,replicas"},
       {"curvature_modes.csv", "point,n_p,bimodal,main_mode,second_mode,cut"}};
   EXPECT_EQ(report.files.size(), headers.size());
   for (const auto& [name, header] : headers) {

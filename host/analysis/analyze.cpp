@@ -240,6 +240,38 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     }
     report.files.push_back(csv.path());
   }
+  {
+    // Production means of the time series per replica, then over replicas.
+    Csv csv(out / "observables.csv",
+            {"point", "n_p", "energy", "energy_err", "excess_area", "excess_area_err", "vertex_acceptance",
+             "flip_acceptance", "exchange_acceptance", "vertex_step", "replicas"});
+    const std::vector<const std::vector<Real>*> columns{
+        &record.series.energy,          &record.series.excess_area,         &record.series.vertex_acceptance,
+        &record.series.flip_acceptance, &record.series.exchange_acceptance, &record.series.vertex_step};
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Point& p = points[i];
+      csv << int(i) << p.info->protein_count;
+      for (std::size_t c = 0; c < columns.size(); ++c) {
+        std::vector<double> means, single;
+        for (int r : p.replicas) {
+          double sum = 0;
+          int n = 0;
+          for (std::size_t s = 0; s < record.series.samples(); ++s)
+            if (record.series.production[s]) {
+              sum += (*columns[c])[s * R + r];
+              ++n;
+              if (p.replicas.size() == 1) single.push_back((*columns[c])[s * R + r]);
+            }
+          means.push_back(n > 0 ? sum / n : std::nan(""));
+        }
+        const Estimate e = over_replicas(means, block_error(single));
+        csv << e.mean;
+        if (c < 2) csv << e.error;
+      }
+      csv << int(p.replicas.size());
+    }
+    report.files.push_back(csv.path());
+  }
   std::map<GroupKey, std::vector<int>> groups;
   for (std::size_t i = 0; i < points.size(); ++i)
     groups[group_of(*points[i].info)].push_back(static_cast<int>(i));

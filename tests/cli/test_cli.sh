@@ -95,7 +95,7 @@ snapshot_interval = 100
 TOML
 check "short run completes" expect_exit 0 short.log "$memtube" run short.toml
 check "analyze: exit 0" expect_exit 0 analyze.log "$memtube" analyze short.h5 --out tables
-for t in mu_ex transition micelle spectrum tension tubes curvature_hist curvature_modes; do
+for t in mu_ex observables transition micelle spectrum tension tubes curvature_hist curvature_modes; do
   check "analyze wrote $t.csv with rows" bash -c "[[ \$(wc -l < tables/$t.csv) -ge 2 ]]"
 done
 check "analyze on a missing file: exit 2" expect_exit 2 analyze_bad.log "$memtube" analyze none.h5
