@@ -39,7 +39,7 @@ endforeach()
 
 # Long physics validation runs (label validate; `ctest -L validate`), not part of CI.
 add_executable(memtube_validate kokkos_test_main.cpp validate_membrane.cpp)
-target_link_libraries(memtube_validate PRIVATE memtube_core GTest::gtest)
+target_link_libraries(memtube_validate PRIVATE memtube_core memtube_analysis GTest::gtest)
 memtube_kokkos_target(memtube_validate)
 add_test(NAME validate.membrane COMMAND memtube_validate)
 set_tests_properties(validate.membrane PROPERTIES LABELS validate TIMEOUT 7200 ENVIRONMENT "OMP_PROC_BIND=false")

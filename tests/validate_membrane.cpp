@@ -1,6 +1,9 @@
 // Physics validation (label `validate`, not part of CI: about 12 minutes on 2 cores).
-// Tensionless 30 x 30 membrane, kappa = 20, no proteins, for several link lengths in one batch:
-// the undulation spectrum A_p <|h_q|^2> kappa q^4 at small q and the excess area A/A_p.
+// 30 x 30 membrane, kappa = 20, no proteins, for several link lengths in one batch: the excess
+// area A/A_p against l, and the undulation spectrum A_p <|h_q|^2> kappa q^4 with fits of kappa
+// and sigma. The link length fixes the projected area, so it decides the frame tension: the
+// tensionless membrane (sigma ~ 0) is the one at l = 1.35 (a first run found the spectrum flat
+// there and rising towards small q, negative tension, at l = 1.3), and kappa is checked there.
 // Writes a Markdown report to $MEMTUBE_VALIDATION_REPORT (default validation_membrane.md).
 #include <gtest/gtest.h>
 
@@ -14,6 +17,7 @@
 #include "memtube/geometry.hpp"
 #include "memtube/lattice.hpp"
 #include "memtube/sampler.hpp"
+#include "memtube/spectrum_fit.hpp"
 #include "memtube/undulation_spectrum.hpp"
 
 namespace memtube {
@@ -22,7 +26,7 @@ namespace {
 using Exec = Kokkos::DefaultExecutionSpace;
 
 TEST(Validate, TensionlessSpectrumAndExcessArea) {
-  const std::vector<Real> link_lengths = {1.25, 1.3, 1.3, 1.35, 1.4, 1.5, 1.6};
+  const std::vector<Real> link_lengths = {1.25, 1.3, 1.35, 1.35, 1.4, 1.5, 1.6};
   const long equilibration = std::getenv("MEMTUBE_VALIDATE_EQUILIBRATION")
                                  ? std::atol(std::getenv("MEMTUBE_VALIDATE_EQUILIBRATION"))
                                  : 20000;
@@ -118,13 +122,36 @@ TEST(Validate, TensionlessSpectrumAndExcessArea) {
   for (int r = 0; r < R; ++r)
     report << " l = " << link_lengths[r] << ": " << small_q_ratio[r] / small_q_modes[r] << ";";
   report << "\n";
+  // Fits of kappa and sigma (simple relation, |q| bins of 0.05 up to q_max = 0.7).
+  report << "\nFits 1 / (A_p <|h_q|^2>) = kappa q^4 + sigma q^2 over q <= 0.7 (bins of 0.05):\n\n"
+         << "| l | kappa | sigma | reduced chi^2 |\n|---|---|---|---|\n";
+  std::vector<TensionFit> fits;
+  for (int r = 0; r < R; ++r) {
+    const double ap = setups[r].mesh.box.length[0] * setups[r].mesh.box.length[1];
+    const auto bins = bin_spectrum({spectra[r]}, 0.05, 1.0);
+    fits.push_back(fit_simple(bins, ap, 0.7));
+    report << "| " << link_lengths[r] << " | " << fits[r].kappa << " +- " << fits[r].kappa_err << " | "
+           << fits[r].sigma << " +- " << fits[r].sigma_err << " | " << fits[r].reduced_chi2 << " |\n";
+  }
   std::cout << report.str();
   const char* path = std::getenv("MEMTUBE_VALIDATION_REPORT");
   std::ofstream(path ? path : "validation_membrane.md") << report.str();
 
-  for (int r = 1; r <= 2; ++r) {  // the two l = 1.3 replicas
-    EXPECT_NEAR(small_q_ratio[r] / small_q_modes[r], 1.0, 0.15) << "kappa recovery at l = 1.3, replica " << r;
+  for (int r = 2; r <= 3; ++r) {  // the two tensionless l = 1.35 replicas
+    EXPECT_NEAR(small_q_ratio[r] / small_q_modes[r], 1.0, 0.15)
+        << "kappa recovery at l = 1.35, replica " << r;
   }
+  // Stretching the frame raises the tension and lowers the excess area (l >= 1.3: no buckling).
+  for (int r = 2; r < R; ++r) {
+    EXPECT_GT(fits[r].sigma, fits[r - 1].sigma - 2 * std::hypot(fits[r].sigma_err, fits[r - 1].sigma_err))
+        << "sigma against l at l = " << link_lengths[r];
+    const double excess = area_sum[r] / frames / projected_area(LatticeSpec{30, 30, link_lengths[r], 0, 0});
+    const double before =
+        area_sum[r - 1] / frames / projected_area(LatticeSpec{30, 30, link_lengths[r - 1], 0, 0});
+    EXPECT_LT(excess, before + 0.002) << "A/A_p against l at l = " << link_lengths[r];
+  }
+  EXPECT_LT(fits[1].sigma, 0.0) << "l = 1.3 is under compression";
+  EXPECT_GT(fits[6].sigma, 0.0) << "l = 1.6 is under tension";
   for (int r = 0; r < R; ++r)
     EXPECT_GT(area_sum[r] / frames, projected_area(LatticeSpec{30, 30, link_lengths[r], 0, 0}));
 }
