@@ -80,6 +80,11 @@ TEST(RunConfig, BadValuesNameTheKeyTheValueAndTheRange) {
   EXPECT_EQ(error_of("[membrane]\nkappa = []\n"),
             "membrane.kappa = []: expected a value or a non-empty list");
   EXPECT_EQ(error_of("[run]\ntune_vertex_step = 1\n"), "run.tune_vertex_step = 1: expected true or false");
+  // One batch holds one vertex count: sizes are not swept.
+  EXPECT_EQ(error_of("[membrane]\nnx = [12, 30]\n"),
+            "membrane.nx = an array: expected one integer (this key takes no list)");
+  EXPECT_EQ(error_of("[membrane]\nkappa = [[20]]\n"),
+            "membrane.kappa[0] = an array: expected one number (this key takes no list)");
   EXPECT_EQ(error_of("[widom]\ninsertions = 901\n"),
             "widom.insertions = 901: allowed range [0, nx * ny = 900] (0: no Widom)");
 }

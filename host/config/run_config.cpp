@@ -101,6 +101,7 @@ class Section {
 
  private:
   static double as_real(const toml::node& node, const std::string& name) {
+    if (node.is_array()) fail(name, describe(node), "expected one number (this key takes no list)");
     if (node.is_integer()) return static_cast<double>(*node.value<std::int64_t>());
     if (!node.is_floating_point()) fail(name, describe(node), "expected a number");
     const double v = *node.value<double>();
@@ -108,6 +109,7 @@ class Section {
     return v;
   }
   static std::int64_t as_integer(const toml::node& node, const std::string& name) {
+    if (node.is_array()) fail(name, describe(node), "expected one integer (this key takes no list)");
     if (!node.is_integer()) fail(name, describe(node), "expected an integer");
     return *node.value<std::int64_t>();
   }
