@@ -244,7 +244,7 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
        "kappa,c0,epsilon2,excess_area,n_p_crit,mu_max,mu_max_err,dmu_pt_after,dmu_pt_after_err,n_p_drop,"
        "sigma_star,sigma_star_err,link_length,points"},
       {"micelle.csv", "kappa,c0,epsilon2,excess_area,zeta,zeta_err,n_p_star,n_p_star_err,rms,points"},
-      {"spectrum.csv", "point,q,hq2,hq2_err,h_h0q,h0q2,modes,replicas"},
+      {"spectrum.csv", "point,q,hq2,hq2_err,h_h0q,h0q2,modes,replicas,source"},
       {"tension.csv", "point,kappa_fit,kappa_err,sigma_fit,sigma_err,method,q_max,bins,reduced_chi2"},
       {"tubes.csv", "point,n_p,n_tubes,n_tubes_err,n_vpt,n_vpt_err,n_ppt,n_ppt_err,n_1,n_1_err,frames"},
       {"curvature_hist.csv", "point,h_low,h_high,density"},

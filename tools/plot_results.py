@@ -117,7 +117,7 @@ def plot_spectra(tables, mu, out):
     fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.6 * rows), squeeze=False)
     for k, p in enumerate(points):
         ax = axes[k // cols][k % cols]
-        sel = spectrum["point"] == p
+        sel = (spectrum["point"] == p) & (spectrum["source"] == "run")
         q, hh, err = spectrum["q"][sel], spectrum["hq2"][sel], spectrum["hq2_err"][sel]
         i = list(mu["point"]).index(p)
         area, kappa = mu["projected_area"][i], mu["kappa"][i]

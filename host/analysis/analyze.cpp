@@ -111,8 +111,8 @@ struct Point {
   Estimate excess_area;
   Estimate mu[3];
   double ess[3] = {0, 0, 0};
-  std::vector<SpectrumBin> spectrum;
-  TensionFit fits[2];
+  std::vector<SpectrumBin> spectrum, planar_spectrum;
+  TensionFit fits[2], planar_fits[2];
   Estimate tubes, vertices_per_tube, proteins_per_tube, free_fields;
   int frames = 0;
 };
@@ -184,6 +184,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   const fs::path folder = fs::path(results_file).parent_path();
   std::vector<std::vector<std::vector<double>>> census(points.size());  // point -> quantity -> values
   std::vector<std::vector<TubeCensus>> per_replica(R);
+  std::vector<SpectrumAccumulator> planar(R);
+  std::vector<char> frames_with_tubes(points.size(), 0);
   for (std::size_t s = 0; s < record.snapshot_steps.size(); ++s) {
     if (record.snapshot_steps[s] <= record.equilibration_steps) continue;
     const fs::path file = folder / record.snapshot_files[s];
@@ -191,9 +193,45 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       throw std::runtime_error("snapshot " + file.string() + " listed in the results is missing");
     const SnapshotFrame frame = read_snapshot_file(file.string());
     for (std::size_t r = 0; r < frame.meshes.size() && r < R; ++r) {
-      per_replica[r].push_back(count_tubes(frame.meshes[r], frame.mean_curvature[r], frame.proteins[r],
-                                           options.tube_cut, options.tube_min_size));
+      const Mesh& mesh = frame.meshes[r];
+      per_replica[r].push_back(count_tubes(mesh, frame.mean_curvature[r], frame.proteins[r], options.tube_cut,
+                                           options.tube_min_size));
+      // Planar part only ([S] App. A): tubule vertices contribute no height and no field.
+      const TubeCensus& census_now = per_replica[r].back();
+      if (census_now.tubes > 0) frames_with_tubes[record.replicas[r].point] = 1;
+      if (planar[r].q.empty() && record.spectrum_q_max > 0)
+        planar[r] = SpectrumAccumulator(mesh.box, record.spectrum_q_max);
+      if (planar[r].q.empty()) continue;
+      double mean = 0;
+      int planar_vertices = 0;
+      for (int v = 0; v < mesh.vertex_count(); ++v)
+        if (census_now.cluster_of[v] < 0) {
+          mean += mesh.positions[v][2];
+          ++planar_vertices;
+        }
+      mean /= std::max(planar_vertices, 1);
+      std::vector<Real> heights(mesh.vertex_count(), 0.0), field(mesh.vertex_count(), 0.0);
+      for (int v = 0; v < mesh.vertex_count(); ++v)
+        if (census_now.cluster_of[v] < 0) {
+          heights[v] = mesh.positions[v][2] - mean;
+          field[v] = frame.spontaneous_curvature[r][v];
+        }
+      planar[r].add_values(mesh, heights, field);
     }
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!frames_with_tubes[i]) continue;
+    std::vector<SpectrumAccumulator> spectra;
+    for (int r : points[i].replicas)
+      if (planar[r].frames > 0) spectra.push_back(planar[r]);
+    if (spectra.empty()) continue;
+    Point& p = points[i];
+    p.planar_spectrum = bin_spectrum(spectra, options.spectrum_bin_width, record.spectrum_q_max);
+    const double area = p.info->box_x * p.info->box_y;
+    p.planar_fits[0] = fit_simple(p.planar_spectrum, area, options.fit_q_max);
+    p.planar_fits[1] = fit_with_field(p.planar_spectrum, area, options.fit_q_max);
+    p.planar_fits[0].method = "simple_planar";
+    p.planar_fits[1].method = "field_planar";
   }
   for (Point& p : points) {
     std::vector<double> tubes, vpt, ppt, free_fields, single_tubes;
@@ -324,16 +362,21 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   }
   {
     Csv spectrum(out / "spectrum.csv",
-                 {"point", "q", "hq2", "hq2_err", "h_h0q", "h0q2", "modes", "replicas"});
+                 {"point", "q", "hq2", "hq2_err", "h_h0q", "h0q2", "modes", "replicas", "source"});
     Csv tension(out / "tension.csv", {"point", "kappa_fit", "kappa_err", "sigma_fit", "sigma_err", "method",
                                       "q_max", "bins", "reduced_chi2"});
     for (std::size_t i = 0; i < points.size(); ++i) {
       for (const auto& b : points[i].spectrum)
-        spectrum << int(i) << b.q << b.hh << b.hh_err << b.h_h0 << b.h0h0 << b.modes << b.replicas;
-      for (const auto& f : points[i].fits) {
-        if (f.method.empty()) continue;
-        tension << int(i) << f.kappa << f.kappa_err << f.sigma << f.sigma_err << f.method << f.q_max << f.bins
-                << f.reduced_chi2;
+        spectrum << int(i) << b.q << b.hh << b.hh_err << b.h_h0 << b.h0h0 << b.modes << b.replicas
+                 << std::string("run");
+      for (const auto& b : points[i].planar_spectrum)
+        spectrum << int(i) << b.q << b.hh << b.hh_err << b.h_h0 << b.h0h0 << b.modes << b.replicas
+                 << std::string("planar_snapshots");
+      for (const TensionFit* f :
+           {&points[i].fits[0], &points[i].fits[1], &points[i].planar_fits[0], &points[i].planar_fits[1]}) {
+        if (f->method.empty()) continue;
+        tension << int(i) << f->kappa << f->kappa_err << f->sigma << f->sigma_err << f->method << f->q_max
+                << f->bins << f->reduced_chi2;
       }
     }
     report.files.push_back(spectrum.path());

@@ -68,7 +68,12 @@ SpectrumAccumulator::SpectrumAccumulator(const Box& box, Real q_max)
     : q(wave_vectors(box, q_max)), hh(q.size(), 0.0), h_h0(q.size(), 0.0), h0h0(q.size(), 0.0) {}
 
 void SpectrumAccumulator::add(const Mesh& mesh, const std::vector<Real>& spontaneous_curvature) {
-  const auto h = fourier_amplitudes(mesh, centred_heights(mesh), q);
+  add_values(mesh, centred_heights(mesh), spontaneous_curvature);
+}
+
+void SpectrumAccumulator::add_values(const Mesh& mesh, const std::vector<Real>& heights,
+                                     const std::vector<Real>& spontaneous_curvature) {
+  const auto h = fourier_amplitudes(mesh, heights, q);
   std::vector<std::complex<Real>> h0(q.size());
   if (!spontaneous_curvature.empty()) h0 = fourier_amplitudes(mesh, spontaneous_curvature, q);
   for (std::size_t i = 0; i < q.size(); ++i) {

@@ -35,6 +35,9 @@ struct SpectrumAccumulator {
   SpectrumAccumulator(const Box& box, Real q_max);
   // Adds one frame; spontaneous_curvature may be empty (no proteins).
   void add(const Mesh& mesh, const std::vector<Real>& spontaneous_curvature);
+  // Adds one frame of given per-vertex heights and field (e.g. with tubule vertices set to 0 to
+  // keep the planar part only); field may be empty.
+  void add_values(const Mesh& mesh, const std::vector<Real>& heights, const std::vector<Real>& field);
   Real mean_hh(std::size_t i) const { return hh[i] / frames; }
 };
 
