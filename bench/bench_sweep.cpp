@@ -65,6 +65,7 @@ void run_sweeps(benchmark::State& state, int proteins, double field_cutoff) {
   state.counters["vertex_cell_exit_fraction"] = vertex_exits / vertex_tries;
   state.counters["flip_cell_exit_fraction"] = flip_exits / flip_tries;
   state.counters["exchange_acceptance"] = exchange_tries > 0 ? exchange_taken / exchange_tries : 0;
+  state.counters["bytes_per_replica"] = static_cast<double>(sampler.memory_bytes()) / replicas;
 }
 
 // Exact field sums (the default) and the r_c = 4.3 eps cutoff METHOD.md allows.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "kernels/mc_sweeps.hpp"
 #include "memtube/backends.hpp"
@@ -240,6 +241,24 @@ std::vector<TrialResult> Sampler<ExecutionSpace>::evaluate_trial_moves(const std
   std::vector<TrialResult> out(count);
   for (int m = 0; m < count; ++m) out[m] = {results_host(m, 0) != 0, results_host(m, 1)};
   return out;
+}
+
+template <class ExecutionSpace>
+std::size_t Sampler<ExecutionSpace>::memory_bytes() const {
+  std::size_t total = 0;
+  auto add = [&total](const auto&... views) {
+    ((total += views.span() * sizeof(typename std::decay_t<decltype(views)>::value_type)), ...);
+  };
+  const auto& b = batch_;
+  add(b.positions, b.neighbors, b.degree, b.protein_vertex, b.protein_count, b.vertex_protein, b.replica_id,
+      b.kappa, b.sigma_bare, b.c0, b.epsilon2, b.field_cutoff, b.link_length, b.box_length, b.box_periodic,
+      b.vertex_area, b.vertex_normal, b.principal_curvatures, b.mean_curvature, b.spontaneous_curvature,
+      b.field_contributions, b.vertex_energy, b.total_energy);
+  const auto& s = state_;
+  add(s.vertex_step, s.cells_per_axis, s.grid_shift, s.colour_order, s.vertex_cell, s.cell_offsets,
+      s.cell_members, s.buckets_per_axis, s.bucket_size, s.bucket_members, s.vertex_bucket, s.grid_error,
+      s.trial_field, s.trial_energy, s.trial_contribution, s.move_counts, s.cached_energy_sum);
+  return total;
 }
 
 template <class ExecutionSpace>

@@ -119,3 +119,25 @@ TYPED_TEST(SamplerRuns, FailsLoudlyOnBadStates) {
 
 }  // namespace
 }  // namespace memtube
+
+namespace memtube {
+namespace {
+
+template <class Space>
+class SamplerMemory : public ::testing::Test {};
+TYPED_TEST_SUITE(SamplerMemory, testing_support::ExecutionSpaces);
+
+// Every array is per replica: the footprint is linear in R (what sizes a GPU batch).
+TYPED_TEST(SamplerMemory, FootprintIsLinearInTheReplicaCount) {
+  const TypeParam exec;
+  const ReplicaSetup one = testing_support::membrane(12, 12, 1.3, 3, 1);
+  const Sampler<TypeParam> single(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{one}), {});
+  const Sampler<TypeParam> triple(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{one, one, one}),
+                                  {});
+  EXPECT_EQ(triple.memory_bytes(), 3 * single.memory_bytes());
+  // At least positions, rings and the field contributions of 3 fields.
+  EXPECT_GT(single.memory_bytes(), 144u * (3 * 8 + kMaxDegree * 4 + 3 * 8));
+}
+
+}  // namespace
+}  // namespace memtube

@@ -98,6 +98,9 @@ class Sampler {
   // (checkerboard cells are ignored; the bead grid is rebuilt first).
   std::vector<TrialResult> evaluate_trial_moves(const std::vector<TrialMove>& moves);
 
+  // Device memory held by the batch and the sampler state (all replicas), in bytes.
+  std::size_t memory_bytes() const;
+
   MoveStatistics statistics() const;
   void reset_statistics();
   void restore_statistics(const MoveStatistics& statistics);  // resuming from a checkpoint
