@@ -4,8 +4,8 @@
 
 #include <chrono>
 
+#include "bench_membranes.hpp"
 #include "memtube/geometry.hpp"
-#include "memtube/lattice.hpp"
 
 namespace {
 
@@ -13,15 +13,7 @@ using Exec = Kokkos::DefaultExecutionSpace;
 
 void Geometry(benchmark::State& state) {
   const int replicas = static_cast<int>(state.range(0));
-  std::vector<memtube::ReplicaSetup> setups;
-  for (int r = 0; r < replicas; ++r) {
-    memtube::LatticeSpec spec;
-    spec.z_noise = 0.1;
-    spec.seed = r;
-    memtube::ReplicaSetup setup{memtube::build_hexagonal_lattice(spec), {}, {}};
-    for (int p = 0; p < 14; ++p) setup.protein_vertices.push_back(61 * p + 13);
-    setups.push_back(setup);
-  }
+  const auto setups = memtube::bench::benchmark_membranes(replicas, 14, 0.1);
   const Exec exec;
   const auto batch = memtube::make_replica_batch(exec, setups);
   memtube::compute_geometry(exec, batch);  // warm-up

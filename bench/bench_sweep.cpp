@@ -7,7 +7,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "memtube/lattice.hpp"
+#include "bench_membranes.hpp"
 #include "memtube/sampler.hpp"
 
 namespace {
@@ -16,17 +16,7 @@ using Exec = Kokkos::DefaultExecutionSpace;
 
 void run_sweeps(benchmark::State& state, int proteins, double field_cutoff) {
   const int replicas = static_cast<int>(state.range(0));
-  std::vector<memtube::ReplicaSetup> setups;
-  for (int r = 0; r < replicas; ++r) {
-    memtube::LatticeSpec spec;
-    spec.link_length = 1.3;
-    spec.z_noise = 0.05;
-    spec.seed = r;
-    memtube::ReplicaSetup setup{memtube::build_hexagonal_lattice(spec), {}, {}};
-    setup.parameters.field_cutoff = field_cutoff;
-    for (int p = 0; p < proteins; ++p) setup.protein_vertices.push_back(61 * p + 13);
-    setups.push_back(setup);
-  }
+  const auto setups = memtube::bench::benchmark_membranes(replicas, proteins, 0.05, field_cutoff);
   const Exec exec;
   memtube::SamplerSettings settings;
   settings.energy_check_interval = 0;

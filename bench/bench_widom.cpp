@@ -5,7 +5,7 @@
 
 #include <chrono>
 
-#include "memtube/lattice.hpp"
+#include "bench_membranes.hpp"
 #include "memtube/sampler.hpp"
 #include "memtube/widom_insertion.hpp"
 
@@ -16,15 +16,7 @@ using Exec = Kokkos::DefaultExecutionSpace;
 void WidomInsertions(benchmark::State& state) {
   const int replicas = static_cast<int>(state.range(0));
   constexpr int insertions = 20;
-  std::vector<memtube::ReplicaSetup> setups;
-  for (int r = 0; r < replicas; ++r) {
-    memtube::LatticeSpec spec;
-    spec.z_noise = 0.1;
-    spec.seed = r;
-    memtube::ReplicaSetup setup{memtube::build_hexagonal_lattice(spec), {}, {}};
-    for (int p = 0; p < 14; ++p) setup.protein_vertices.push_back(61 * p + 13);
-    setups.push_back(setup);
-  }
+  const auto setups = memtube::bench::benchmark_membranes(replicas, 14, 0.1);
   const Exec exec;
   memtube::SamplerSettings settings;
   memtube::Sampler<Exec> sampler(exec, memtube::make_replica_batch(exec, setups), settings);

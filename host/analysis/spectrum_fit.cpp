@@ -118,40 +118,46 @@ std::vector<SpectrumBin> bin_spectrum(const std::vector<SpectrumAccumulator>& re
   return bins;
 }
 
-TensionFit fit_simple(const std::vector<SpectrumBin>& bins, double projected_area, double q_max) {
-  // 1 / (A_p S) = kappa q^4 + sigma q^2; var(1/S) / (1/S)^2 = var(S) / S^2.
+// One weighted row (a0, a1 | b, relative error of b) per usable bin, then the fit.
+template <class Row>
+TensionFit fit_rows(const std::string& method, const std::vector<SpectrumBin>& bins, double q_max,
+                    Row&& row) {
   const auto use = usable(bins, q_max);
   const auto relative = pooled_relative_errors(use);
   Eigen::MatrixXd a(use.size(), 2);
   Eigen::VectorXd b(use.size()), w(use.size());
   for (std::size_t i = 0; i < use.size(); ++i) {
-    const SpectrumBin& s = *use[i];
-    const double q2 = s.q * s.q, y = 1.0 / (projected_area * s.hh);
-    a(i, 0) = q2 * q2;
-    a(i, 1) = q2;
-    b(i) = y;
-    const double e = relative[i] * y;
-    w(i) = 1.0 / (e * e);
+    double error = 0;
+    row(*use[i], relative[i], a(i, 0), a(i, 1), b(i), error);
+    w(i) = 1.0 / (error * error);
   }
-  return solve_fit("simple", a, b, w, q_max);
+  return solve_fit(method, a, b, w, q_max);
+}
+
+TensionFit fit_simple(const std::vector<SpectrumBin>& bins, double projected_area, double q_max) {
+  // 1 / (A_p S) = kappa q^4 + sigma q^2; var(1/S) / (1/S)^2 = var(S) / S^2.
+  return fit_rows(
+      "simple", bins, q_max,
+      [&](const SpectrumBin& s, double relative, double& a0, double& a1, double& b, double& error) {
+        const double q2 = s.q * s.q;
+        a0 = q2 * q2;
+        a1 = q2;
+        b = 1.0 / (projected_area * s.hh);
+        error = relative * b;
+      });
 }
 
 TensionFit fit_with_field(const std::vector<SpectrumBin>& bins, double projected_area, double q_max) {
   // A_p {kappa [q^4 S - 2 q^2 X + S0] + sigma q^2 S} = 1; the left side scales with S.
-  const auto use = usable(bins, q_max);
-  const auto relative = pooled_relative_errors(use);
-  Eigen::MatrixXd a(use.size(), 2);
-  Eigen::VectorXd b(use.size()), w(use.size());
-  for (std::size_t i = 0; i < use.size(); ++i) {
-    const SpectrumBin& s = *use[i];
-    const double q2 = s.q * s.q;
-    a(i, 0) = projected_area * (q2 * q2 * s.hh - 2 * q2 * s.h_h0 + s.h0h0);
-    a(i, 1) = projected_area * q2 * s.hh;
-    b(i) = 1.0;
-    const double e = relative[i];
-    w(i) = 1.0 / (e * e);
-  }
-  return solve_fit("field", a, b, w, q_max);
+  return fit_rows(
+      "field", bins, q_max,
+      [&](const SpectrumBin& s, double relative, double& a0, double& a1, double& b, double& error) {
+        const double q2 = s.q * s.q;
+        a0 = projected_area * (q2 * q2 * s.hh - 2 * q2 * s.h_h0 + s.h0h0);
+        a1 = projected_area * q2 * s.hh;
+        b = 1.0;
+        error = relative;
+      });
 }
 
 std::vector<double> grid_heights(const Mesh& mesh, int grid_x, int grid_y) {
