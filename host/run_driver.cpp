@@ -1,5 +1,7 @@
 #include "memtube/run_driver.hpp"
 
+#include <unistd.h>
+
 #include <Kokkos_Core.hpp>
 #include <algorithm>
 #include <chrono>
@@ -402,6 +404,14 @@ RunSummary Run::execute() {
   started_ = last_progress_ = Clock::now();
   summary_.output_file = path_;
   std::vector<ReplicaSetup> setups;
+  {
+    // Refuse an unwritable destination before any work.
+    const std::filesystem::path folder = std::filesystem::absolute(path_).parent_path();
+    if (!std::filesystem::is_directory(folder))
+      throw ConfigError("output file " + path_ + ": the folder " + folder.string() + " does not exist");
+    if (::access(folder.c_str(), W_OK) != 0)
+      throw ConfigError("output file " + path_ + ": the folder " + folder.string() + " is not writable");
+  }
   if (options_.resume) {
     record_ = read_results_file(path_);
     if (record_.config_text != config_.source_text) {

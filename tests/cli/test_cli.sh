@@ -30,6 +30,9 @@ printf '[run]\nstep = 10\n' > typo.toml
 check "unknown key: exit 2" expect_exit 2 typo.log "$memtube" run typo.toml
 check "unknown key: named" grep -q "unknown key run.step" typo.log
 check "missing config: exit 2" expect_exit 2 missing.log "$memtube" run nothing.toml
+printf '[run]\nsteps = 10\n' > tiny.toml
+check "output into a missing folder: exit 2" expect_exit 2 nofolder.log "$memtube" run tiny.toml --output /nonexistent/r.h5
+check "output into a missing folder: explained" grep -q "does not exist" nofolder.log
 check "info on a non-results file: exit 2" expect_exit 2 info_bad.log "$memtube" info bad.toml
 [[ ! -e memtube_results.h5 ]]; check "nothing is written before validation passes" test $? -eq 0
 
