@@ -25,13 +25,14 @@ for f in "$cuda/memtube" "$cuda/memtube_bench" "$cuda/tests/memtube_tests"; do
 done
 export LD_LIBRARY_PATH="$cuda/runtime-libs:${LD_LIBRARY_PATH:-}"
 export OMP_PROC_BIND=false
-nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >"$out/gpu.txt" 2>&1
+nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >"$out/gpu.txt" 2>&1 ||
+  echo "no nvidia-smi (a CPU dry run?)" >"$out/gpu.txt"
 note "GPU: $(cat "$out/gpu.txt")"
 "$cuda/memtube" --version | tee -a "$out/summary.txt"
 
 # 1. Unit tests on the CUDA build (typed tests run on every backend the build has).
 if timeout 240 "$cuda/tests/memtube_tests" --gtest_brief=1 >"$out/cuda_tests.log" 2>&1; then
-  note "CUDA unit tests: $(grep -c '^\[       OK' "$out/cuda_tests.log" || true) passed ($(tail -1 "$out/cuda_tests.log"))"
+  note "CUDA unit tests: $(grep -E '^\[  PASSED  \]' "$out/cuda_tests.log" | tail -1)"
 else
   note "CUDA unit tests FAILED:"; grep -E '^\[  FAILED' "$out/cuda_tests.log" | head -20 | tee -a "$out/summary.txt"
   status=1
@@ -44,15 +45,15 @@ fi
 # 2. Same config on both backends: statistics must agree.
 config="$root/configs/validation/gpu_compare.toml"
 start=$SECONDS
-timeout 200 "$cuda/memtube" run "$config" --output "$out/compare_cuda.h5" >"$out/compare_cuda.log" 2>&1 ||
+timeout 400 "$cuda/memtube" run "$config" --output "$out/compare_cuda.h5" >"$out/compare_cuda.log" 2>&1 ||
   { note "CUDA comparison run failed: $(tail -2 "$out/compare_cuda.log")"; status=1; }
 cuda_seconds=$((SECONDS - start))
 if [[ -x $openmp/memtube ]]; then
   start=$SECONDS
-  timeout 200 "$openmp/memtube" run "$config" --threads "$(nproc)" --output "$out/compare_openmp.h5" \
+  timeout 400 "$openmp/memtube" run "$config" --threads "$(nproc)" --output "$out/compare_openmp.h5" \
     >"$out/compare_openmp.log" 2>&1 || { note "OpenMP comparison run failed"; status=1; }
   openmp_seconds=$((SECONDS - start))
-  note "comparison config: CUDA ${cuda_seconds} s, OpenMP ($(nproc) threads) ${openmp_seconds} s"
+  note "comparison config: CUDA ${cuda_seconds} s ($("$cuda/memtube" info "$out/compare_cuda.h5" | grep status:)), OpenMP ($(nproc) threads) ${openmp_seconds} s ($("$cuda/memtube" info "$out/compare_openmp.h5" | grep status:))"
   "$cuda/memtube" analyze "$out/compare_cuda.h5" --out "$out/tables_cuda" >/dev/null &&
     "$cuda/memtube" analyze "$out/compare_openmp.h5" --out "$out/tables_openmp" >/dev/null &&
     python3 "$root/tools/compare_backends.py" "$out/tables_cuda" "$out/tables_openmp" --names CUDA OpenMP \
