@@ -243,8 +243,7 @@ void Run::tune(std::int64_t step) {
     const auto taken = now[base + vertex_accepts] - before[base + vertex_accepts];
     if (tried == 0) continue;
     const double acceptance = static_cast<double>(taken) / tried;
-    if (acceptance < 0.3) deltas[r] *= 0.9;
-    if (acceptance > 0.5) deltas[r] = std::min(1.1 * deltas[r], 0.5);
+    deltas[r] = tuned_vertex_step(deltas[r], acceptance);
   }
   sampler_->set_vertex_steps(deltas);
   before = now;

@@ -314,8 +314,7 @@ void Sampler<ExecutionSpace>::tune_vertex_step(std::int64_t steps, double low, d
       const auto taken = after.count(r, vertex_accepts) - before.count(r, vertex_accepts);
       if (tried == 0) continue;
       const double acceptance = static_cast<double>(taken) / tried;
-      if (acceptance < low) deltas(r) *= 0.9;
-      if (acceptance > high) deltas(r) = std::min(1.1 * deltas(r), 0.5);
+      deltas(r) = tuned_vertex_step(deltas(r), acceptance, low, high);
     }
     Kokkos::deep_copy(exec_, state_.vertex_step, deltas);
   }

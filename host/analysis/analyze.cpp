@@ -182,7 +182,6 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
 
   // Tubules from the production snapshots.
   const fs::path folder = fs::path(results_file).parent_path();
-  std::vector<std::vector<std::vector<double>>> census(points.size());  // point -> quantity -> values
   std::vector<std::vector<TubeCensus>> per_replica(R);
   std::vector<SpectrumAccumulator> planar(R);
   std::vector<char> frames_with_tubes(points.size(), 0);
@@ -310,6 +309,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     }
     report.files.push_back(csv.path());
   }
+  std::map<GroupKey, Transition> transitions;
   std::map<GroupKey, std::vector<int>> groups;
   for (std::size_t i = 0; i < points.size(); ++i)
     groups[group_of(*points[i].info)].push_back(static_cast<int>(i));
@@ -327,6 +327,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                          p.mu[2].mean, p.mu[2].error});
       }
       const Transition t = find_transition(curve);
+      transitions[key] = t;
       const Point& first = points[members.front()];
       // The group's excess area: the target when the config gave one, else the measured A/A_p
       // at its smallest n_P.
@@ -423,12 +424,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   summary << results_file << ": " << points.size() << " points, " << R << " replicas, status "
           << record.status << "\n";
   for (const auto& [key, members] : groups) {
-    std::vector<ChemicalPotentialPoint> curve;
-    for (int i : members)
-      curve.push_back({points[i].info->protein_count, points[i].mu[0].mean, points[i].mu[0].error,
-                       points[i].mu[1].mean, points[i].mu[1].error, points[i].mu[2].mean,
-                       points[i].mu[2].error});
-    const Transition t = find_transition(curve);
+    const Transition& t = transitions[key];
     const auto& info = *points[members.front()].info;
     summary << "  kappa " << info.parameters.kappa << ", C0 " << info.parameters.c0 << ", eps2 "
             << info.parameters.epsilon2 << ", l " << info.parameters.link_length << ": n_P^crit "

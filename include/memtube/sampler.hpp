@@ -49,6 +49,14 @@ struct TrialResult {
   double energy_change = 0;  // local dE as the sampler computes it (valid when allowed)
 };
 
+// One tuning update of delta from the vertex acceptance of the last window: x0.9 below `low`,
+// x1.1 (at most 0.5) above `high`. Shared by tune_vertex_step and the run driver.
+inline Real tuned_vertex_step(Real delta, double acceptance, double low = 0.3, double high = 0.5) {
+  if (acceptance < low) return 0.9 * delta;
+  if (acceptance > high) return 1.1 * delta < 0.5 ? 1.1 * delta : 0.5;
+  return delta;
+}
+
 // Auxiliary state of the chain that is not part of the configuration.
 template <class ExecutionSpace>
 struct SamplerState {
