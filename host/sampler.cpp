@@ -65,11 +65,14 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
   const int R = batch_.replica_count, N = batch_.vertex_count;
   const auto box_length = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.box_length);
   const auto box_periodic = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.box_periodic);
+  const auto field_cutoff = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.field_cutoff);
   using S = SamplerState<ExecutionSpace>;
   state_.cells_per_axis = typename S::template View<int* [2]>("memtube::cells_per_axis", R);
   state_.buckets_per_axis = typename S::template View<int* [2]>("memtube::buckets_per_axis", R);
   auto cells = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.cells_per_axis);
   auto buckets = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.buckets_per_axis);
+  state_.field_columns_per_axis = typename S::template View<int* [2]>("memtube::field_columns_per_axis", R);
+  auto columns = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.field_columns_per_axis);
   const Real bead_width = std::sqrt(settings_.bead_diameter_squared);
   for (int r = 0; r < R; ++r) {
     if (!box_periodic(r, 0) || !box_periodic(r, 1)) {
@@ -86,12 +89,15 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
       if (settings_.max_cells_per_axis > 0)
         cells(r, axis) = std::min(cells(r, axis), settings_.max_cells_per_axis);
       buckets(r, axis) = std::max(1, static_cast<int>(std::floor(box_length(r, axis) / bead_width)));
+      columns(r, axis) = field_columns_per_axis(box_length(r, axis), field_cutoff(r));
     }
+    state_.max_field_columns = std::max(state_.max_field_columns, columns(r, 0) * columns(r, 1));
     state_.max_cells = std::max(state_.max_cells, cells(r, 0) * cells(r, 1));
     state_.max_buckets = std::max(state_.max_buckets, buckets(r, 0) * buckets(r, 1) * S::z_buckets);
   }
   Kokkos::deep_copy(exec_, state_.cells_per_axis, cells);
   Kokkos::deep_copy(exec_, state_.buckets_per_axis, buckets);
+  Kokkos::deep_copy(exec_, state_.field_columns_per_axis, columns);
 
   state_.vertex_step = typename S::template View<Real*>("memtube::vertex_step", R);
   Kokkos::deep_copy(exec_, state_.vertex_step, settings_.vertex_step);
@@ -105,6 +111,10 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
       typename S::template View<int***>("memtube::bucket_members", R, state_.max_buckets, S::bucket_capacity);
   state_.vertex_bucket = typename S::template View<int**>("memtube::vertex_bucket", R, N);
   state_.grid_error = typename S::template View<int*>("memtube::grid_error", R);
+  state_.column_offsets =
+      typename S::template View<int**>("memtube::column_offsets", R, state_.max_field_columns + 1);
+  state_.column_members = typename S::template View<int**>("memtube::column_members", R, N);
+  state_.visited_vertices = typename S::template View<int**>("memtube::visited_vertices", R, N);
   state_.trial_field = typename S::template View<Real**>("memtube::trial_field", R, N);
   state_.trial_energy = typename S::template View<Real**>("memtube::trial_energy", R, N);
   state_.trial_contribution = typename S::template View<Real**>("memtube::trial_contribution", R, N);
@@ -257,7 +267,8 @@ std::size_t Sampler<ExecutionSpace>::memory_bytes() const {
   const auto& s = state_;
   add(s.vertex_step, s.cells_per_axis, s.grid_shift, s.colour_order, s.vertex_cell, s.cell_offsets,
       s.cell_members, s.buckets_per_axis, s.bucket_size, s.bucket_members, s.vertex_bucket, s.grid_error,
-      s.trial_field, s.trial_energy, s.trial_contribution, s.move_counts, s.cached_energy_sum);
+      s.field_columns_per_axis, s.column_offsets, s.column_members, s.trial_field, s.trial_energy,
+      s.trial_contribution, s.visited_vertices, s.move_counts, s.cached_energy_sum);
   return total;
 }
 

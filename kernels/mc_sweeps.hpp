@@ -5,6 +5,7 @@
 //   FlipSweep   same decomposition for link flips
 //   ProteinSweep host-vertex moves and Kawasaki exchanges, serial per replica
 #include "checkerboard.hpp"
+#include "counting_sort.hpp"
 #include "link_flip.hpp"
 #include "metropolis.hpp"
 #include "protein_moves.hpp"
@@ -74,21 +75,10 @@ struct CellLists {
     const CheckerboardGrid grid = checkerboard_of(batch, state, r);
     const int cells = grid.cell_count();
     const int n = batch.vertex_count;
-    for (int c = 0; c <= cells; ++c) state.cell_offsets(r, c) = 0;
-    for (int v = 0; v < n; ++v) {
-      const int cell = grid.cell_of(batch.positions(r, v, 0), batch.positions(r, v, 1));
-      state.vertex_cell(r, v) = cell;
-      state.cell_offsets(r, cell + 1) += 1;
-    }
-    for (int c = 0; c < cells; ++c) state.cell_offsets(r, c + 1) += state.cell_offsets(r, c);
-    // Fill in vertex order: cell_offsets(c) walks forward, then is restored.
-    for (int v = 0; v < n; ++v) {
-      const int cell = state.vertex_cell(r, v);
-      state.cell_members(r, state.cell_offsets(r, cell)) = v;
-      state.cell_offsets(r, cell) += 1;
-    }
-    for (int c = cells; c > 0; --c) state.cell_offsets(r, c) = state.cell_offsets(r, c - 1);
-    state.cell_offsets(r, 0) = 0;
+    for (int v = 0; v < n; ++v)
+      state.vertex_cell(r, v) = grid.cell_of(batch.positions(r, v, 0), batch.positions(r, v, 1));
+    group_vertices(state.cell_offsets, state.cell_members, r, n, cells,
+                   [&](int v) { return state.vertex_cell(r, v); });
 
     const auto beads = bead_grid_of(state, r, replica_box(batch, r));
     const int buckets = beads.buckets_x * beads.buckets_y * State::z_buckets;
@@ -226,22 +216,29 @@ struct ProteinSweep {
   Real host_moves_per_protein;
   Real exchanges_per_vertex;
 
+  using Scratch =
+      FieldMoveScratch<typename State::template View<Real**>, typename State::template View<int**>>;
+
   template <class Member>
   KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
     const int r = member.league_rank();
     Kokkos::single(Kokkos::PerTeam(member), [&]() {
-      host_moves(r);
-      exchanges(r);
+      if (batch.protein_count(r) == 0) return;
+      const auto columns = field_columns_of(state, r, replica_box(batch, r));
+      columns.build(batch);
+      Real slack = 0;  // xy displacement of hosts since the build
+      host_moves(r, columns, slack);
+      exchanges(r, columns, slack);
     });
   }
 
-  KOKKOS_INLINE_FUNCTION FieldMoveScratch<typename State::template View<Real**>> scratch() const {
-    return {state.trial_field, state.trial_energy, state.trial_contribution};
+  KOKKOS_INLINE_FUNCTION Scratch scratch() const {
+    return {state.trial_field, state.trial_energy, state.trial_contribution, state.visited_vertices};
   }
 
-  KOKKOS_INLINE_FUNCTION void host_moves(int r) const {
+  template <class Columns>
+  KOKKOS_INLINE_FUNCTION void host_moves(int r, const Columns& columns, Real& slack) const {
     const int proteins = batch.protein_count(r);
-    if (proteins == 0) return;
     const RandomStream random = random_stream(batch, seed, r, step);
     const PeriodicBox box = replica_box(batch, r);
     const auto beads = bead_grid_of(state, r, box);
@@ -251,27 +248,30 @@ struct ProteinSweep {
     for (int trial = 0; trial < trials; ++trial) {
       const auto bits = random.words(RandomPhase::host_vertex_moves, 0, trial, 0);
       const int v = batch.protein_vertex(r, uniform_index(bits[0], proteins));
-      const Vec3 trial_position =
-          wrap_into_box(box, vertex_position(batch, r, v) + delta * Vec3{2 * uniform_open(bits[1]) - 1,
-                                                                         2 * uniform_open(bits[2]) - 1,
-                                                                         2 * uniform_open(bits[3]) - 1});
+      const Vec3 old_position = vertex_position(batch, r, v);
+      const Vec3 trial_position = wrap_into_box(
+          box, old_position + delta * Vec3{2 * uniform_open(bits[1]) - 1, 2 * uniform_open(bits[2]) - 1,
+                                           2 * uniform_open(bits[3]) - 1});
       const VertexMoveTrial t = evaluate_vertex_move(batch, box, beads, limits, r, v, trial_position);
       if (t.bucket_full) state.move_counts(r, bucket_overflows) += 1;
       if (!t.allowed) continue;
-      const Real change = host_move_energy_change(batch, scratch(), box, r, v, trial_position, t);
+      const FieldMoveChange change =
+          host_move_energy_change(batch, scratch(), columns, box, r, v, trial_position, t, slack);
       const auto accept_bits = random.words(RandomPhase::host_vertex_moves, 0, trial, 1);
-      if (!metropolis_accepts(change, uniform_open(accept_bits[0]))) continue;
-      commit_host_move(batch, beads, scratch(), box, r, v, trial_position, t);
+      if (!metropolis_accepts(change.energy_change, uniform_open(accept_bits[0]))) continue;
+      commit_host_move(batch, beads, scratch(), box, r, v, trial_position, t, change.visited);
+      slack += xy_distance(box, trial_position, old_position);
       ++accepts;
     }
     state.move_counts(r, host_move_attempts) += trials;
     state.move_counts(r, host_move_accepts) += accepts;
   }
 
-  KOKKOS_INLINE_FUNCTION void exchanges(int r) const {
-    if (batch.protein_count(r) == 0) return;
+  template <class Columns>
+  KOKKOS_INLINE_FUNCTION void exchanges(int r, const Columns& columns, Real slack) const {
     const RandomStream random = random_stream(batch, seed, r, step);
     const PeriodicBox box = replica_box(batch, r);
+    const Real reach = field_reach(batch, r);
     const int n = batch.vertex_count;
     const int trials = static_cast<int>(exchanges_per_vertex * n + 0.5);
     std::int64_t attempts = 0, accepts = 0;
@@ -286,13 +286,15 @@ struct ProteinSweep {
       ++attempts;
       const int from = protein_v >= 0 ? v : u, to = protein_v >= 0 ? u : v;
       const int protein = batch.vertex_protein(r, from);
-      const Real change =
-          field_move_energy_change(batch, scratch(), box, r, protein, vertex_position(batch, r, to));
-      if (!metropolis_accepts(change, uniform_open(bits[2]))) continue;
+      const Vec3 to_position = vertex_position(batch, r, to);
+      const Real radius = reach + xy_distance(box, to_position, vertex_position(batch, r, from)) + slack;
+      const FieldMoveChange change =
+          field_move_energy_change(batch, scratch(), columns, box, r, protein, to_position, radius);
+      if (!metropolis_accepts(change.energy_change, uniform_open(bits[2]))) continue;
       batch.protein_vertex(r, protein) = to;
       batch.vertex_protein(r, to) = protein;
       batch.vertex_protein(r, from) = -1;
-      commit_field_change(batch, scratch(), r, protein);
+      commit_field_change(batch, scratch(), r, protein, change.visited);
       ++accepts;
     }
     state.move_counts(r, exchange_attempts) += attempts;
@@ -310,8 +312,8 @@ struct TrialMoveEvaluation {
   Results trial_positions;  // (M, 3)
   Results results;          // (M, 2): allowed, energy change
 
-  KOKKOS_INLINE_FUNCTION FieldMoveScratch<typename State::template View<Real**>> scratch() const {
-    return {state.trial_field, state.trial_energy, state.trial_contribution};
+  KOKKOS_INLINE_FUNCTION typename ProteinSweep<Batch, State>::Scratch scratch() const {
+    return {state.trial_field, state.trial_energy, state.trial_contribution, state.visited_vertices};
   }
 
   KOKKOS_INLINE_FUNCTION void operator()(const int) const {
@@ -321,6 +323,8 @@ struct TrialMoveEvaluation {
   KOKKOS_INLINE_FUNCTION void evaluate(int m) const {
     const int kind = moves(m, 0), r = moves(m, 1), v = moves(m, 2), slot = moves(m, 3), target = moves(m, 4);
     const PeriodicBox box = replica_box(batch, r);
+    const auto columns = field_columns_of(state, r, box);
+    if (batch.protein_count(r) > 0) columns.build(batch);
     results(m, 0) = 0;
     results(m, 1) = 0;
     if (kind == 0) {
@@ -331,7 +335,8 @@ struct TrialMoveEvaluation {
       if (!t.allowed) return;
       results(m, 0) = 1;
       if (batch.vertex_protein(r, v) >= 0) {
-        results(m, 1) = host_move_energy_change(batch, scratch(), box, r, v, trial, t);
+        results(m, 1) =
+            host_move_energy_change(batch, scratch(), columns, box, r, v, trial, t, 0).energy_change;
       } else {
         Real centre_energy, neighbour_energies[kMaxDegree];
         const Real centre_field = trial_field_at(batch, box, r, trial, -1, trial);
@@ -347,8 +352,11 @@ struct TrialMoveEvaluation {
     } else {
       if (batch.vertex_protein(r, v) < 0 || batch.vertex_protein(r, target) >= 0) return;
       results(m, 0) = 1;
-      results(m, 1) = field_move_energy_change(batch, scratch(), box, r, batch.vertex_protein(r, v),
-                                               vertex_position(batch, r, target));
+      const Vec3 to_position = vertex_position(batch, r, target);
+      const Real radius = field_reach(batch, r) + xy_distance(box, to_position, vertex_position(batch, r, v));
+      results(m, 1) = field_move_energy_change(batch, scratch(), columns, box, r, batch.vertex_protein(r, v),
+                                               to_position, radius)
+                          .energy_change;
     }
   }
 };

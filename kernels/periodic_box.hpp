@@ -19,8 +19,24 @@ struct PeriodicBox {
         inverse_y(py ? 1.0 / ly : 0.0) {}
 
   KOKKOS_INLINE_FUNCTION Vec3 minimum_image(Vec3 d) const {
-    if (periodic_x) d.x -= length_x * Kokkos::floor(d.x * inverse_x + 0.5);
-    if (periodic_y) d.y -= length_y * Kokkos::floor(d.y * inverse_y + 0.5);
+    if (periodic_x) d.x = nearest_image(d.x, length_x, inverse_x);
+    if (periodic_y) d.y = nearest_image(d.y, length_y, inverse_y);
+    return d;
+  }
+
+  // Differences of positions inside the box lie in (-L, L) and need at most one shift by L; a
+  // compare and a subtract are much cheaper than floor on CPUs without SSE4.1 rounding (floor was
+  // 17 % of the instructions of an MC step). Larger differences take the general formula.
+  KOKKOS_INLINE_FUNCTION static Real nearest_image(Real d, Real length, Real inverse) {
+    const Real half = 0.5 * length;
+    if (d > half) {
+      d -= length;
+    } else if (d < -half) {
+      d += length;
+    } else {
+      return d;
+    }
+    if (d > half || d < -half) d -= length * Kokkos::floor(d * inverse + 0.5);
     return d;
   }
 };

@@ -1,77 +1,122 @@
 #pragma once
-// Moves that change the protein field everywhere (METHOD.md section 4), run serially per replica:
+// Moves that change the protein field (METHOD.md section 4), run serially per replica:
 // displacements of field-hosting vertices (the field moves with its host) and Kawasaki exchanges
-// of a field across a link. The field is an exact sum unless a cutoff is set, so every vertex's
-// energy enters dE. The cached per-field contributions give the old field of the moving protein
-// without recomputation; trial values go to scratch arrays and are copied on acceptance.
+// of a field across a link. Only vertices within the field's reach of the host can change, so a
+// move visits the field columns near the host (all vertices for exact sums). The cached
+// per-field contributions give the old field of the moving protein without recomputation; trial
+// values go to scratch arrays, with the list of visited vertices, and are copied on acceptance.
+#include "field_columns.hpp"
 #include "vertex_move.hpp"
 
 namespace memtube {
 
 // Scratch of the serial field moves, (R, N) each.
-template <class View>
+template <class RealView, class IntView>
 struct FieldMoveScratch {
-  View field, energy, contribution;
+  RealView field, energy, contribution;
+  IntView visited;  // vertices whose scratch values are set, in visiting order
 };
 
-// dE of moving field `protein` so that it is centred at `to_position`: every vertex's field
-// changes by g(|w - to|) - (its cached contribution); geometry unchanged. Fills the scratch.
-template <class Batch, class View>
-KOKKOS_INLINE_FUNCTION Real field_move_energy_change(const Batch& batch,
-                                                     const FieldMoveScratch<View>& scratch,
-                                                     const PeriodicBox& box, int replica, int protein,
-                                                     const Vec3& to_position) {
+struct FieldMoveChange {
+  Real energy_change;  // dE of the whole replica
+  int visited;         // entries of scratch.visited
+};
+
+// Range of a field: its cutoff, or unbounded for exact sums.
+template <class Batch>
+KOKKOS_INLINE_FUNCTION Real field_reach(const Batch& batch, int replica) {
+  const Real cutoff = batch.field_cutoff(replica);
+  return cutoff > 0 ? cutoff : Real(1e30);
+}
+
+KOKKOS_INLINE_FUNCTION Real xy_distance(const PeriodicBox& box, const Vec3& a, const Vec3& b) {
+  const Vec3 d = box.minimum_image(a - b);
+  return Kokkos::sqrt(d.x * d.x + d.y * d.y);
+}
+
+// Change of field `protein` at a vertex at r when its centre moves to `to_position`, and the new
+// contribution. Zero exactly where both the old and the new contribution are cut off.
+template <class Batch>
+KOKKOS_INLINE_FUNCTION Real field_change_at(const Batch& batch, const FieldShape& shape,
+                                            const PeriodicBox& box, int replica, int protein, int w,
+                                            const Vec3& to_position, Real& moved) {
+  moved = field_contribution(
+      shape, norm_squared(box.minimum_image(vertex_position(batch, replica, w) - to_position)));
+  return moved - batch.field_contributions(replica, protein, w);
+}
+
+// dE of moving field `protein` so that it is centred at `to_position`; geometry unchanged.
+// Visits the columns within `radius` of the current host, which must cover every vertex within
+// the reach of the old or the new centre; vertices whose field changes get scratch values and a
+// place in scratch.visited (the others keep field and energy bit for bit).
+template <class Batch, class RealView, class IntView, class Columns>
+KOKKOS_INLINE_FUNCTION FieldMoveChange field_move_energy_change(
+    const Batch& batch, const FieldMoveScratch<RealView, IntView>& scratch, const Columns& columns,
+    const PeriodicBox& box, int replica, int protein, const Vec3& to_position, Real radius) {
   const FieldShape shape = field_shape_of(batch, replica);
   const BendingParameters bending = bending_of(batch, replica);
-  Real change = 0;
-  for (int w = 0; w < batch.vertex_count; ++w) {
-    const Vec3 r = vertex_position(batch, replica, w);
-    const Real moved = field_contribution(shape, norm_squared(box.minimum_image(r - to_position)));
-    const Real h0 =
-        batch.spontaneous_curvature(replica, w) + moved - batch.field_contributions(replica, protein, w);
+  FieldMoveChange result{0, 0};
+  const Vec3 from_position = vertex_position(batch, replica, batch.protein_vertex(replica, protein));
+  columns.for_each_near(from_position, radius, [&](int w) {
+    Real moved;
+    const Real change = field_change_at(batch, shape, box, replica, protein, w, to_position, moved);
+    if (change == 0) return;
+    const Real h0 = batch.spontaneous_curvature(replica, w) + change;
     const Real curvature_sum =
         batch.principal_curvatures(replica, w, 0) + batch.principal_curvatures(replica, w, 1);
     const Real energy = vertex_energy(bending, curvature_sum, h0, batch.vertex_area(replica, w));
     scratch.contribution(replica, w) = moved;
     scratch.field(replica, w) = h0;
     scratch.energy(replica, w) = energy;
-    change += energy - batch.vertex_energy(replica, w);
-  }
-  return change;
+    scratch.visited(replica, result.visited++) = w;
+    result.energy_change += energy - batch.vertex_energy(replica, w);
+  });
+  return result;
 }
 
-// Host-vertex displacement: the field moves with the vertex. Corrects the scratch values of the
-// vertex (its field is recomputed at the trial position, self term C0 included) and its ring
-// (new geometry). Returns dE for the whole replica.
-template <class Batch, class View>
-KOKKOS_INLINE_FUNCTION Real host_move_energy_change(const Batch& batch, const FieldMoveScratch<View>& scratch,
-                                                    const PeriodicBox& box, int replica, int vertex,
-                                                    const Vec3& trial, const VertexMoveTrial& t) {
+// Host-vertex displacement: the field moves with the vertex. Then the local set (the vertex,
+// whose field is recomputed at the trial position with the self term, and its ring) gets the
+// energies of the new geometry, added to the visited list where the field loop left it out.
+// `slack`: xy displacement of hosts since the columns were built.
+template <class Batch, class RealView, class IntView, class Columns>
+KOKKOS_INLINE_FUNCTION FieldMoveChange
+host_move_energy_change(const Batch& batch, const FieldMoveScratch<RealView, IntView>& scratch,
+                        const Columns& columns, const PeriodicBox& box, int replica, int vertex,
+                        const Vec3& trial, const VertexMoveTrial& t, Real slack) {
   const int protein = batch.vertex_protein(replica, vertex);
-  Real change = field_move_energy_change(batch, scratch, box, replica, protein, trial);
+  const Real radius =
+      field_reach(batch, replica) + xy_distance(box, trial, vertex_position(batch, replica, vertex)) + slack;
+  FieldMoveChange result =
+      field_move_energy_change(batch, scratch, columns, box, replica, protein, trial, radius);
+  const FieldShape shape = field_shape_of(batch, replica);
   const BendingParameters bending = bending_of(batch, replica);
-  // Replace the field-only estimates of the local set by the values with the new geometry.
-  change -= scratch.energy(replica, vertex) - batch.vertex_energy(replica, vertex);
-  const Real centre_field = trial_field_at(batch, box, replica, trial, vertex, trial);
-  scratch.field(replica, vertex) = centre_field;
-  scratch.energy(replica, vertex) =
-      vertex_energy(bending, t.centre.curvature_sum(), centre_field, t.centre.area);
-  change += scratch.energy(replica, vertex) - batch.vertex_energy(replica, vertex);
-  for (int k = 0; k < t.degree; ++k) {
-    const int u = t.ring[k];
-    change -= scratch.energy(replica, u) - batch.vertex_energy(replica, u);
-    scratch.energy(replica, u) = vertex_energy(bending, t.neighbours[k].curvature_sum(),
-                                               scratch.field(replica, u), t.neighbours[k].area);
-    change += scratch.energy(replica, u) - batch.vertex_energy(replica, u);
+  for (int k = -1; k < t.degree; ++k) {
+    const int x = k < 0 ? vertex : t.ring[k];
+    Real moved;
+    const Real field_change = field_change_at(batch, shape, box, replica, protein, x, trial, moved);
+    if (field_change != 0) {
+      result.energy_change -= scratch.energy(replica, x) - batch.vertex_energy(replica, x);
+    } else {
+      scratch.visited(replica, result.visited++) = x;
+      scratch.contribution(replica, x) = moved;
+      scratch.field(replica, x) = batch.spontaneous_curvature(replica, x);
+    }
+    const VertexGeometry& g = k < 0 ? t.centre : t.neighbours[k];
+    if (k < 0) scratch.field(replica, x) = trial_field_at(batch, box, replica, trial, vertex, trial);
+    scratch.energy(replica, x) = vertex_energy(bending, g.curvature_sum(), scratch.field(replica, x), g.area);
+    result.energy_change += scratch.energy(replica, x) - batch.vertex_energy(replica, x);
   }
-  return change;
+  return result;
 }
 
-// Copies the scratch fields, energies and the moved protein's contributions into the caches.
-template <class Batch, class View>
-KOKKOS_INLINE_FUNCTION void commit_field_change(const Batch& batch, const FieldMoveScratch<View>& scratch,
-                                                int replica, int protein) {
-  for (int w = 0; w < batch.vertex_count; ++w) {
+// Copies the scratch fields, energies and the moved protein's contributions of the visited
+// vertices into the caches (the others keep a zero contribution of this field).
+template <class Batch, class RealView, class IntView>
+KOKKOS_INLINE_FUNCTION void commit_field_change(const Batch& batch,
+                                                const FieldMoveScratch<RealView, IntView>& scratch,
+                                                int replica, int protein, int visited) {
+  for (int m = 0; m < visited; ++m) {
+    const int w = scratch.visited(replica, m);
     batch.spontaneous_curvature(replica, w) = scratch.field(replica, w);
     batch.vertex_energy(replica, w) = scratch.energy(replica, w);
     batch.field_contributions(replica, protein, w) = scratch.contribution(replica, w);
@@ -89,16 +134,16 @@ KOKKOS_INLINE_FUNCTION void refresh_contributions_at(const Batch& batch, const P
 }
 
 // Host move accepted: position, bucket, geometry of the local set, then all fields and energies.
-template <class Batch, class Grid, class View>
+template <class Batch, class Grid, class RealView, class IntView>
 KOKKOS_INLINE_FUNCTION void commit_host_move(const Batch& batch, const Grid& grid,
-                                             const FieldMoveScratch<View>& scratch, const PeriodicBox& box,
-                                             int replica, int vertex, const Vec3& trial,
-                                             const VertexMoveTrial& t) {
+                                             const FieldMoveScratch<RealView, IntView>& scratch,
+                                             const PeriodicBox& box, int replica, int vertex,
+                                             const Vec3& trial, const VertexMoveTrial& t, int visited) {
   Real neighbour_energies[kMaxDegree];
   for (int k = 0; k < t.degree; ++k) neighbour_energies[k] = scratch.energy(replica, t.ring[k]);
   commit_vertex_move(batch, grid, replica, vertex, trial, t, scratch.field(replica, vertex),
                      scratch.energy(replica, vertex), neighbour_energies);
-  commit_field_change(batch, scratch, replica, batch.vertex_protein(replica, vertex));
+  commit_field_change(batch, scratch, replica, batch.vertex_protein(replica, vertex), visited);
   refresh_contributions_at(batch, box, replica, vertex);
 }
 

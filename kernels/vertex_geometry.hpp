@@ -32,7 +32,20 @@ KOKKOS_INLINE_FUNCTION void vertex_area_and_normal(const Vec3* ring_vectors, int
 
 KOKKOS_INLINE_FUNCTION VertexGeometry shape_operator_geometry(const Vec3* ring_vectors, int degree) {
   VertexGeometry g;
-  vertex_area_and_normal(ring_vectors, degree, g.area, g.normal);
+  // Face normals N_f = c_k / |c_k| with c_k = R_k x R_{k+1}: the same products give the area and
+  // the area-weighted normal, so each is computed once.
+  Vec3 face_normals[kMaxDegree];
+  Vec3 area_vector{0, 0, 0};
+  Real face_area_sum = 0;
+  for (int k = 0; k < degree; ++k) {
+    const Vec3 c = cross(ring_vectors[k], ring_vectors[k + 1 < degree ? k + 1 : 0]);
+    const Real length = norm(c);
+    face_area_sum += length;
+    area_vector = area_vector + c;
+    face_normals[k] = (1.0 / length) * c;
+  }
+  g.area = face_area_sum / 6.0;  // (1/3) of the sum of the triangle areas |c_k| / 2
+  g.normal = normalized(area_vector);
   const Vec3 n = g.normal;
 
   // Tangent basis: the first two columns of the Householder matrix that maps z onto the normal.
@@ -50,39 +63,35 @@ KOKKOS_INLINE_FUNCTION VertexGeometry shape_operator_geometry(const Vec3* ring_v
   }
 
   // Tangent block of S_v = (1/A_v) sum_k (1/2) W_k H_e b_k b_k^T, accumulated without the 3x3 S.
+  // Per edge R_k between faces f1 = (v, n_{k-1}, n_k) and f2 = (v, n_k, n_{k+1}), with
+  // u = f1 + f2 (|u| = 2 cos(theta/2)) and d = f1 - f2 (|d| = 2 sin(theta/2), exact near flat):
+  // edge normal u / |u|, W = n . u / |u|, H_e = -2 s l sin(theta/2) = -s |R_k| |d|, and b_k is
+  // along R_k x u, whose tangent components are (b . t1, b . t2) because t1, t2 are normal to n.
+  // b b^T / |b_t|^2 does not depend on the length of b, so b needs no normalisation.
   Real m11 = 0, m12 = 0, m22 = 0;
-  g.min_face_dot = 1;
-  Vec3 previous_face_normal = normalized(cross(ring_vectors[degree - 1], ring_vectors[0]));
+  Real min_face_dot = 1;
   for (int k = 0; k < degree; ++k) {
-    const Vec3 face_normal = normalized(cross(ring_vectors[k], ring_vectors[(k + 1) % degree]));
-    const Vec3& f1 = previous_face_normal;  // face (v, n_{k-1}, n_k)
-    const Vec3& f2 = face_normal;           // face (v, n_k, n_{k+1})
-    const Real edge_length = norm(ring_vectors[k]);
-    const Vec3 e = (1.0 / edge_length) * ring_vectors[k];
-    g.min_face_dot = Kokkos::fmin(g.min_face_dot, dot(f1, f2));
-    const Real sign = dot(e, cross(f1, f2)) < 0 ? -1.0 : 1.0;
-    // H_e = 2 l cos(Phi/2) with Phi = pi + s theta, i.e. -2 s l sin(theta/2). sin(theta/2) is
-    // |f1 - f2| / 2 for unit normals: exact near flat, where arccos(f1 . f2) loses half the digits.
-    const Real half_angle_sine = Kokkos::fmin(1.0, 0.5 * norm(f1 - f2));
-    const Real edge_curvature = -2.0 * sign * edge_length * half_angle_sine;
-    const Vec3 sum_normals = f1 + f2;
-    const Real sum_norm = norm(sum_normals);
-    if (sum_norm > 0) {
-      const Vec3 edge_normal = (1.0 / sum_norm) * sum_normals;
-      const Real weight = dot(n, edge_normal);
-      const Vec3 b = cross(e, edge_normal);
-      const Vec3 b_tangent = b - dot(n, b) * n;
-      const Real b_norm_sq = norm_squared(b_tangent);
-      if (b_norm_sq > 0) {
-        const Real factor = 0.5 * weight * edge_curvature / b_norm_sq;
-        const Real b1 = dot(b_tangent, t1), b2 = dot(b_tangent, t2);
-        m11 += factor * b1 * b1;
-        m12 += factor * b1 * b2;
-        m22 += factor * b2 * b2;
-      }
-    }
-    previous_face_normal = face_normal;
+    const Vec3& f1 = face_normals[k > 0 ? k - 1 : degree - 1];
+    const Vec3& f2 = face_normals[k];
+    const Vec3& edge = ring_vectors[k];
+    const Vec3 u = f1 + f2, d = f1 - f2;
+    const Real u_squared = norm_squared(u), d_squared = norm_squared(d);
+    const Real face_dot = 0.25 * (u_squared - d_squared);  // f1 . f2 for unit normals
+    min_face_dot = face_dot < min_face_dot ? face_dot : min_face_dot;
+    if (!(u_squared > 0)) continue;  // faces folded flat onto each other: no edge normal
+    const Vec3 b = cross(edge, u);
+    const Real b1 = dot(b, t1), b2 = dot(b, t2);
+    const Real b_squared = b1 * b1 + b2 * b2;
+    if (!(b_squared > 0)) continue;
+    const Real sign = dot(edge, cross(f1, f2)) < 0 ? -1.0 : 1.0;
+    // (1/2) W H_e / |b_t|^2 = -(1/2) s (n . u) |R_k| |d| / (|u| |b_t|^2)
+    const Real factor =
+        -0.5 * sign * dot(n, u) * Kokkos::sqrt(norm_squared(edge) * d_squared / u_squared) / b_squared;
+    m11 += factor * b1 * b1;
+    m12 += factor * b1 * b2;
+    m22 += factor * b2 * b2;
   }
+  g.min_face_dot = min_face_dot;
   const Real inverse_area = 1.0 / g.area;
   m11 *= inverse_area;
   m12 *= inverse_area;

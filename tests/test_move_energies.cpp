@@ -19,10 +19,14 @@ struct Expected {
   ReplicaSetup after;
 };
 
-TYPED_TEST(MoveEnergies, LocalDifferencesMatchFullRecomputation) {
+// `field_cutoff` > 0 also exercises the column queries of the field moves (cutoff 3 gives 15 x 13
+// columns on the 12 x 12 membrane, so most vertices lie outside a field's reach).
+template <class TypeParam>
+void check_local_differences(Real field_cutoff) {
   const TypeParam exec;
   ReplicaSetup start = membrane(12, 12, 1.3, 8, 3, 0.1);
   start.parameters.sigma_bare = 0.05;
+  start.parameters.field_cutoff = field_cutoff;
   SamplerSettings settings;
   settings.seed = 11;
   Sampler<TypeParam> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{start}), settings);
@@ -51,7 +55,7 @@ TYPED_TEST(MoveEnergies, LocalDifferencesMatchFullRecomputation) {
     e.move.position = p;
     cases.push_back(std::move(e));
   }
-  for (int i = 0; i < 8000; ++i) {  // link flips (about 1.3% pass the constraints at l = 1.3)
+  for (int i = 0; i < 16000; ++i) {  // link flips (0.3-1.3% pass the constraints at l = 1.3)
     Expected e{TrialMove{}, current};
     e.move.kind = TrialMove::link_flip;
     e.move.vertex = pick_vertex(rng);
@@ -104,8 +108,14 @@ TYPED_TEST(MoveEnergies, LocalDifferencesMatchFullRecomputation) {
   }
   if (!chunk.empty()) check_chunk();
   EXPECT_GT(allowed[TrialMove::vertex_displacement], 1000);
-  EXPECT_GT(allowed[TrialMove::link_flip], 60);
+  EXPECT_GT(allowed[TrialMove::link_flip], 40);
   EXPECT_GT(allowed[TrialMove::field_move], 200);
+}
+
+TYPED_TEST(MoveEnergies, LocalDifferencesMatchFullRecomputation) { check_local_differences<TypeParam>(0.0); }
+
+TYPED_TEST(MoveEnergies, LocalDifferencesMatchFullRecomputationWithCutoff) {
+  check_local_differences<TypeParam>(3.0);
 }
 
 TYPED_TEST(MoveEnergies, HardConstraintsReject) {

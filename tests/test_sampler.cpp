@@ -53,11 +53,32 @@ TYPED_TEST(SamplerRuns, TenThousandStepsKeepEveryInvariant) {
   EXPECT_NEAR(static_cast<double>(stats.count(0, vertex_attempts)) / (10000.0 * 134), 1.0, 0.02);
 }
 
+// With a cutoff the field moves update only the vertices near the field (column queries): every
+// cache must still equal a full recomputation (run() throws on drift) and no field is lost.
+TYPED_TEST(SamplerRuns, CutoffFieldMovesKeepCachesExact) {
+  const TypeParam exec;
+  ReplicaSetup setup = membrane(12, 12, 1.3, 10, 8);
+  setup.parameters.field_cutoff = 3.0;
+  SamplerSettings settings;
+  settings.seed = 41;
+  settings.energy_check_interval = 100;
+  settings.energy_tolerance = 1e-11;
+  Sampler<TypeParam> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setup}), settings);
+  sampler.run(3000);
+  EXPECT_LT(sampler.check_energy(), 1e-11);
+  const auto proteins = download_proteins(exec, sampler.batch(), 0);
+  EXPECT_EQ(std::set<int>(proteins.begin(), proteins.end()).size(), 10u);
+  const MoveStatistics stats = sampler.statistics();
+  EXPECT_GT(stats.count(0, exchange_accepts), 10);
+  EXPECT_GT(stats.count(0, host_move_accepts), 300);
+}
+
 TYPED_TEST(SamplerRuns, SameBitsAsSerialAndAsReplicasAlone) {
   std::vector<ReplicaSetup> setups;
   for (int r = 0; r < 3; ++r) {
     ReplicaSetup s = membrane(12, 12, 1.25 + 0.05 * r, 4 + 2 * r, 7 + r);
     s.parameters.c0 = 0.5 + 0.15 * r;
+    s.parameters.field_cutoff = r == 1 ? 3.0 : 0.0;  // replicas with and without field columns
     s.replica_id = 10 + r;
     setups.push_back(s);
   }

@@ -82,7 +82,13 @@ struct SamplerState {
   View<int***> bucket_members;      // (R, max_buckets, bucket_capacity)
   View<int**> vertex_bucket;        // (R, N)
   View<int*> grid_error;            // (R) 1 if the bead grid could not hold a configuration
+  // Field columns for the range queries of the field moves (kernels/field_columns.hpp).
+  int max_field_columns = 0;
+  View<int* [2]> field_columns_per_axis;                       // (R, 2)
+  View<int**> column_offsets;                                  // (R, max_field_columns + 1)
+  View<int**> column_members;                                  // (R, N) vertices grouped by column
   View<Real**> trial_field, trial_energy, trial_contribution;  // (R, N) scratch of the field moves
+  View<int**> visited_vertices;                                // (R, N) vertices those hold
   View<std::int64_t**> move_counts;                            // (R, move_counter_count)
   View<Real*> cached_energy_sum;                               // (R) scratch for the drift check
 };
