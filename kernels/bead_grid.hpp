@@ -18,15 +18,22 @@ struct BeadGrid {
   static constexpr int z_buckets = State::z_buckets;
   static constexpr int capacity = State::bucket_capacity;
 
-  KOKKOS_INLINE_FUNCTION int wrap(int i, int n) const { return ((i % n) + n) % n; }
+  static_assert((z_buckets & (z_buckets - 1)) == 0, "z buckets hash by a bit mask");
+
+  // Index in [0, n); neighbours of a bucket are at most one step outside (no integer division).
+  KOKKOS_INLINE_FUNCTION static int wrap(int i, int n) {
+    if (i < 0) return i >= -n ? i + n : ((i % n) + n) % n;
+    return i < n ? i : (i < 2 * n ? i - n : i % n);
+  }
+  KOKKOS_INLINE_FUNCTION static int wrap_z(int k) { return k & (z_buckets - 1); }
   KOKKOS_INLINE_FUNCTION int axis_index(Real x, Real length, Real width, int n, bool periodic) const {
-    if (periodic) x -= length * Kokkos::floor(x / length);
-    return wrap(static_cast<int>(Kokkos::floor(x / width)), n);
+    if (periodic) x = wrap_coordinate(x, length);
+    return wrap(floor_to_int(x / width), n);
   }
   KOKKOS_INLINE_FUNCTION int bucket_of(const Vec3& r) const {
     const int i = axis_index(r.x, box.length_x, width_x, buckets_x, box.periodic_x);
     const int j = axis_index(r.y, box.length_y, width_y, buckets_y, box.periodic_y);
-    const int k = wrap(static_cast<int>(Kokkos::floor(r.z)), z_buckets);
+    const int k = wrap_z(floor_to_int(r.z));
     return i + buckets_x * (j + buckets_y * k);
   }
 
@@ -36,11 +43,11 @@ struct BeadGrid {
                                        Real diameter_squared) const {
     const int i0 = axis_index(r.x, box.length_x, width_x, buckets_x, box.periodic_x);
     const int j0 = axis_index(r.y, box.length_y, width_y, buckets_y, box.periodic_y);
-    const int k0 = static_cast<int>(Kokkos::floor(r.z));
+    const int k0 = floor_to_int(r.z);
     // Fewer than 3 buckets on an axis: visit each bucket once.
     const int span_x = buckets_x < 3 ? buckets_x : 3, span_y = buckets_y < 3 ? buckets_y : 3;
     for (int dk = -1; dk <= 1; ++dk) {
-      const int k = wrap(k0 + dk, z_buckets);
+      const int k = wrap_z(k0 + dk);
       for (int dj = 0; dj < span_y; ++dj) {
         const int j = span_y == 3 ? wrap(j0 + dj - 1, buckets_y) : dj;
         for (int di = 0; di < span_x; ++di) {

@@ -14,9 +14,7 @@ struct CheckerboardGrid {
 
   // Cell of a point (any x, y; wrapped periodically).
   KOKKOS_INLINE_FUNCTION int cell_of(Real x, Real y) const {
-    Real u = x - shift_x, w = y - shift_y;
-    u -= length_x * Kokkos::floor(u / length_x);
-    w -= length_y * Kokkos::floor(w / length_y);
+    const Real u = wrap_coordinate(x - shift_x, length_x), w = wrap_coordinate(y - shift_y, length_y);
     int i = static_cast<int>(u / width_x), j = static_cast<int>(w / width_y);
     i = i < cells_x ? i : cells_x - 1;  // guards u == length_x after rounding
     j = j < cells_y ? j : cells_y - 1;

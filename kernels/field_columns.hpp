@@ -1,20 +1,24 @@
 #pragma once
 // Columns of the xy plane for the range queries of the field moves: with a cutoff r_c a field
 // reaches only the vertices within r_c of its host, so a move of it visits the columns that come
-// that close instead of all N vertices. Columns are about r_c / 3 wide; exact sums (no cutoff) use
-// one column, i.e. every vertex in index order. Built serially once per protein phase (positions
-// of free vertices do not change in it); a host that moves afterwards stays listed in its old
-// column, and the queries widen by `slack`, the summed xy displacement of such moves.
+// that close instead of all N vertices. Columns are about r_c / 4 wide; exact sums (no cutoff) use
+// one column, i.e. every vertex in index order. Built serially before the host moves and again
+// before the exchanges (free vertices do not move in the protein phase); a host that moves
+// after a build stays listed in its old column, and the queries widen by `slack`, the summed xy
+// displacement of such moves.
 #include "counting_sort.hpp"
 #include "periodic_box.hpp"
 
 namespace memtube {
 
-// Columns per axis for a box side and a field cutoff (<= 0: exact sums, one column).
+inline constexpr int kMaxColumnsPerAxis = 64;
+
+// Columns per axis for a box side and a field cutoff (<= 0: exact sums, one column). A quarter
+// of r_c: the visited columns cover about 1.4 times the area of the field's disc.
 KOKKOS_INLINE_FUNCTION int field_columns_per_axis(Real length, Real cutoff) {
   if (!(cutoff > 0)) return 1;
-  const int columns = static_cast<int>(length / (cutoff / 3));
-  return columns < 1 ? 1 : (columns > 64 ? 64 : columns);
+  const int columns = static_cast<int>(length / (cutoff / 4));
+  return columns < 1 ? 1 : (columns > kMaxColumnsPerAxis ? kMaxColumnsPerAxis : columns);
 }
 
 template <class State>
@@ -48,17 +52,24 @@ struct FieldColumns {
     return gap > 0 ? gap : 0;
   }
 
-  // Calls visit(w) for every vertex of the columns whose xy distance from `centre` is below
-  // `radius` (every vertex within `radius` in 3D is among them), columns in index order.
+  // Calls visit(w) for every vertex of the columns whose xy distance from `a` or from `b` is
+  // below `radius` (every vertex within `radius` of either point in 3D is among them), columns
+  // in index order.
   template <class Visit>
-  KOKKOS_INLINE_FUNCTION void for_each_near(const Vec3& centre, Real radius, const Visit& visit) const {
+  KOKKOS_INLINE_FUNCTION void for_each_near(const Vec3& a, const Vec3& b, Real radius,
+                                            const Visit& visit) const {
     const Real radius_squared = radius * radius;
+    Real gaps_x[2][kMaxColumnsPerAxis];
+    for (int i = 0; i < columns_x; ++i) {
+      gaps_x[0][i] = square(axis_gap(a.x, i, width_x, box.length_x, columns_x));
+      gaps_x[1][i] = square(axis_gap(b.x, i, width_x, box.length_x, columns_x));
+    }
     for (int j = 0; j < columns_y; ++j) {
-      const Real gap_y = axis_gap(centre.y, j, width_y, box.length_y, columns_y);
-      if (gap_y * gap_y >= radius_squared) continue;
+      const Real gap_a = square(axis_gap(a.y, j, width_y, box.length_y, columns_y));
+      const Real gap_b = square(axis_gap(b.y, j, width_y, box.length_y, columns_y));
+      if (gap_a >= radius_squared && gap_b >= radius_squared) continue;
       for (int i = 0; i < columns_x; ++i) {
-        const Real gap_x = axis_gap(centre.x, i, width_x, box.length_x, columns_x);
-        if (gap_x * gap_x + gap_y * gap_y >= radius_squared) continue;
+        if (gaps_x[0][i] + gap_a >= radius_squared && gaps_x[1][i] + gap_b >= radius_squared) continue;
         const int column = i + columns_x * j;
         const int end = state.column_offsets(replica, column + 1);
         for (int m = state.column_offsets(replica, column); m < end; ++m)
@@ -66,6 +77,8 @@ struct FieldColumns {
       }
     }
   }
+
+  KOKKOS_INLINE_FUNCTION static Real square(Real x) { return x * x; }
 };
 
 template <class State>

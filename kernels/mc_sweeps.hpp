@@ -226,9 +226,9 @@ struct ProteinSweep {
       if (batch.protein_count(r) == 0) return;
       const auto columns = field_columns_of(state, r, replica_box(batch, r));
       columns.build(batch);
-      Real slack = 0;  // xy displacement of hosts since the build
-      host_moves(r, columns, slack);
-      exchanges(r, columns, slack);
+      host_moves(r, columns);
+      columns.build(batch);  // hosts moved; the exchanges move no vertex
+      exchanges(r, columns);
     });
   }
 
@@ -237,7 +237,7 @@ struct ProteinSweep {
   }
 
   template <class Columns>
-  KOKKOS_INLINE_FUNCTION void host_moves(int r, const Columns& columns, Real& slack) const {
+  KOKKOS_INLINE_FUNCTION void host_moves(int r, const Columns& columns) const {
     const int proteins = batch.protein_count(r);
     const RandomStream random = random_stream(batch, seed, r, step);
     const PeriodicBox box = replica_box(batch, r);
@@ -245,6 +245,7 @@ struct ProteinSweep {
     const Real delta = state.vertex_step(r);
     const int trials = static_cast<int>(host_moves_per_protein * proteins + 0.5);
     std::int64_t accepts = 0;
+    Real slack = 0;  // xy displacement of hosts since the columns were built
     for (int trial = 0; trial < trials; ++trial) {
       const auto bits = random.words(RandomPhase::host_vertex_moves, 0, trial, 0);
       const int v = batch.protein_vertex(r, uniform_index(bits[0], proteins));
@@ -268,7 +269,7 @@ struct ProteinSweep {
   }
 
   template <class Columns>
-  KOKKOS_INLINE_FUNCTION void exchanges(int r, const Columns& columns, Real slack) const {
+  KOKKOS_INLINE_FUNCTION void exchanges(int r, const Columns& columns) const {
     const RandomStream random = random_stream(batch, seed, r, step);
     const PeriodicBox box = replica_box(batch, r);
     const Real reach = field_reach(batch, r);
@@ -287,9 +288,8 @@ struct ProteinSweep {
       const int from = protein_v >= 0 ? v : u, to = protein_v >= 0 ? u : v;
       const int protein = batch.vertex_protein(r, from);
       const Vec3 to_position = vertex_position(batch, r, to);
-      const Real radius = reach + xy_distance(box, to_position, vertex_position(batch, r, from)) + slack;
       const FieldMoveChange change =
-          field_move_energy_change(batch, scratch(), columns, box, r, protein, to_position, radius);
+          field_move_energy_change(batch, scratch(), columns, box, r, protein, to_position, reach);
       if (!metropolis_accepts(change.energy_change, uniform_open(bits[2]))) continue;
       batch.protein_vertex(r, protein) = to;
       batch.vertex_protein(r, to) = protein;
@@ -352,10 +352,8 @@ struct TrialMoveEvaluation {
     } else {
       if (batch.vertex_protein(r, v) < 0 || batch.vertex_protein(r, target) >= 0) return;
       results(m, 0) = 1;
-      const Vec3 to_position = vertex_position(batch, r, target);
-      const Real radius = field_reach(batch, r) + xy_distance(box, to_position, vertex_position(batch, r, v));
       results(m, 1) = field_move_energy_change(batch, scratch(), columns, box, r, batch.vertex_protein(r, v),
-                                               to_position, radius)
+                                               vertex_position(batch, r, target), field_reach(batch, r))
                           .energy_change;
     }
   }

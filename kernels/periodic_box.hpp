@@ -4,6 +4,25 @@
 
 namespace memtube {
 
+// x wrapped into [0, length). Points at most one box length outside need one compare and one
+// add (floor is a library call on CPUs without SSE4.1); the same arithmetic as the general
+// x - L floor(x / L) in that range, so results do not depend on the path.
+KOKKOS_INLINE_FUNCTION Real wrap_coordinate(Real x, Real length) {
+  if (x >= 0) {
+    if (x < length) return x;
+    if (x < 2 * length) return x - length;
+  } else if (x >= -length) {
+    return x + length;
+  }
+  return x - length * Kokkos::floor(x / length);
+}
+
+// floor(x) as an int for |x| < 2^31, without the library call.
+KOKKOS_INLINE_FUNCTION int floor_to_int(Real x) {
+  const int i = static_cast<int>(x);  // truncates towards zero
+  return x < i ? i - 1 : i;
+}
+
 struct PeriodicBox {
   Real length_x = 0, length_y = 0;
   bool periodic_x = false, periodic_y = false;

@@ -46,30 +46,40 @@ KOKKOS_INLINE_FUNCTION Real field_change_at(const Batch& batch, const FieldShape
 }
 
 // dE of moving field `protein` so that it is centred at `to_position`; geometry unchanged.
-// Visits the columns within `radius` of the current host, which must cover every vertex within
-// the reach of the old or the new centre; vertices whose field changes get scratch values and a
-// place in scratch.visited (the others keep field and energy bit for bit).
+// Visits the columns within `radius` of the current host or of `to_position`, which must cover
+// every vertex within the reach of either centre; vertices whose field changes get scratch values
+// and a place in scratch.visited (the others keep field and energy bit for bit).
 template <class Batch, class RealView, class IntView, class Columns>
 KOKKOS_INLINE_FUNCTION FieldMoveChange field_move_energy_change(
     const Batch& batch, const FieldMoveScratch<RealView, IntView>& scratch, const Columns& columns,
     const PeriodicBox& box, int replica, int protein, const Vec3& to_position, Real radius) {
   const FieldShape shape = field_shape_of(batch, replica);
   const BendingParameters bending = bending_of(batch, replica);
+  // Views of this replica: the loop runs over hundreds of vertices per move.
+  const auto positions = Kokkos::subview(batch.positions, replica, Kokkos::ALL, Kokkos::ALL);
+  const auto contributions = Kokkos::subview(batch.field_contributions, replica, protein, Kokkos::ALL);
+  const auto fields = Kokkos::subview(batch.spontaneous_curvature, replica, Kokkos::ALL);
+  const auto curvatures = Kokkos::subview(batch.principal_curvatures, replica, Kokkos::ALL, Kokkos::ALL);
+  const auto areas = Kokkos::subview(batch.vertex_area, replica, Kokkos::ALL);
+  const auto energies = Kokkos::subview(batch.vertex_energy, replica, Kokkos::ALL);
+  const auto new_contributions = Kokkos::subview(scratch.contribution, replica, Kokkos::ALL);
+  const auto new_fields = Kokkos::subview(scratch.field, replica, Kokkos::ALL);
+  const auto new_energies = Kokkos::subview(scratch.energy, replica, Kokkos::ALL);
+  const auto visited = Kokkos::subview(scratch.visited, replica, Kokkos::ALL);
   FieldMoveChange result{0, 0};
   const Vec3 from_position = vertex_position(batch, replica, batch.protein_vertex(replica, protein));
-  columns.for_each_near(from_position, radius, [&](int w) {
-    Real moved;
-    const Real change = field_change_at(batch, shape, box, replica, protein, w, to_position, moved);
+  columns.for_each_near(from_position, to_position, radius, [&](int w) {
+    const Vec3 d = box.minimum_image(Vec3{positions(w, 0), positions(w, 1), positions(w, 2)} - to_position);
+    const Real moved = field_contribution(shape, norm_squared(d));
+    const Real change = moved - contributions(w);
     if (change == 0) return;
-    const Real h0 = batch.spontaneous_curvature(replica, w) + change;
-    const Real curvature_sum =
-        batch.principal_curvatures(replica, w, 0) + batch.principal_curvatures(replica, w, 1);
-    const Real energy = vertex_energy(bending, curvature_sum, h0, batch.vertex_area(replica, w));
-    scratch.contribution(replica, w) = moved;
-    scratch.field(replica, w) = h0;
-    scratch.energy(replica, w) = energy;
-    scratch.visited(replica, result.visited++) = w;
-    result.energy_change += energy - batch.vertex_energy(replica, w);
+    const Real h0 = fields(w) + change;
+    const Real energy = vertex_energy(bending, curvatures(w, 0) + curvatures(w, 1), h0, areas(w));
+    new_contributions(w) = moved;
+    new_fields(w) = h0;
+    new_energies(w) = energy;
+    visited(result.visited++) = w;
+    result.energy_change += energy - energies(w);
   });
   return result;
 }
@@ -84,8 +94,7 @@ host_move_energy_change(const Batch& batch, const FieldMoveScratch<RealView, Int
                         const Columns& columns, const PeriodicBox& box, int replica, int vertex,
                         const Vec3& trial, const VertexMoveTrial& t, Real slack) {
   const int protein = batch.vertex_protein(replica, vertex);
-  const Real radius =
-      field_reach(batch, replica) + xy_distance(box, trial, vertex_position(batch, replica, vertex)) + slack;
+  const Real radius = field_reach(batch, replica) + slack;
   FieldMoveChange result =
       field_move_energy_change(batch, scratch, columns, box, replica, protein, trial, radius);
   const FieldShape shape = field_shape_of(batch, replica);

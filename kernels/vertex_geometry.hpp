@@ -34,7 +34,7 @@ KOKKOS_INLINE_FUNCTION VertexGeometry shape_operator_geometry(const Vec3* ring_v
   VertexGeometry g;
   // Face normals N_f = c_k / |c_k| with c_k = R_k x R_{k+1}: the same products give the area and
   // the area-weighted normal, so each is computed once.
-  Vec3 face_normals[kMaxDegree];
+  Vec3 face_products[kMaxDegree], face_normals[kMaxDegree];
   Vec3 area_vector{0, 0, 0};
   Real face_area_sum = 0;
   for (int k = 0; k < degree; ++k) {
@@ -42,6 +42,7 @@ KOKKOS_INLINE_FUNCTION VertexGeometry shape_operator_geometry(const Vec3* ring_v
     const Real length = norm(c);
     face_area_sum += length;
     area_vector = area_vector + c;
+    face_products[k] = c;
     face_normals[k] = (1.0 / length) * c;
   }
   g.area = face_area_sum / 6.0;  // (1/3) of the sum of the triangle areas |c_k| / 2
@@ -83,10 +84,14 @@ KOKKOS_INLINE_FUNCTION VertexGeometry shape_operator_geometry(const Vec3* ring_v
     const Real b1 = dot(b, t1), b2 = dot(b, t2);
     const Real b_squared = b1 * b1 + b2 * b2;
     if (!(b_squared > 0)) continue;
-    const Real sign = dot(edge, cross(f1, f2)) < 0 ? -1.0 : 1.0;
+    // s = sign of R_k . (f1 x f2), the same as the side of face f1 on which n_{k+1} lies.
+    const Real sign =
+        dot(face_products[k > 0 ? k - 1 : degree - 1], ring_vectors[k + 1 < degree ? k + 1 : 0]) < 0 ? -1.0
+                                                                                                     : 1.0;
     // (1/2) W H_e / |b_t|^2 = -(1/2) s (n . u) |R_k| |d| / (|u| |b_t|^2)
-    const Real factor =
-        -0.5 * sign * dot(n, u) * Kokkos::sqrt(norm_squared(edge) * d_squared / u_squared) / b_squared;
+    // one division and one root: |R_k| |d| / (|u| |b_t|^2) = sqrt(|R_k|^2 |d|^2 / (|u|^2 |b_t|^4))
+    const Real factor = -0.5 * sign * dot(n, u) *
+                        Kokkos::sqrt(norm_squared(edge) * d_squared / (u_squared * b_squared * b_squared));
     m11 += factor * b1 * b1;
     m12 += factor * b1 * b2;
     m22 += factor * b2 * b2;

@@ -49,8 +49,8 @@ KOKKOS_INLINE_FUNCTION VertexMoveTrial evaluate_vertex_move(const Batch& batch, 
 
 // Wraps a position into the primary box on the periodic axes (positions stay in [0, L)).
 KOKKOS_INLINE_FUNCTION Vec3 wrap_into_box(const PeriodicBox& box, Vec3 r) {
-  if (box.periodic_x) r.x -= box.length_x * Kokkos::floor(r.x / box.length_x);
-  if (box.periodic_y) r.y -= box.length_y * Kokkos::floor(r.y / box.length_y);
+  if (box.periodic_x) r.x = wrap_coordinate(r.x, box.length_x);
+  if (box.periodic_y) r.y = wrap_coordinate(r.y, box.length_y);
   return r;
 }
 
