@@ -45,33 +45,35 @@ KOKKOS_INLINE_FUNCTION int ring_with(const int* ring, int degree, int after, int
   return n;
 }
 
-// Flip of the edge from `a` through ring slot `slot`. `in_cell(v)` says whether v may take part
-// (all four corners inside the active checkerboard cell).
+// Flip of the edge from `a` through ring slot `slot`, evaluated into `t` (filled in place: the
+// trial is large and most flip attempts end early, so it is never returned by value). `in_cell(v)`
+// says whether v may take part (all four corners inside the active checkerboard cell).
 template <class Batch, class InCell>
-KOKKOS_INLINE_FUNCTION FlipTrial evaluate_flip(const Batch& batch, const PeriodicBox& box,
-                                               const MoveConstraints& limits, int replica, int a, int slot,
-                                               const InCell& in_cell) {
-  FlipTrial t;
+KOKKOS_INLINE_FUNCTION void evaluate_flip(FlipTrial& t, const Batch& batch, const PeriodicBox& box,
+                                          const MoveConstraints& limits, int replica, int a, int slot,
+                                          const InCell& in_cell) {
+  t.allowed = false;
+  t.outside_cell = false;
   int ring_a[kMaxDegree];
   const int degree_a = load_ring(batch, replica, a, ring_a);
-  if (slot >= degree_a) return t;  // empty slot of the fixed slot space
+  if (slot >= degree_a) return;  // empty slot of the fixed slot space
   const int b = ring_a[slot];
   const int c = ring_a[(slot + 1) % degree_a];
   const int d = ring_a[(slot + degree_a - 1) % degree_a];
   if (!in_cell(b) || !in_cell(c) || !in_cell(d)) {
     t.outside_cell = true;
-    return t;
+    return;
   }
   int ring_b[kMaxDegree], ring_c[kMaxDegree], ring_d[kMaxDegree];
   const int degree_b = load_ring(batch, replica, b, ring_b);
   const int degree_c = load_ring(batch, replica, c, ring_c);
   const int degree_d = load_ring(batch, replica, d, ring_d);
-  if (degree_a - 1 < limits.min_degree || degree_b - 1 < limits.min_degree) return t;
-  if (degree_c + 1 > limits.max_degree || degree_d + 1 > limits.max_degree) return t;
-  if (ring_position(ring_c, degree_c, d) >= 0) return t;  // c-d already linked
+  if (degree_a - 1 < limits.min_degree || degree_b - 1 < limits.min_degree) return;
+  if (degree_c + 1 > limits.max_degree || degree_d + 1 > limits.max_degree) return;
+  if (ring_position(ring_c, degree_c, d) >= 0) return;  // c-d already linked
   const Vec3 new_bond =
       box.minimum_image(vertex_position(batch, replica, d) - vertex_position(batch, replica, c));
-  if (!limits.tether_ok(norm_squared(new_bond))) return t;
+  if (!limits.tether_ok(norm_squared(new_bond))) return;
 
   t.corner[0] = a;
   t.corner[1] = b;
@@ -81,14 +83,13 @@ KOKKOS_INLINE_FUNCTION FlipTrial evaluate_flip(const Batch& batch, const Periodi
   t.degree[1] = ring_without(ring_b, degree_b, a, t.ring[1]);
   t.degree[2] = ring_with(ring_c, degree_c, a, b, d, t.ring[2]);
   t.degree[3] = ring_with(ring_d, degree_d, b, a, c, t.ring[3]);
-  if (t.degree[2] < 0 || t.degree[3] < 0) return t;  // inconsistent rings: never flip them
+  if (t.degree[2] < 0 || t.degree[3] < 0) return;  // inconsistent rings: never flip them
   for (int i = 0; i < 4; ++i) {
     t.geometry[i] =
         trial_geometry(batch, box, replica, t.corner[i], t.ring[i], t.degree[i], -1, Vec3{0, 0, 0});
-    if (t.geometry[i].min_face_dot < limits.fold_limit) return t;
+    if (t.geometry[i].min_face_dot < limits.fold_limit) return;
   }
   t.allowed = true;
-  return t;
 }
 
 // Energy change of an allowed flip (fields are unchanged); fills the new energies.

@@ -187,11 +187,11 @@ struct FlipSweep {
     const int trials = static_cast<int>(flips_per_vertex * members + 0.5);
     const auto in_cell = [&](int v) { return state.vertex_cell(r, v) == cell; };
     std::int64_t accepts = 0, exits = 0;
+    FlipTrial t;
     for (int trial = 0; trial < trials; ++trial) {
       const auto bits = random.words(RandomPhase::link_flips, cell, trial, 0);
       const int a = state.cell_members(r, first + uniform_index(bits[0], members));
-      const FlipTrial t =
-          evaluate_flip(batch, box, limits, r, a, uniform_index(bits[1], kMaxDegree), in_cell);
+      evaluate_flip(t, batch, box, limits, r, a, uniform_index(bits[1], kMaxDegree), in_cell);
       exits += t.outside_cell;
       if (!t.allowed) continue;
       Real energies[4];
@@ -344,7 +344,8 @@ struct TrialMoveEvaluation {
             free_vertex_energy_change(batch, r, v, t, centre_field, centre_energy, neighbour_energies);
       }
     } else if (kind == 1) {
-      const FlipTrial t = evaluate_flip(batch, box, limits, r, v, slot, [](int) { return true; });
+      FlipTrial t;
+      evaluate_flip(t, batch, box, limits, r, v, slot, [](int) { return true; });
       if (!t.allowed) return;
       Real energies[4];
       results(m, 0) = 1;
