@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "memtube/run_config.hpp"
@@ -65,6 +66,19 @@ TEST(RunConfig, ExcessAreaTargetsMapThroughTheCalibration) {
   EXPECT_NE(error_of("[membrane]\nexcess_area = 2.0\n").find("membrane.excess_area = 2"), std::string::npos);
   EXPECT_NE(error_of("[membrane]\nexcess_area = 1.02\nlink_length = 1.3\n").find("not both"),
             std::string::npos);
+}
+
+TEST(RunConfig, AutoCutoffFollowsEachFieldWidth) {
+  const RunConfig c = parse_run_config("[proteins]\nepsilon2 = [2.3, 6.3]\ncutoff = \"auto\"\n");
+  const auto points = sweep_points(c);
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_DOUBLE_EQ(points[0].parameters.field_cutoff, 4.3 * std::sqrt(2.3));
+  EXPECT_DOUBLE_EQ(points[1].parameters.field_cutoff, 4.3 * std::sqrt(6.3));
+  EXPECT_DOUBLE_EQ(sweep_points(parse_run_config("[proteins]\ncutoff = 8\n"))[0].parameters.field_cutoff,
+                   8.0);
+  EXPECT_DOUBLE_EQ(sweep_points(parse_run_config(""))[0].parameters.field_cutoff, 0.0);  // exact sums
+  EXPECT_EQ(error_of("[proteins]\ncutoff = \"far\"\n"),
+            "proteins.cutoff = \"far\": a number (0 = exact, [1, 1000] a0) or \"auto\"");
 }
 
 TEST(RunConfig, BadValuesNameTheKeyTheValueAndTheRange) {

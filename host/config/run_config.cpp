@@ -148,6 +148,10 @@ constexpr Real kSqrt3 = 1.7320508075688772;
 
 }  // namespace
 
+Real ProteinConfig::cutoff_for(Real epsilon2) const {
+  return cutoff_auto ? 4.3 * std::sqrt(epsilon2) : cutoff;
+}
+
 RunConfig parse_run_config(const std::string& toml_text, const std::string& source_name) {
   toml::table root;
   try {
@@ -186,7 +190,13 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.proteins.c0 = proteins.reals("c0", c.proteins.c0);
   c.proteins.epsilon2 = proteins.reals("epsilon2", c.proteins.epsilon2);
   c.proteins.count = proteins.integers("count", c.proteins.count);
-  c.proteins.cutoff = proteins.real("cutoff", c.proteins.cutoff);
+  if (const toml::node* cutoff = proteins.find("cutoff"); cutoff && cutoff->is_string()) {
+    if (*cutoff->value<std::string>() != "auto")
+      fail("proteins.cutoff", describe(*cutoff), "a number (0 = exact, [1, 1000] a0) or \"auto\"");
+    c.proteins.cutoff_auto = true;
+  } else {
+    c.proteins.cutoff = proteins.real("cutoff", c.proteins.cutoff);
+  }
   proteins.reject_unknown_keys();
 
   Section run(table("run"), "run");
@@ -301,7 +311,7 @@ std::vector<SweepPoint> sweep_points(const RunConfig& config) {
               p.parameters.sigma_bare = sigma;
               p.parameters.c0 = c0;
               p.parameters.epsilon2 = epsilon2;
-              p.parameters.field_cutoff = config.proteins.cutoff;
+              p.parameters.field_cutoff = config.proteins.cutoff_for(epsilon2);
               p.parameters.link_length = by_area ? link_length_for_excess_area(length) : length;
               p.excess_area_target = by_area ? length : 0.0;
               p.protein_count = count;

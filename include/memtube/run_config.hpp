@@ -32,7 +32,10 @@ struct ProteinConfig {
   std::vector<Real> c0{0.8};
   std::vector<Real> epsilon2{6.3};
   std::vector<int> count{0};
-  Real cutoff = 0.0;  // field range r_c in a0 (0: exact sums over all fields)
+  Real cutoff = 0.0;         // field range r_c in a0 (0: exact sums over all fields)
+  bool cutoff_auto = false;  // cutoff = "auto": r_c = 4.3 sqrt(epsilon2) at each sweep point
+  // r_c of a sweep point (METHOD.md: 4.3 eps keeps the field to a relative 1e-4).
+  Real cutoff_for(Real epsilon2) const;
 };
 
 struct RunLength {
