@@ -6,6 +6,7 @@
 //   ProteinSweep host-vertex moves and Kawasaki exchanges, serial per replica
 #include "checkerboard.hpp"
 #include "counting_sort.hpp"
+#include "exchange_memo.hpp"
 #include "link_flip.hpp"
 #include "metropolis.hpp"
 #include "protein_moves.hpp"
@@ -276,6 +277,7 @@ struct ProteinSweep {
     const int n = batch.vertex_count;
     const int trials = static_cast<int>(exchanges_per_vertex * n + 0.5);
     std::int64_t attempts = 0, accepts = 0;
+    ExchangeMemo memo;
     for (int trial = 0; trial < trials; ++trial) {
       // A uniformly chosen vertex and one of its links: the hop does not change the topology, so
       // the pick is the same for the move and its reverse (no Hastings factor).
@@ -288,13 +290,21 @@ struct ProteinSweep {
       const int from = protein_v >= 0 ? v : u, to = protein_v >= 0 ? u : v;
       const int protein = batch.vertex_protein(r, from);
       const Vec3 to_position = vertex_position(batch, r, to);
-      const FieldMoveChange change =
-          field_move_energy_change(batch, scratch(), columns, box, r, protein, to_position, reach);
-      if (!metropolis_accepts(change.energy_change, uniform_open(bits[2]))) continue;
+      Real energy_change;
+      FieldMoveChange change{0, -1};  // visited = -1: scratch not filled for this pick
+      if (!memo.find(protein, to, energy_change)) {
+        change = field_move_energy_change(batch, scratch(), columns, box, r, protein, to_position, reach);
+        energy_change = change.energy_change;
+        memo.remember(protein, to, energy_change);
+      }
+      if (!metropolis_accepts(energy_change, uniform_open(bits[2]))) continue;
+      if (change.visited < 0)  // a remembered pick: the commit needs its scratch values
+        change = field_move_energy_change(batch, scratch(), columns, box, r, protein, to_position, reach);
       batch.protein_vertex(r, protein) = to;
       batch.vertex_protein(r, to) = protein;
       batch.vertex_protein(r, from) = -1;
       commit_field_change(batch, scratch(), r, protein, change.visited);
+      memo.clear();
       ++accepts;
     }
     state.move_counts(r, exchange_attempts) += attempts;
