@@ -141,7 +141,9 @@ struct VertexSweep {
       const VertexMoveTrial t = evaluate_vertex_move(batch, box, beads, limits, r, v, trial_position);
       overflows += t.bucket_full;
       if (!t.allowed) continue;
-      const Real centre_field = trial_field_at(batch, box, r, trial_position, -1, trial_position);
+      Real contributions[kLocalFields];
+      const Real centre_field =
+          trial_field_keeping_contributions(batch, box, r, trial_position, contributions);
       Real centre_energy, neighbour_energies[kMaxDegree];
       const Real change =
           free_vertex_energy_change(batch, r, v, t, centre_field, centre_energy, neighbour_energies);
@@ -149,7 +151,7 @@ struct VertexSweep {
       if (!metropolis_accepts(change, uniform_open(accept_bits[0]))) continue;
       commit_vertex_move(batch, beads, r, v, trial_position, t, centre_field, centre_energy,
                          neighbour_energies);
-      refresh_contributions_at(batch, box, r, v);
+      store_kept_contributions(batch, box, r, v, contributions);
       ++accepts;
     }
     Kokkos::atomic_add(&state.move_counts(r, vertex_attempts), attempts);

@@ -142,6 +142,43 @@ KOKKOS_INLINE_FUNCTION void refresh_contributions_at(const Batch& batch, const P
       [&](int p) { return vertex_position(batch, replica, batch.protein_vertex(replica, p)); });
 }
 
+// Free-vertex moves: H0 at the trial position with the contribution of each of the first
+// kLocalFields fields kept, so that an accepted move stores them without a second pass (the
+// same values bit for bit; fields beyond those are recomputed on acceptance).
+inline constexpr int kLocalFields = 32;
+
+template <class Batch>
+KOKKOS_INLINE_FUNCTION Real trial_field_keeping_contributions(const Batch& batch, const PeriodicBox& box,
+                                                              int replica, const Vec3& position,
+                                                              Real (&contributions)[kLocalFields]) {
+  const FieldShape shape = field_shape_of(batch, replica);
+  const int proteins = batch.protein_count(replica);
+  Real h0 = 0;
+  for (int p = 0; p < proteins; ++p) {
+    const Vec3 host = vertex_position(batch, replica, batch.protein_vertex(replica, p));
+    const Real g = field_contribution(shape, norm_squared(box.minimum_image(position - host)));
+    if (p < kLocalFields) contributions[p] = g;
+    h0 += g;
+  }
+  return h0;
+}
+
+template <class Batch>
+KOKKOS_INLINE_FUNCTION void store_kept_contributions(const Batch& batch, const PeriodicBox& box, int replica,
+                                                     int vertex, const Real (&contributions)[kLocalFields]) {
+  const int proteins = batch.protein_count(replica);
+  for (int p = 0; p < proteins && p < kLocalFields; ++p)
+    batch.field_contributions(replica, p, vertex) = contributions[p];
+  if (proteins <= kLocalFields) return;
+  const FieldShape shape = field_shape_of(batch, replica);
+  const Vec3 position = vertex_position(batch, replica, vertex);
+  for (int p = kLocalFields; p < proteins; ++p) {
+    const Vec3 host = vertex_position(batch, replica, batch.protein_vertex(replica, p));
+    batch.field_contributions(replica, p, vertex) =
+        field_contribution(shape, norm_squared(box.minimum_image(position - host)));
+  }
+}
+
 // Host move accepted: position, bucket, geometry of the local set, then all fields and energies.
 template <class Batch, class Grid, class RealView, class IntView>
 KOKKOS_INLINE_FUNCTION void commit_host_move(const Batch& batch, const Grid& grid,
