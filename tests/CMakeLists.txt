@@ -26,6 +26,7 @@ add_executable(memtube_tests
   test_reproducibility.cpp
   test_move_energies.cpp
   test_sampler.cpp
+  test_field_columns.cpp
   test_detailed_balance.cpp
   test_widom.cpp
   test_run_driver.cpp)
