@@ -18,8 +18,9 @@ template <class Space>
 class FieldColumnQueries : public ::testing::Test {};
 TYPED_TEST_SUITE(FieldColumnQueries, testing_support::ExecutionSpaces);
 
-TYPED_TEST(FieldColumnQueries, VisitEveryVertexInReachOnceAcrossTheBoundaries) {
-  using Space = TypeParam;
+// A free function: CUDA lambdas may not live in the private TestBody of a test class.
+template <class Space>
+void check_column_queries() {
   const Space exec;
   const ReplicaSetup setup = testing_support::membrane(24, 24, 1.3, 0, 17, 0.6);  // rough: 3D != xy
   const auto batch = make_replica_batch(exec, std::vector<ReplicaSetup>{setup});
@@ -69,6 +70,10 @@ TYPED_TEST(FieldColumnQueries, VisitEveryVertexInReachOnceAcrossTheBoundaries) {
   // Two discs of radius 3 cover about 5 % of the 31 x 27 box; the columns at most a few times that.
   EXPECT_LT(static_cast<double>(visited) / (queries * n), 0.15);
   EXPECT_GT(visited, 0);
+}
+
+TYPED_TEST(FieldColumnQueries, VisitEveryVertexInReachOnceAcrossTheBoundaries) {
+  check_column_queries<TypeParam>();
 }
 
 }  // namespace
