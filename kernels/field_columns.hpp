@@ -44,10 +44,10 @@ struct FieldColumns {
   }
 
   // Distance along a periodic axis from x to the column [index w, (index + 1) w).
-  KOKKOS_INLINE_FUNCTION static Real axis_gap(Real x, int index, Real width, Real length, int columns) {
+  KOKKOS_INLINE_FUNCTION static Real axis_gap(Real x, int index, Real width, Real length, Real inverse,
+                                              int columns) {
     if (columns == 1) return 0;
-    Real d = x - (index + 0.5) * width;
-    d -= length * Kokkos::floor(d / length + 0.5);
+    const Real d = PeriodicBox::nearest_image(x - (index + 0.5) * width, length, inverse);
     const Real gap = Kokkos::fabs(d) - 0.5 * width;
     return gap > 0 ? gap : 0;
   }
@@ -61,12 +61,12 @@ struct FieldColumns {
     const Real radius_squared = radius * radius;
     Real gaps_x[2][kMaxColumnsPerAxis];
     for (int i = 0; i < columns_x; ++i) {
-      gaps_x[0][i] = square(axis_gap(a.x, i, width_x, box.length_x, columns_x));
-      gaps_x[1][i] = square(axis_gap(b.x, i, width_x, box.length_x, columns_x));
+      gaps_x[0][i] = square(axis_gap(a.x, i, width_x, box.length_x, box.inverse_x, columns_x));
+      gaps_x[1][i] = square(axis_gap(b.x, i, width_x, box.length_x, box.inverse_x, columns_x));
     }
     for (int j = 0; j < columns_y; ++j) {
-      const Real gap_a = square(axis_gap(a.y, j, width_y, box.length_y, columns_y));
-      const Real gap_b = square(axis_gap(b.y, j, width_y, box.length_y, columns_y));
+      const Real gap_a = square(axis_gap(a.y, j, width_y, box.length_y, box.inverse_y, columns_y));
+      const Real gap_b = square(axis_gap(b.y, j, width_y, box.length_y, box.inverse_y, columns_y));
       if (gap_a >= radius_squared && gap_b >= radius_squared) continue;
       for (int i = 0; i < columns_x; ++i) {
         if (gaps_x[0][i] + gap_a >= radius_squared && gaps_x[1][i] + gap_b >= radius_squared) continue;

@@ -144,7 +144,7 @@ KOKKOS_INLINE_FUNCTION void refresh_contributions_at(const Batch& batch, const P
 
 // Free-vertex moves: H0 at the trial position with the contribution of each of the first
 // kLocalFields fields kept, so that an accepted move stores them without a second pass (the
-// same values bit for bit; fields beyond those are recomputed on acceptance).
+// same values bit for bit; with more fields than that the vertex is refreshed on acceptance).
 inline constexpr int kLocalFields = 32;
 
 template <class Batch>
@@ -167,16 +167,11 @@ template <class Batch>
 KOKKOS_INLINE_FUNCTION void store_kept_contributions(const Batch& batch, const PeriodicBox& box, int replica,
                                                      int vertex, const Real (&contributions)[kLocalFields]) {
   const int proteins = batch.protein_count(replica);
-  for (int p = 0; p < proteins && p < kLocalFields; ++p)
-    batch.field_contributions(replica, p, vertex) = contributions[p];
-  if (proteins <= kLocalFields) return;
-  const FieldShape shape = field_shape_of(batch, replica);
-  const Vec3 position = vertex_position(batch, replica, vertex);
-  for (int p = kLocalFields; p < proteins; ++p) {
-    const Vec3 host = vertex_position(batch, replica, batch.protein_vertex(replica, p));
-    batch.field_contributions(replica, p, vertex) =
-        field_contribution(shape, norm_squared(box.minimum_image(position - host)));
+  if (proteins > kLocalFields) {
+    refresh_contributions_at(batch, box, replica, vertex);
+    return;
   }
+  for (int p = 0; p < proteins; ++p) batch.field_contributions(replica, p, vertex) = contributions[p];
 }
 
 // Host move accepted: position, bucket, geometry of the local set, then all fields and energies.

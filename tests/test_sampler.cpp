@@ -73,6 +73,21 @@ TYPED_TEST(SamplerRuns, CutoffFieldMovesKeepCachesExact) {
   EXPECT_GT(stats.count(0, host_move_accepts), 300);
 }
 
+// More fields than a free-vertex move keeps on its stack (kLocalFields = 32): the accepted move
+// refreshes the vertex's contributions instead, and the caches stay exact.
+TYPED_TEST(SamplerRuns, ManyFieldsKeepCachesExact) {
+  const TypeParam exec;
+  const ReplicaSetup setup = membrane(12, 12, 1.3, 40, 9);
+  SamplerSettings settings;
+  settings.seed = 43;
+  settings.energy_check_interval = 50;
+  settings.energy_tolerance = 1e-11;
+  Sampler<TypeParam> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setup}), settings);
+  sampler.run(300);
+  EXPECT_LT(sampler.check_energy(), 1e-11);
+  EXPECT_GT(sampler.statistics().count(0, vertex_accepts), 1000);
+}
+
 TYPED_TEST(SamplerRuns, SameBitsAsSerialAndAsReplicasAlone) {
   std::vector<ReplicaSetup> setups;
   for (int r = 0; r < 3; ++r) {
