@@ -35,6 +35,8 @@ void check_settings(const SamplerSettings& s) {
     fail("attempt counts must be >= 0");
   }
   if (!(s.min_cell_width > 0)) fail("min_cell_width must be > 0");
+  if (s.bead_bucket_capacity < 1 || s.bead_bucket_capacity > kMaxBeadBucketCapacity)
+    fail("bead_bucket_capacity must be in [1, " + std::to_string(kMaxBeadBucketCapacity) + "]");
   if (s.max_cells_per_axis < 0 || s.max_cells_per_axis % 2 != 0) fail("max_cells_per_axis must be 0 or even");
 }
 
@@ -111,6 +113,7 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
       typename S::template View<int***>("memtube::bucket_members", R, state_.max_buckets, S::bucket_capacity);
   state_.vertex_bucket = typename S::template View<int**>("memtube::vertex_bucket", R, N);
   state_.grid_error = typename S::template View<int*>("memtube::grid_error", R);
+  state_.bucket_limit = settings_.bead_bucket_capacity;
   state_.column_offsets =
       typename S::template View<int**>("memtube::column_offsets", R, state_.max_field_columns + 1);
   state_.column_members = typename S::template View<int**>("memtube::column_members", R, N);
@@ -178,18 +181,27 @@ void Sampler<ExecutionSpace>::run(std::int64_t steps) {
     }
   }
   exec_.fence("memtube::Sampler::run");
+  check_bead_grid();
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::check_bead_grid() const {
+  const auto errors = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.grid_error);
+  const std::string capacity = std::to_string(state_.bucket_limit);
+  for (int r = 0; r < batch_.replica_count; ++r) {
+    const std::string where = "replica " + std::to_string(r) + " (by step " + std::to_string(step_) + "): ";
+    if (errors(r) == grid_build_overflow)
+      throw std::runtime_error(where + "more than " + capacity + " beads in one bead-grid bucket");
+    if (errors(r) == grid_move_into_full_bucket)
+      throw std::runtime_error(where + "a vertex move into a full bead-grid bucket (" + capacity +
+                               " beads) would have been rejected while its reverse is allowed, which "
+                               "breaks detailed balance; the run stops");
+  }
 }
 
 template <class ExecutionSpace>
 double Sampler<ExecutionSpace>::check_energy() {
-  const auto errors = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.grid_error);
-  for (int r = 0; r < batch_.replica_count; ++r) {
-    if (errors(r)) {
-      throw std::runtime_error("replica " + std::to_string(r) + ": more than " +
-                               std::to_string(SamplerState<ExecutionSpace>::bucket_capacity) +
-                               " beads in one bead-grid bucket at step " + std::to_string(step_));
-    }
-  }
+  check_bead_grid();
   if (settings_.validate_mesh_on_check) {
     for (int r = 0; r < batch_.replica_count; ++r) {
       const std::string problems = mesh_problems(exec_, batch_, r, settings_);

@@ -7,6 +7,10 @@
 
 namespace memtube {
 
+// What went wrong with the bead grid of a replica (SamplerState::grid_error); the host stops the
+// run at the next check. The larger code wins when both happen.
+enum GridError : int { grid_ok = 0, grid_build_overflow = 1, grid_move_into_full_bucket = 2 };
+
 template <class State>
 struct BeadGrid {
   State state;
@@ -16,7 +20,6 @@ struct BeadGrid {
   PeriodicBox box;
 
   static constexpr int z_buckets = State::z_buckets;
-  static constexpr int capacity = State::bucket_capacity;
 
   static_assert((z_buckets & (z_buckets - 1)) == 0, "z buckets hash by a bit mask");
 
@@ -69,7 +72,12 @@ struct BeadGrid {
   }
 
   KOKKOS_INLINE_FUNCTION bool has_room(int bucket) const {
-    return state.bucket_size(replica, bucket) < capacity;
+    return state.bucket_size(replica, bucket) < state.bucket_limit;
+  }
+
+  // A move rejected for want of room would break detailed balance: flag it (never silent).
+  KOKKOS_INLINE_FUNCTION void report_full_bucket() const {
+    Kokkos::atomic_max(&state.grid_error(replica), static_cast<int>(grid_move_into_full_bucket));
   }
 
   KOKKOS_INLINE_FUNCTION void insert(int vertex, int bucket) const {

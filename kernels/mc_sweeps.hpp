@@ -89,7 +89,7 @@ struct CellLists {
       if (beads.has_room(bucket)) {
         beads.insert(v, bucket);
       } else {
-        state.grid_error(r) = 1;  // reported by the host: the bead grid cannot hold this state
+        Kokkos::atomic_max(&state.grid_error(r), static_cast<int>(grid_build_overflow));
       }
     }
   }

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <complex>
 #include <random>
 
 #include "memtube/curvature_modes.hpp"
@@ -50,10 +52,12 @@ TEST(SpectrumFit, RecoversKappaAndSigmaOfTheGaussianTheory) {
     EXPECT_NEAR(simple.kappa, 20.0, 3 * simple.kappa_err) << "seed " << seed;
     EXPECT_NEAR(simple.sigma, 0.5, 3 * simple.sigma_err) << "seed " << seed;
     EXPECT_LT(simple.kappa_err, 2.0);  // the test can fail: errors are of a useful size
-    // Without fields the paper's relation is the simple one.
-    const TensionFit field = fit_with_field(bins, area, 1.0);
-    EXPECT_NEAR(field.kappa, 20.0, 3 * field.kappa_err);
-    EXPECT_NEAR(field.sigma, 0.5, 3 * field.sigma_err);
+    // Without fields the paper's and the exact relation are the simple one.
+    for (const TensionFit& field : {fit_paper(bins, area, 1.0), fit_exact(bins, area, 1.0)}) {
+      ASSERT_TRUE(field.ok) << field.method << " " << field.flag;
+      EXPECT_NEAR(field.kappa, 20.0, 3 * field.kappa_err) << field.method;
+      EXPECT_NEAR(field.sigma, 0.5, 3 * field.sigma_err) << field.method;
+    }
   }
 }
 
@@ -71,12 +75,99 @@ TEST(SpectrumFit, TheFieldRelationRemovesTheSpontaneousCurvatureTerms) {
     s.hh[i] = (1.0 / area - kappa * (s.h0h0[i] - 2 * q2 * s.h_h0[i])) / (kappa * q2 * q2 + sigma * q2);
   }
   const auto bins = bin_spectrum({s}, 0.02, 1.0);
-  const TensionFit field = fit_with_field(bins, area, 1.0);
+  const TensionFit field = fit_paper(bins, area, 1.0);
   // Exact up to the binning (modes of one bin differ slightly in |q|).
   EXPECT_NEAR(field.kappa, kappa, 1e-3 * kappa);
   EXPECT_NEAR(field.sigma, sigma, 1e-3 * sigma);
   const TensionFit simple = fit_simple(bins, area, 1.0);
   EXPECT_GT(std::abs(simple.kappa - kappa), 0.5);  // the simple relation is biased here
+}
+
+// A membrane coupled to n_fields Gaussian fields (C0, eps^2) at uniformly random positions, drawn
+// from the linear theory: h0_q the continuum transform of the fields, h_q = c h0_q + d_q with
+// c = kappa / (kappa q^2 + sigma) (the energy minimum) and d_q complex normal of variance
+// 1 / (A_p (kappa q^4 + sigma q^2)).
+std::vector<SpectrumAccumulator> field_spectra(const Box& box, double kappa, double sigma, int n_fields,
+                                               int replicas, int frames, unsigned seed) {
+  constexpr double c0 = 0.8, epsilon2 = 6.3;
+  std::mt19937_64 engine(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const double area = box.length[0] * box.length[1];
+  std::vector<SpectrumAccumulator> out;
+  for (int r = 0; r < replicas; ++r) {
+    SpectrumAccumulator s(box, 1.0);
+    for (int f = 0; f < frames; ++f) {
+      std::vector<std::array<double, 2>> centres(n_fields);
+      for (auto& c : centres) c = {uniform(engine) * box.length[0], uniform(engine) * box.length[1]};
+      for (std::size_t i = 0; i < s.q.size(); ++i) {
+        const WaveVector& w = s.q[i];
+        const double q2 = w.q * w.q;
+        std::complex<double> h0 = 0;
+        for (const auto& c : centres)
+          h0 += std::polar(c0 * 2 * kPi * epsilon2 * std::exp(-0.5 * q2 * epsilon2) / area,
+                           -(w.qx * c[0] + w.qy * c[1]));
+        const double variance = 1.0 / (area * (kappa * q2 * q2 + sigma * q2));
+        const std::complex<double> h =
+            kappa / (kappa * q2 + sigma) * h0 +
+            std::complex<double>(normal(engine), normal(engine)) * std::sqrt(variance / 2);
+        s.hh[i] += std::norm(h);
+        s.h_h0[i] += (h * std::conj(h0)).real();
+        s.h0h0[i] += std::norm(h0);
+      }
+      ++s.frames;
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+// With fields at nonzero tension the paper's Eq. 9 is off by A_p kappa sigma S_00 / (kappa q^2 +
+// sigma) (docs/analysis.md): the exact conditional relation recovers (kappa, sigma), the paper's
+// relation only at sigma = 0.
+TEST(SpectrumFit, TheExactRelationRecoversKappaAndSigmaWithFields) {
+  LatticeSpec spec;  // 30 x 30, l = 1.3
+  const Mesh mesh = build_hexagonal_lattice(spec);
+  const double area = mesh.box.length[0] * mesh.box.length[1], kappa = 20.0;
+  for (double sigma : {0.0, 0.3, 1.0}) {
+    const auto spectra = field_spectra(mesh.box, kappa, sigma, 14, 4, 200, 11);
+    const auto bins = bin_spectrum(spectra, 0.02, 1.0);
+    const TensionFit exact = fit_exact(bins, area, 1.0);
+    ASSERT_TRUE(exact.ok) << "sigma " << sigma << ": " << exact.flag;
+    EXPECT_NEAR(exact.kappa, kappa, 3 * exact.kappa_err) << "sigma " << sigma;
+    EXPECT_NEAR(exact.sigma, sigma, 3 * exact.sigma_err) << "sigma " << sigma;
+    EXPECT_LT(exact.kappa_err, 2.0);
+    EXPECT_LT(exact.sigma_err, 0.2);
+    EXPECT_LT(exact.reduced_chi2, 2.0);
+    const TensionFit paper = fit_paper(bins, area, 1.0);
+    if (sigma == 0.0) {
+      ASSERT_TRUE(paper.ok) << paper.flag;
+      EXPECT_NEAR(paper.kappa, kappa, 3 * paper.kappa_err);
+    }
+    if (sigma == 0.3) {
+      // Why the method changed: the paper's relation misses kappa by far more than its error
+      // (or is rejected outright).
+      EXPECT_TRUE(!paper.ok || std::abs(paper.kappa - kappa) > 5 * paper.kappa_err)
+          << "paper kappa " << paper.kappa << " +- " << paper.kappa_err;
+    }
+  }
+}
+
+TEST(SpectrumFit, FitsWithoutMeaningAreFlagged) {
+  LatticeSpec spec;
+  const Mesh mesh = build_hexagonal_lattice(spec);
+  const double area = mesh.box.length[0] * mesh.box.length[1];
+  auto spectra = gaussian_spectra(mesh.box, 20.0, 0.5, 4, 200, 3);
+  // A spectrum that grows with q (no membrane): kappa <= 0 or no fit, never ok.
+  for (auto& s : spectra)
+    for (std::size_t i = 0; i < s.q.size(); ++i) s.hh[i] = s.frames * 1e-3 * (1 + s.q[i].q);
+  const auto bins = bin_spectrum(spectra, 0.02, 1.0);
+  for (const TensionFit& f : fits_against_q_max(bins, area, {0.5, 1.0})) {
+    EXPECT_FALSE(f.ok) << f.method << " " << f.q_max;
+    EXPECT_FALSE(f.flag.empty());
+  }
+  // Too few bins.
+  EXPECT_EQ(fit_exact(bins, area, 0.2).flag, "too few bins");
 }
 
 TEST(GridSpectrum, FftwEqualsTheDirectSum) {

@@ -145,12 +145,38 @@ TYPED_TEST(SamplerRuns, FailsLoudlyOnBadStates) {
     EXPECT_NE(std::string(error.what()).find("not finite"), std::string::npos) << error.what();
   }
   // Settings out of range are refused.
-  SamplerSettings bad;
-  bad.max_degree = kMaxDegree + 1;
-  EXPECT_THROW(
-      Sampler<TypeParam>(
-          exec, make_replica_batch(exec, std::vector<ReplicaSetup>{membrane(12, 12, 1.3, 0, 1)}), bad),
-      std::invalid_argument);
+  for (auto spoil : {+[](SamplerSettings& s) { s.max_degree = kMaxDegree + 1; },
+                     +[](SamplerSettings& s) { s.bead_bucket_capacity = 0; },
+                     +[](SamplerSettings& s) { s.bead_bucket_capacity = kMaxBeadBucketCapacity + 1; }}) {
+    SamplerSettings bad;
+    spoil(bad);
+    EXPECT_THROW(
+        Sampler<TypeParam>(
+            exec, make_replica_batch(exec, std::vector<ReplicaSetup>{membrane(12, 12, 1.3, 0, 1)}), bad),
+        std::invalid_argument);
+  }
+}
+
+// A vertex move into a full bead-grid bucket would be rejected while its reverse is not: the run
+// must stop with that reason, never reject it silently (even with the energy checks off). One
+// bead per bucket: the lattice fits (rows 1.13 apart, buckets 1.04 wide), the first move into an
+// occupied bucket stops it.
+TYPED_TEST(SamplerRuns, AMoveIntoAFullBucketStopsTheRun) {
+  const TypeParam exec;
+  SamplerSettings settings;
+  settings.bead_bucket_capacity = 1;
+  settings.energy_check_interval = 0;
+  settings.vertex_step = 0.3;
+  Sampler<TypeParam> sampler(
+      exec, make_replica_batch(exec, std::vector<ReplicaSetup>{membrane(12, 12, 1.3, 0, 1)}), settings);
+  try {
+    sampler.run(20);
+    FAIL() << "a move into a full bucket must stop the run";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("full bead-grid bucket"), std::string::npos) << error.what();
+  }
+  EXPECT_GT(sampler.statistics().count(0, bucket_overflows), 0);
+  // The default capacity holds every valid configuration of a long run (TenThousandSteps...).
 }
 
 }  // namespace

@@ -123,8 +123,9 @@ def plot_spectra(tables, mu, out):
         area, kappa = mu["projected_area"][i], mu["kappa"][i]
         ax.errorbar(q, area * hh * kappa * q**4, yerr=area * err * kappa * q**4, fmt="o", ms=3, capsize=2)
         qq = np.linspace(q.min(), q.max(), 100)
-        for method, style in (("simple", "-"), ("field", "--")):
-            t = (tension["point"] == p) & (tension["method"] == method)
+        for method, style in (("simple", "-"), ("exact", "--")):
+            t = (tension["point"] == p) & (tension["method"] == method) & (tension["selected"] == 1)
+            t = t & (tension["ok"] == 1)
             if t.any():
                 kf, sf = float(tension["kappa_fit"][t][0]), float(tension["sigma_fit"][t][0])
                 ax.plot(qq, kappa * qq**4 / (kf * qq**4 + sf * qq**2), style,

@@ -1,5 +1,6 @@
 #include "memtube/analyze.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -112,10 +113,23 @@ struct Point {
   Estimate mu[3];
   double ess[3] = {0, 0, 0};
   std::vector<SpectrumBin> spectrum, planar_spectrum;
-  TensionFit fits[2], planar_fits[2];
+  std::vector<TensionFit> fits, planar_fits;  // fits_against_q_max of the whole and planar spectra
   Estimate tubes, vertices_per_tube, proteins_per_tube, free_fields;
   int frames = 0;
 };
+
+const TensionFit* find_fit(const std::vector<TensionFit>& fits, const std::string& method, double q_max) {
+  for (const TensionFit& f : fits)
+    if (f.method == method && std::abs(f.q_max - q_max) < 1e-9) return &f;
+  return nullptr;
+}
+
+// The tension of the planar membrane: the exact relation on the spectrum with the tubules
+// removed, or on the whole spectrum where no frame had a tubule.
+const TensionFit* planar_tension(const Point& p, double q_max) {
+  if (!p.planar_fits.empty()) return find_fit(p.planar_fits, "exact_planar", q_max);
+  return find_fit(p.fits, "exact", q_max);
+}
 
 // Points that differ only in n_P form one transition curve.
 using GroupKey = std::tuple<double, double, double, double, double, double>;
@@ -168,7 +182,13 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     }
   }
 
-  // Undulation spectra and tension fits.
+  // Undulation spectra and tension fits, at the chosen q_max and against it.
+  std::vector<double> q_max_values;
+  for (double q : {0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0})
+    if (q <= record.spectrum_q_max + 1e-12 && std::abs(q - options.fit_q_max) > 1e-9)
+      q_max_values.push_back(q);
+  q_max_values.push_back(options.fit_q_max);
+  std::sort(q_max_values.begin(), q_max_values.end());
   for (Point& p : points) {
     std::vector<SpectrumAccumulator> spectra;
     for (int r : p.replicas)
@@ -176,8 +196,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     if (spectra.empty() || spectra.front().q.empty()) continue;
     p.spectrum = bin_spectrum(spectra, options.spectrum_bin_width, record.spectrum_q_max);
     const double area = p.info->box_x * p.info->box_y;
-    p.fits[0] = fit_simple(p.spectrum, area, options.fit_q_max);
-    p.fits[1] = fit_with_field(p.spectrum, area, options.fit_q_max);
+    p.fits = fits_against_q_max(p.spectrum, area, q_max_values);
   }
 
   // Tubules from the production snapshots.
@@ -227,10 +246,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     Point& p = points[i];
     p.planar_spectrum = bin_spectrum(spectra, options.spectrum_bin_width, record.spectrum_q_max);
     const double area = p.info->box_x * p.info->box_y;
-    p.planar_fits[0] = fit_simple(p.planar_spectrum, area, options.fit_q_max);
-    p.planar_fits[1] = fit_with_field(p.planar_spectrum, area, options.fit_q_max);
-    p.planar_fits[0].method = "simple_planar";
-    p.planar_fits[1].method = "field_planar";
+    p.planar_fits = fits_against_q_max(p.planar_spectrum, area, q_max_values);
+    for (TensionFit& f : p.planar_fits) f.method += "_planar";
   }
   for (Point& p : points) {
     std::vector<double> tubes, vpt, ppt, free_fields, single_tubes;
@@ -338,9 +355,12 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                                                              : points[lowest].excess_area.mean;
       double sigma_star = std::nan(""), sigma_star_err = std::nan("");
       for (int i : members)
-        if (points[i].info->protein_count == t.n_p_crit && points[i].fits[1].ok) {
-          sigma_star = points[i].fits[1].sigma;
-          sigma_star_err = points[i].fits[1].sigma_err;
+        if (points[i].info->protein_count == t.n_p_crit) {
+          const TensionFit* f = planar_tension(points[i], options.fit_q_max);
+          if (f && f->ok) {
+            sigma_star = f->sigma;
+            sigma_star_err = f->sigma_err;
+          }
         }
       transition << first.info->parameters.kappa << first.info->parameters.c0
                  << first.info->parameters.epsilon2 << area << t.n_p_crit << t.mu_max << t.mu_max_err
@@ -365,7 +385,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     Csv spectrum(out / "spectrum.csv",
                  {"point", "q", "hq2", "hq2_err", "h_h0q", "h0q2", "modes", "replicas", "source"});
     Csv tension(out / "tension.csv", {"point", "kappa_fit", "kappa_err", "sigma_fit", "sigma_err", "method",
-                                      "q_max", "bins", "reduced_chi2"});
+                                      "q_max", "bins", "reduced_chi2", "ok", "flag", "selected"});
     for (std::size_t i = 0; i < points.size(); ++i) {
       for (const auto& b : points[i].spectrum)
         spectrum << int(i) << b.q << b.hh << b.hh_err << b.h_h0 << b.h0h0 << b.modes << b.replicas
@@ -373,12 +393,11 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       for (const auto& b : points[i].planar_spectrum)
         spectrum << int(i) << b.q << b.hh << b.hh_err << b.h_h0 << b.h0h0 << b.modes << b.replicas
                  << std::string("planar_snapshots");
-      for (const TensionFit* f :
-           {&points[i].fits[0], &points[i].fits[1], &points[i].planar_fits[0], &points[i].planar_fits[1]}) {
-        if (f->method.empty()) continue;
-        tension << int(i) << f->kappa << f->kappa_err << f->sigma << f->sigma_err << f->method << f->q_max
-                << f->bins << f->reduced_chi2;
-      }
+      for (const auto* fits : {&points[i].fits, &points[i].planar_fits})
+        for (const TensionFit& f : *fits)
+          tension << int(i) << f.kappa << f.kappa_err << f.sigma << f.sigma_err << f.method << f.q_max
+                  << f.bins << f.reduced_chi2 << int(f.ok) << f.flag
+                  << int(std::abs(f.q_max - options.fit_q_max) < 1e-9);
     }
     report.files.push_back(spectrum.path());
     report.files.push_back(tension.path());

@@ -5,7 +5,9 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <stdexcept>
+#include <unsupported/Eigen/NonLinearOptimization>
 
 namespace memtube {
 
@@ -47,6 +49,21 @@ TensionFit solve_fit(const std::string& method, const Eigen::MatrixXd& a, const 
   fit.kappa_err = std::sqrt(inverse(0, 0) * scale);
   fit.sigma_err = std::sqrt(inverse(1, 1) * scale);
   fit.ok = std::isfinite(fit.kappa) && std::isfinite(fit.sigma);
+  return fit;
+}
+
+// A fit that does not describe the data is kept in the tables but marked (never used further).
+TensionFit flagged(TensionFit fit) {
+  if (fit.bins < 3) {
+    fit.flag = "too few bins";
+  } else if (!fit.ok) {
+    if (fit.flag.empty()) fit.flag = "no solution";
+  } else if (!(fit.kappa > 0)) {
+    fit.flag = "kappa <= 0";
+  } else if (fit.reduced_chi2 > kMaxReducedChi2) {
+    fit.flag = "chi2_r > 5";
+  }
+  fit.ok = fit.ok && fit.flag.empty();
   return fit;
 }
 
@@ -131,7 +148,7 @@ TensionFit fit_rows(const std::string& method, const std::vector<SpectrumBin>& b
     row(*use[i], relative[i], a(i, 0), a(i, 1), b(i), error);
     w(i) = 1.0 / (error * error);
   }
-  return solve_fit(method, a, b, w, q_max);
+  return flagged(solve_fit(method, a, b, w, q_max));
 }
 
 TensionFit fit_simple(const std::vector<SpectrumBin>& bins, double projected_area, double q_max) {
@@ -147,10 +164,10 @@ TensionFit fit_simple(const std::vector<SpectrumBin>& bins, double projected_are
       });
 }
 
-TensionFit fit_with_field(const std::vector<SpectrumBin>& bins, double projected_area, double q_max) {
+TensionFit fit_paper(const std::vector<SpectrumBin>& bins, double projected_area, double q_max) {
   // A_p {kappa [q^4 S - 2 q^2 X + S0] + sigma q^2 S} = 1; the left side scales with S.
   return fit_rows(
-      "field", bins, q_max,
+      "paper", bins, q_max,
       [&](const SpectrumBin& s, double relative, double& a0, double& a1, double& b, double& error) {
         const double q2 = s.q * s.q;
         a0 = projected_area * (q2 * q2 * s.hh - 2 * q2 * s.h_h0 + s.h0h0);
@@ -158,6 +175,118 @@ TensionFit fit_with_field(const std::vector<SpectrumBin>& bins, double projected
         b = 1.0;
         error = relative;
       });
+}
+
+namespace {
+
+// Residuals of the exact relation, f_i = A_p [P S - 2 k q^2 X + k^2 q^4 S0 / P] - 1 with
+// P = k q^4 + s q^2 (= A_p P <|h - c h0|^2> - 1), divided by the bin's relative error.
+struct ExactRelation {
+  using Scalar = double;
+  using InputType = Eigen::VectorXd;
+  using ValueType = Eigen::VectorXd;
+  using JacobianType = Eigen::MatrixXd;
+  enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
+
+  std::vector<const SpectrumBin*> bins;
+  std::vector<double> relative;
+  double area = 0;
+
+  int inputs() const { return 2; }
+  int values() const { return static_cast<int>(bins.size()); }
+
+  // P <= 0 (a negative tension beyond the smallest mode) has no Gaussian spectrum.
+  static constexpr double kWall = 1e6;
+
+  int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
+    for (std::size_t i = 0; i < bins.size(); ++i) {
+      const SpectrumBin& b = *bins[i];
+      const double q2 = b.q * b.q, p = x(0) * q2 * q2 + x(1) * q2;
+      f(i) = p > 0 ? (area * (p * b.hh - 2 * x(0) * q2 * b.h_h0 + x(0) * x(0) * q2 * q2 * b.h0h0 / p) - 1) /
+                         relative[i]
+                   : kWall;
+    }
+    return 0;
+  }
+  int df(const Eigen::VectorXd& x, Eigen::MatrixXd& j) const {
+    for (std::size_t i = 0; i < bins.size(); ++i) {
+      const SpectrumBin& b = *bins[i];
+      const double q2 = b.q * b.q, q4 = q2 * q2, p = x(0) * q4 + x(1) * q2;
+      if (!(p > 0)) {
+        j(i, 0) = j(i, 1) = 0;
+        continue;
+      }
+      const double k = x(0), tail = k * k * q4 * b.h0h0 / (p * p);
+      j(i, 0) = area * (q4 * b.hh - 2 * q2 * b.h_h0 + 2 * k * q4 * b.h0h0 / p - tail * q4) / relative[i];
+      j(i, 1) = area * (q2 * b.hh - tail * q2) / relative[i];
+    }
+    return 0;
+  }
+};
+
+}  // namespace
+
+TensionFit fit_exact(const std::vector<SpectrumBin>& bins, double projected_area, double q_max) {
+  TensionFit fit;
+  fit.method = "exact";
+  fit.q_max = q_max;
+  ExactRelation relation;
+  relation.bins = usable(bins, q_max);
+  relation.relative = pooled_relative_errors(relation.bins);
+  relation.area = projected_area;
+  fit.bins = relation.values();
+  if (fit.bins < 3) return flagged(fit);
+  // Starts: the linear fits and a stiff tensionless membrane; the lowest converged chi^2 wins.
+  std::vector<Eigen::Vector2d> starts{{20.0, 0.0}};
+  for (const TensionFit& f :
+       {fit_paper(bins, projected_area, q_max), fit_simple(bins, projected_area, q_max)})
+    if (std::isfinite(f.kappa) && f.kappa > 0 && std::isfinite(f.sigma)) starts.push_back({f.kappa, f.sigma});
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd solution;
+  for (const auto& start : starts) {
+    Eigen::VectorXd x = start;
+    Eigen::LevenbergMarquardt<ExactRelation> solver(relation);
+    const auto status = solver.minimize(x);
+    if (status == Eigen::LevenbergMarquardtSpace::ImproperInputParameters) continue;
+    Eigen::VectorXd f(fit.bins);
+    relation(x, f);
+    const double chi2 = f.squaredNorm();
+    if (std::isfinite(chi2) && chi2 < best && f.maxCoeff() < ExactRelation::kWall) {
+      best = chi2;
+      solution = x;
+    }
+  }
+  if (solution.size() != 2) {
+    fit.flag = "no convergence";
+    return flagged(fit);
+  }
+  Eigen::MatrixXd j(fit.bins, 2);
+  relation.df(solution, j);
+  const Eigen::Matrix2d normal = j.transpose() * j;
+  if (!(std::abs(normal.determinant()) > 0)) {
+    fit.flag = "singular";
+    return flagged(fit);
+  }
+  const Eigen::Matrix2d covariance = normal.inverse();
+  fit.kappa = solution(0);
+  fit.sigma = solution(1);
+  fit.reduced_chi2 = best / (fit.bins - 2);
+  const double scale = std::max(1.0, fit.reduced_chi2);
+  fit.kappa_err = std::sqrt(covariance(0, 0) * scale);
+  fit.sigma_err = std::sqrt(covariance(1, 1) * scale);
+  fit.ok = std::isfinite(fit.kappa) && std::isfinite(fit.sigma) && std::isfinite(fit.kappa_err);
+  return flagged(fit);
+}
+
+std::vector<TensionFit> fits_against_q_max(const std::vector<SpectrumBin>& bins, double projected_area,
+                                           const std::vector<double>& q_max_values) {
+  std::vector<TensionFit> out;
+  for (double q_max : q_max_values) {
+    out.push_back(fit_simple(bins, projected_area, q_max));
+    out.push_back(fit_exact(bins, projected_area, q_max));
+    out.push_back(fit_paper(bins, projected_area, q_max));
+  }
+  return out;
 }
 
 std::vector<double> grid_heights(const Mesh& mesh, int grid_x, int grid_y) {

@@ -74,14 +74,15 @@ struct SamplerState {
   View<int**> cell_offsets;  // (R, max_cells + 1)
   View<int**> cell_members;  // (R, N) vertices grouped by cell
   // Bead grid for self-avoidance: buckets of width >= 1 in x, y and z (z hashed modulo its count).
-  static constexpr int bucket_capacity = 16;
+  static constexpr int bucket_capacity = kMaxBeadBucketCapacity;
   static constexpr int z_buckets = 8;
   int max_buckets = 0;
-  View<int* [2]> buckets_per_axis;  // (R, 2) in x and y
-  View<int**> bucket_size;          // (R, max_buckets)
-  View<int***> bucket_members;      // (R, max_buckets, bucket_capacity)
-  View<int**> vertex_bucket;        // (R, N)
-  View<int*> grid_error;            // (R) 1 if the bead grid could not hold a configuration
+  int bucket_limit = bucket_capacity;  // beads a bucket may hold (settings.bead_bucket_capacity)
+  View<int* [2]> buckets_per_axis;     // (R, 2) in x and y
+  View<int**> bucket_size;             // (R, max_buckets)
+  View<int***> bucket_members;         // (R, max_buckets, bucket_capacity)
+  View<int**> vertex_bucket;           // (R, N)
+  View<int*> grid_error;               // (R) a GridError code (kernels/bead_grid.hpp), 0 if none
   // Field columns for the range queries of the field moves (kernels/field_columns.hpp).
   int max_field_columns = 0;
   View<int* [2]> field_columns_per_axis;                       // (R, 2)
@@ -128,6 +129,8 @@ class Sampler {
 
  private:
   void build_cell_and_bucket_lists();
+  // Throws if a replica's bead grid overflowed or a move met a full bucket (GridError).
+  void check_bead_grid() const;
   void vertex_phase();
   void flip_phase();
   void protein_phase();

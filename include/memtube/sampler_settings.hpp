@@ -6,6 +6,9 @@
 
 namespace memtube {
 
+// Room per bead-grid bucket compiled into the sampler state (kernels/bead_grid.hpp).
+constexpr int kMaxBeadBucketCapacity = 16;
+
 struct SamplerSettings {
   std::uint64_t seed = 1;
   Real vertex_step = 0.1;  // delta: vertex displacements uniform in [-delta, delta]^3 (initial value)
@@ -24,6 +27,10 @@ struct SamplerSettings {
   Real fold_limit = -0.5;            // edge-adjacent faces keep N . N' >= fold_limit
   int min_degree = 3;                // flips never take a degree below this ...
   int max_degree = 9;                // ... or above this cap (<= kMaxDegree)
+  // Beads one bead-grid bucket holds (1 ... kMaxBeadBucketCapacity). A move into a full bucket
+  // would be rejected while its reverse is not (detailed balance), so it stops the run with an
+  // error instead; lowering this exists for tests of that path.
+  int bead_bucket_capacity = kMaxBeadBucketCapacity;
 
   // Checkerboard cells must be wider than the reach of a move: the 2-ring (2 sqrt 3) plus a bead.
   Real min_cell_width = 2.0 * 1.7320508075688772 + 1.0;

@@ -1,9 +1,14 @@
 #pragma once
-// Undulation spectrum analysis (METHOD.md section 6): |q| binning of the accumulated mode
-// averages, fits of kappa and sigma by the simple relation kT = A_p <|h_q|^2> (kappa q^4 +
-// sigma q^2) and by the paper's relation with the spontaneous-curvature terms
-// A_p {kappa [q^4 S_hh - 2 q^2 X + S_00] + sigma q^2 S_hh} = 1, and a second estimate of the
-// height spectrum from snapshots: heights interpolated onto a grid, FFT (FFTW). Pure C++.
+// Undulation spectrum analysis (docs/analysis.md, tension.csv): |q| binning of the accumulated mode
+// averages and fits of kappa and sigma by
+//  - "simple": kT = A_p <|h_q|^2> (kappa q^4 + sigma q^2) (no fields);
+//  - "exact": the conditional Gaussian relation with fields h0_q,
+//    A_p (kappa q^4 + sigma q^2) <|h_q - c h0_q|^2> = 1, c = kappa / (kappa q^2 + sigma), i.e.
+//    A_p (kappa q^4 + sigma q^2) (S_hh - 2 c X + c^2 S_00) = 1 (nonlinear: Levenberg-Marquardt);
+//  - "paper": [S] Eq. 9, A_p {kappa [q^4 S_hh - 2 q^2 X + S_00] + sigma q^2 S_hh} = 1, exact only
+//    at sigma = 0 (its left side is 1 + A_p kappa sigma S_00 / (kappa q^2 + sigma));
+// and a second estimate of the height spectrum from snapshots: heights interpolated onto a grid,
+// FFT (FFTW). Pure C++.
 #include <string>
 #include <vector>
 
@@ -24,18 +29,28 @@ std::vector<SpectrumBin> bin_spectrum(const std::vector<SpectrumAccumulator>& re
                                       double q_max);
 
 struct TensionFit {
-  std::string method;  // "simple" or "field"
+  std::string method;  // "simple", "exact" or "paper" (+ "_planar" for the tubule-free part)
   double kappa = 0, kappa_err = 0, sigma = 0, sigma_err = 0;
   double reduced_chi2 = 0;
   int bins = 0;
   double q_max = 0;
-  bool ok = false;
+  bool ok = false;   // a fit that is usable: finite, kappa > 0, reduced chi^2 <= kMaxReducedChi2
+  std::string flag;  // why not ok ("too few bins", "kappa <= 0", "chi2_r > 5", "no convergence")
 };
 
-// Weighted linear least squares over the bins with q <= q_max (>= 3 bins with data needed);
-// errors from the covariance, scaled by the reduced chi^2 when it exceeds 1.
+// Fits beyond this reduced chi^2 do not describe the spectrum and are flagged.
+constexpr double kMaxReducedChi2 = 5.0;
+
+// Weighted least squares over the bins with q <= q_max (>= 3 bins with data needed); errors from
+// the covariance, scaled by the reduced chi^2 when it exceeds 1. The bins' weights are their
+// pooled relative errors (spectrum_fit.cpp).
 TensionFit fit_simple(const std::vector<SpectrumBin>& bins, double projected_area, double q_max);
-TensionFit fit_with_field(const std::vector<SpectrumBin>& bins, double projected_area, double q_max);
+TensionFit fit_exact(const std::vector<SpectrumBin>& bins, double projected_area, double q_max);
+TensionFit fit_paper(const std::vector<SpectrumBin>& bins, double projected_area, double q_max);
+
+// The three fits at each q_max of `q_max_values` (fits against the fit range), in that order.
+std::vector<TensionFit> fits_against_q_max(const std::vector<SpectrumBin>& bins, double projected_area,
+                                           const std::vector<double>& q_max_values);
 
 // Heights z - mean z interpolated linearly (on the triangle containing each grid point in the xy
 // projection, periodic images unwrapped) onto a grid_x by grid_y grid over the box.
