@@ -61,6 +61,7 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 add_library(memtube_analysis STATIC
   host/analysis/analyze.cpp
   host/analysis/curvature_modes.cpp
+  host/analysis/replica_estimate.cpp
   host/analysis/spectrum_fit.cpp
   host/analysis/transition_analysis.cpp
   host/analysis/tubule_analysis.cpp)

@@ -7,6 +7,7 @@
 
 #include "memtube/curvature_modes.hpp"
 #include "memtube/lattice.hpp"
+#include "memtube/replica_estimate.hpp"
 #include "memtube/spectrum_fit.hpp"
 #include "memtube/transition_analysis.hpp"
 #include "memtube/tubule_analysis.hpp"
@@ -234,20 +235,40 @@ TEST(Transition, PaperCriterionAndDropOnASyntheticCurve) {
     p.mu_ex = n < 12 ? 50 + 3 * n : 40;  // rises, then drops at 12
     p.mu_ex_err = 2;
     p.mu_p = p.mu_ex + (n < 12 ? 0 : 30);
-    p.mu_t = n < 10 ? INFINITY : (n < 12 ? 60 : p.mu_ex - 30);
+    p.mu_t = n < 10 ? INFINITY : (n < 12 ? 60 : p.mu_ex - 30 - (n - 12));  // split 60 + (n - 12)
     p.mu_p_err = p.mu_t_err = 1;
     curve.push_back(p);
   }
   std::swap(curve[1], curve[7]);  // order does not matter
   const Transition t = find_transition(curve);
   EXPECT_EQ(t.n_p_crit, 12);  // mu_p - mu_t = 60 > mu_ex = 40 first at 12
+  EXPECT_EQ(t.n_p_crit_resolution, 2);
   EXPECT_DOUBLE_EQ(t.mu_max, 50 + 3 * 10);
-  EXPECT_DOUBLE_EQ(t.dmu_pt_after, 60);
-  EXPECT_NEAR(t.dmu_pt_after_err, std::sqrt(2.0), 1e-12);
+  EXPECT_DOUBLE_EQ(t.dmu_pt_at_crit, 60);
+  EXPECT_NEAR(t.dmu_pt_at_crit_err, std::sqrt(2.0), 1e-12);
+  // Table I's <mu_p - mu_t>: the mean over n_P > n_P^crit (62, 64, 66, 68), not the value at it.
+  EXPECT_DOUBLE_EQ(t.dmu_pt_after, 65);
+  EXPECT_NEAR(t.dmu_pt_after_sd, std::sqrt(20.0 / 3.0), 1e-12);
+  EXPECT_EQ(t.dmu_pt_after_points, 4);
   EXPECT_EQ(t.n_p_drop, 12);
   // No tubular insertions anywhere: no transition.
   for (auto& p : curve) p.mu_t = INFINITY;
   EXPECT_EQ(find_transition(curve).n_p_crit, -1);
+}
+
+TEST(ReplicaEstimate, OneFiniteReplicaKeepsItsOwnError) {
+  // mu_t of two replicas, only the first with tubular sites: its value and its own error.
+  const Estimate t = over_replicas({40.0, INFINITY}, std::vector<double>{2.0, 9.0});
+  EXPECT_DOUBLE_EQ(t.mean, 40.0);
+  EXPECT_DOUBLE_EQ(t.error, 2.0);
+  EXPECT_EQ(t.replicas, 1);
+  const Estimate both = over_replicas({40.0, 44.0, INFINITY}, std::vector<double>{2.0, 9.0, 1.0});
+  EXPECT_DOUBLE_EQ(both.mean, 42.0);
+  EXPECT_NEAR(both.error, std::sqrt(8.0), 1e-12);  // standard deviation over the two finite
+  EXPECT_EQ(both.replicas, 2);
+  const Estimate none = over_replicas({INFINITY, INFINITY}, std::vector<double>{1.0, 1.0});
+  EXPECT_TRUE(std::isinf(none.mean));
+  EXPECT_EQ(none.replicas, 0);
 }
 
 TEST(Micelle, FitRecoversTheModelParameters) {
@@ -264,6 +285,8 @@ TEST(Micelle, FitRecoversTheModelParameters) {
   EXPECT_NEAR(fit.zeta, zeta, 1e-3 * zeta);
   EXPECT_NEAR(fit.n_star, n_star, 1e-3 * n_star);
   EXPECT_LT(fit.rms, 1e-6);
+  EXPECT_NEAR(fit.m, zeta * n_ppt, 1e-3 * zeta * n_ppt);  // only M = zeta n_ppt is determined
+  EXPECT_NEAR(fit.m_err, fit.zeta_err * n_ppt, 1e-12);
 }
 
 TEST(CurvatureModes, BimodalOnlyWithASeparatedSecondPeak) {

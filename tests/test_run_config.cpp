@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <set>
 #include <string>
 
 #include "memtube/run_config.hpp"
@@ -132,13 +134,20 @@ TEST(RunConfig, ShippedConfigsAreValid) {
   const std::string root = MEMTUBE_SOURCE_DIR;
   const RunConfig demo = load_run_config(root + "/configs/demo.toml");
   EXPECT_EQ(sweep_points(demo).size() * demo.run.replicas, 12u);
+  std::set<std::uint64_t> seeds;
   for (const char* area : {"1.013", "1.016", "1.029"}) {
     const RunConfig paper = load_run_config(root + "/configs/paper/table1_excess_area_" + area + ".toml");
     const auto points = sweep_points(paper);
-    EXPECT_EQ(points.size() * paper.run.replicas, 1024u);
+    EXPECT_EQ(points.size() * paper.run.replicas, 1728u);
     EXPECT_EQ(paper.run.steps, 3000000);
     EXPECT_DOUBLE_EQ(points.front().excess_area_target, std::stod(area));
+    // n_P in steps of 1 from 2 to 24 (n_P^crit resolved to one field).
+    std::set<int> counts;
+    for (const auto& p : points) counts.insert(p.protein_count);
+    for (int n = 2; n <= 24; ++n) EXPECT_TRUE(counts.count(n)) << area << " lacks n_P = " << n;
+    seeds.insert(paper.run.seed);
   }
+  EXPECT_EQ(seeds.size(), 3u);  // no two excess areas share random numbers
 }
 
 }  // namespace

@@ -239,11 +239,12 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
   const std::map<std::string, std::string> headers{
       {"mu_ex.csv",
        "point,kappa,c0,epsilon2,link_length,excess_area,n_p,mu_ex,mu_ex_err,mu_p,mu_p_err,mu_t,mu_t_err,"
-       "excess_area_err,ess_ex,ess_p,ess_t,replicas,projected_area"},
+       "excess_area_err,ess_ex,ess_p,ess_t,replicas,projected_area,replicas_p,replicas_t"},
       {"transition.csv",
-       "kappa,c0,epsilon2,excess_area,n_p_crit,mu_max,mu_max_err,dmu_pt_after,dmu_pt_after_err,n_p_drop,"
+       "kappa,c0,epsilon2,excess_area,n_p_crit,n_p_crit_resolution,n_p_crit_replicas,mu_max,mu_max_err,"
+       "dmu_pt_after,dmu_pt_after_sd,dmu_pt_after_points,dmu_pt_at_crit,dmu_pt_at_crit_err,n_p_drop,"
        "sigma_star,sigma_star_err,link_length,points"},
-      {"micelle.csv", "kappa,c0,epsilon2,excess_area,zeta,zeta_err,n_p_star,n_p_star_err,rms,points"},
+      {"micelle.csv", "kappa,c0,epsilon2,excess_area,m,m_err,zeta,zeta_err,n_p_star,n_p_star_err,rms,points"},
       {"spectrum.csv", "point,q,hq2,hq2_err,h_h0q,h0q2,modes,replicas,source"},
       {"tension.csv",
        "point,kappa_fit,kappa_err,sigma_fit,sigma_err,method,q_max,bins,reduced_chi2,ok,flag,selected"},

@@ -175,7 +175,7 @@ def plot_tubes(tables, mu, out):
                 if np.isfinite(ppt):
                     grid = np.linspace(0.01, max(n) * 1.05, 200)
                     free = [bisect_free(x, zeta, ppt, n_star) for x in grid]
-                    ax.plot(grid, free, "-", label=f"micelle: zeta {zeta:.1f}, n_P* {n_star:.1f}")
+                    ax.plot(grid, free, "-", label=f"micelle: M {zeta * ppt:.1f}, n_P* {n_star:.1f}")
     ax.plot([0, max(tubes["n_p"])], [0, max(tubes["n_p"])], color="grey", lw=0.8, ls=":")
     ax.set_xlabel("n_P")
     ax.set_ylabel("n_1 (fields outside tubes)")

@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "memtube/curvature_modes.hpp"
+#include "memtube/replica_estimate.hpp"
 #include "memtube/results_file.hpp"
 #include "memtube/snapshot_file.hpp"
 #include "memtube/spectrum_fit.hpp"
@@ -22,35 +23,6 @@ namespace memtube {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Mean and its error of per-replica values: standard deviation over replicas (as [S] reports
-// its four replicas), or `single_error` when there is one replica.
-struct Estimate {
-  double mean = std::nan(""), error = std::nan("");
-};
-
-Estimate over_replicas(const std::vector<double>& values, double single_error) {
-  Estimate e;
-  std::vector<double> finite;
-  for (double v : values)
-    if (std::isfinite(v)) finite.push_back(v);
-  if (finite.empty()) {
-    // All infinite (no weight) or empty: report the common infinity if there is one.
-    if (!values.empty()) e.mean = values.front();
-    return e;
-  }
-  double s = 0;
-  for (double v : finite) s += v;
-  e.mean = s / finite.size();
-  if (finite.size() == 1) {
-    e.error = single_error;
-    return e;
-  }
-  double q = 0;
-  for (double v : finite) q += (v - e.mean) * (v - e.mean);
-  e.error = std::sqrt(q / (finite.size() - 1));
-  return e;
-}
 
 // Standard error of the mean of a correlated series from 5 blocks.
 double block_error(const std::vector<double>& series) {
@@ -111,6 +83,7 @@ struct Point {
   const ReplicaInfo* info = nullptr;
   Estimate excess_area;
   Estimate mu[3];
+  std::vector<double> replica_mu[3];  // per replica, in the order of `replicas`
   double ess[3] = {0, 0, 0};
   std::vector<SpectrumBin> spectrum, planar_spectrum;
   std::vector<TensionFit> fits, planar_fits;  // fits_against_q_max of the whole and planar spectra
@@ -168,16 +141,16 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     }
     p.excess_area = over_replicas(areas, block_error(single_series));
     for (int k = 0; k < 3; ++k) {
-      std::vector<double> mus;
-      double single = std::nan("");
+      std::vector<double> mus, errors;
       double ess = 0;
       for (int r : p.replicas) {
         const WidomSummary s = summarize_widom(record.widom[r], static_cast<WidomKind>(k));
         mus.push_back(s.mu);
-        single = s.block_error;
+        errors.push_back(s.block_error);
         ess += s.effective_sample_size;
       }
-      p.mu[k] = over_replicas(mus, single);
+      p.mu[k] = over_replicas(mus, errors);
+      p.replica_mu[k] = mus;
       p.ess[k] = ess / p.replicas.size();
     }
   }
@@ -281,16 +254,17 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
 
   // Tables.
   {
-    Csv csv(out / "mu_ex.csv", {"point", "kappa", "c0", "epsilon2", "link_length", "excess_area", "n_p",
-                                "mu_ex", "mu_ex_err", "mu_p", "mu_p_err", "mu_t", "mu_t_err",
-                                "excess_area_err", "ess_ex", "ess_p", "ess_t", "replicas", "projected_area"});
+    Csv csv(out / "mu_ex.csv",
+            {"point",  "kappa",     "c0",    "epsilon2", "link_length",    "excess_area", "n_p",
+             "mu_ex",  "mu_ex_err", "mu_p",  "mu_p_err", "mu_t",           "mu_t_err",    "excess_area_err",
+             "ess_ex", "ess_p",     "ess_t", "replicas", "projected_area", "replicas_p",  "replicas_t"});
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Point& p = points[i];
       csv << int(i) << p.info->parameters.kappa << p.info->parameters.c0 << p.info->parameters.epsilon2
           << p.info->parameters.link_length << p.excess_area.mean << p.info->protein_count << p.mu[0].mean
           << p.mu[0].error << p.mu[1].mean << p.mu[1].error << p.mu[2].mean << p.mu[2].error
           << p.excess_area.error << p.ess[0] << p.ess[1] << p.ess[2] << int(p.replicas.size())
-          << p.info->box_x * p.info->box_y;
+          << p.info->box_x * p.info->box_y << p.mu[1].replicas << p.mu[2].replicas;
     }
     report.files.push_back(csv.path());
   }
@@ -331,11 +305,13 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   for (std::size_t i = 0; i < points.size(); ++i)
     groups[group_of(*points[i].info)].push_back(static_cast<int>(i));
   {
-    Csv transition(out / "transition.csv", {"kappa", "c0", "epsilon2", "excess_area", "n_p_crit", "mu_max",
-                                            "mu_max_err", "dmu_pt_after", "dmu_pt_after_err", "n_p_drop",
-                                            "sigma_star", "sigma_star_err", "link_length", "points"});
-    Csv micelle(out / "micelle.csv", {"kappa", "c0", "epsilon2", "excess_area", "zeta", "zeta_err",
-                                      "n_p_star", "n_p_star_err", "rms", "points"});
+    Csv transition(
+        out / "transition.csv",
+        {"kappa", "c0", "epsilon2", "excess_area", "n_p_crit", "n_p_crit_resolution", "n_p_crit_replicas",
+         "mu_max", "mu_max_err", "dmu_pt_after", "dmu_pt_after_sd", "dmu_pt_after_points", "dmu_pt_at_crit",
+         "dmu_pt_at_crit_err", "n_p_drop", "sigma_star", "sigma_star_err", "link_length", "points"});
+    Csv micelle(out / "micelle.csv", {"kappa", "c0", "epsilon2", "excess_area", "m", "m_err", "zeta",
+                                      "zeta_err", "n_p_star", "n_p_star_err", "rms", "points"});
     for (const auto& [key, members] : groups) {
       std::vector<ChemicalPotentialPoint> curve;
       for (int i : members) {
@@ -345,6 +321,20 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       }
       const Transition t = find_transition(curve);
       transitions[key] = t;
+      // n_P^crit of each replica index alone (the k-th replica of every point).
+      std::size_t most = 0;
+      for (int i : members) most = std::max(most, points[i].replicas.size());
+      std::string per_replica_crit;
+      for (std::size_t k = 0; k < most; ++k) {
+        std::vector<ChemicalPotentialPoint> own;
+        for (int i : members) {
+          const Point& p = points[i];
+          if (k >= p.replicas.size()) continue;
+          own.push_back(
+              {p.info->protein_count, p.replica_mu[0][k], 0, p.replica_mu[1][k], 0, p.replica_mu[2][k], 0});
+        }
+        per_replica_crit += (k ? " " : "") + std::to_string(find_transition(own).n_p_crit);
+      }
       const Point& first = points[members.front()];
       // The group's excess area: the target when the config gave one, else the measured A/A_p
       // at its smallest n_P.
@@ -363,9 +353,10 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
           }
         }
       transition << first.info->parameters.kappa << first.info->parameters.c0
-                 << first.info->parameters.epsilon2 << area << t.n_p_crit << t.mu_max << t.mu_max_err
-                 << t.dmu_pt_after << t.dmu_pt_after_err << t.n_p_drop << sigma_star << sigma_star_err
-                 << first.info->parameters.link_length << int(members.size());
+                 << first.info->parameters.epsilon2 << area << t.n_p_crit << t.n_p_crit_resolution
+                 << per_replica_crit << t.mu_max << t.mu_max_err << t.dmu_pt_after << t.dmu_pt_after_sd
+                 << t.dmu_pt_after_points << t.dmu_pt_at_crit << t.dmu_pt_at_crit_err << t.n_p_drop
+                 << sigma_star << sigma_star_err << first.info->parameters.link_length << int(members.size());
       std::vector<double> n_p, n_1, n_ppt;
       for (int i : members) {
         if (points[i].frames == 0) continue;
@@ -375,7 +366,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       }
       const MicelleFit fit = fit_micelle_model(n_p, n_1, n_ppt);
       micelle << first.info->parameters.kappa << first.info->parameters.c0 << first.info->parameters.epsilon2
-              << area << (fit.converged ? fit.zeta : std::nan("")) << fit.zeta_err
+              << area << (fit.converged ? fit.m : std::nan("")) << fit.m_err
+              << (fit.converged ? fit.zeta : std::nan("")) << fit.zeta_err
               << (fit.converged ? fit.n_star : std::nan("")) << fit.n_star_err << fit.rms << int(n_p.size());
     }
     report.files.push_back(transition.path());

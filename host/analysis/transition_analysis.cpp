@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace memtube {
 
@@ -13,14 +14,30 @@ Transition find_transition(std::vector<ChemicalPotentialPoint> points) {
     const double split = p.mu_p - p.mu_t;
     if (std::isfinite(split) && std::isfinite(p.mu_ex) && split > p.mu_ex) {
       t.n_p_crit = p.n_p;
-      t.dmu_pt_after = split;
-      t.dmu_pt_after_err = std::hypot(p.mu_p_err, p.mu_t_err);
+      t.dmu_pt_at_crit = split;
+      t.dmu_pt_at_crit_err = std::hypot(p.mu_p_err, p.mu_t_err);
       if (i > 0) {
         t.mu_max = points[i - 1].mu_ex;
         t.mu_max_err = points[i - 1].mu_ex_err;
+        t.n_p_crit_resolution = p.n_p - points[i - 1].n_p;
       } else {
         t.mu_max = std::nan("");
         t.mu_max_err = std::nan("");
+      }
+      std::vector<double> after;
+      for (std::size_t j = i + 1; j < points.size(); ++j) {
+        const double d = points[j].mu_p - points[j].mu_t;
+        if (points[j].n_p > p.n_p && std::isfinite(d)) after.push_back(d);
+      }
+      t.dmu_pt_after_points = static_cast<int>(after.size());
+      t.dmu_pt_after = t.dmu_pt_after_sd = std::nan("");
+      if (!after.empty()) {
+        double sum = 0;
+        for (double d : after) sum += d;
+        t.dmu_pt_after = sum / after.size();
+        double q = 0;
+        for (double d : after) q += (d - t.dmu_pt_after) * (d - t.dmu_pt_after);
+        t.dmu_pt_after_sd = after.size() > 1 ? std::sqrt(q / (after.size() - 1)) : std::nan("");
       }
       break;
     }

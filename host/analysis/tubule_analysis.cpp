@@ -158,6 +158,8 @@ MicelleFit fit_micelle_model(const std::vector<double>& n_p, const std::vector<d
       fit.n_star_err = std::sqrt(std::max(0.0, covariance(1, 1)));
     }
   }
+  fit.m = fit.zeta * mean_ppt;
+  fit.m_err = fit.zeta_err * mean_ppt;
   (void)r;
   return fit;
 }

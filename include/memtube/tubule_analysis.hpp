@@ -26,8 +26,11 @@ double micelle_total(double n_1, double zeta, double n_ppt, double n_star);
 // n_1 for a given n_P (bisection on [0, n_P]; micelle_total grows monotonically in n_1).
 double micelle_free_fields(double n_p, double zeta, double n_ppt, double n_star);
 
+// Only M = zeta n_ppt enters the model: where n_ppt hardly varies over the points, zeta alone is
+// not determined, so M (at the mean measured n_ppt) is the quantity to report.
 struct MicelleFit {
   double zeta = 0, zeta_err = 0, n_star = 0, n_star_err = 0, rms = 0;
+  double m = 0, m_err = 0;  // M = zeta <n_ppt> and its error
   bool converged = false;
 };
 
