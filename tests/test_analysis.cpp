@@ -203,6 +203,81 @@ TEST(GridSpectrum, InterpolatedHeightsRecoverASingleMode) {
   }
 }
 
+// Frames of a Gaussian membrane (kappa, sigma; modes up to q = 1.5) on the 30 x 30 lattice with
+// three tubules at random places: height 6 over a cap of radius 1.5 (H = 1 there, the H >= 0.5
+// cluster) and a neck z = 6 exp(-(d - 1.5)^2 / (2 * 1.5^2)) around it (H = 0: outside the
+// cluster). Each frame goes to `whole` unmasked, to `cores` with the H clusters removed and to
+// `necks` with tubule_mask.
+constexpr double kCap = 1.3, kNeck = 1.0, kTubeHeight = 5.0;
+void tubule_frames(double kappa, double sigma, int frames, unsigned seed, SpectrumAccumulator& whole,
+                   SpectrumAccumulator& cores, SpectrumAccumulator& necks) {
+  LatticeSpec spec;
+  Mesh mesh = build_hexagonal_lattice(spec);
+  const double lx = mesh.box.length[0], ly = mesh.box.length[1], area = lx * ly;
+  const auto modes = wave_vectors(mesh.box, 1.5);
+  std::mt19937_64 engine(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const int n = mesh.vertex_count();
+  for (int f = 0; f < frames; ++f) {
+    std::vector<double> z(n, 0.0), h(n, 0.0);
+    for (const WaveVector& w : modes) {
+      const double q2 = w.q * w.q, sd = std::sqrt(0.5 / (area * (kappa * q2 * q2 + sigma * q2)));
+      const std::complex<double> c(normal(engine) * sd, normal(engine) * sd);
+      for (int v = 0; v < n; ++v)
+        z[v] += 2 * (c * std::polar(1.0, w.qx * mesh.positions[v][0] + w.qy * mesh.positions[v][1])).real();
+    }
+    for (int t = 0; t < 3; ++t) {
+      const double cx = uniform(engine) * lx, cy = uniform(engine) * ly;
+      for (int v = 0; v < n; ++v) {
+        double dx = std::abs(mesh.positions[v][0] - cx), dy = std::abs(mesh.positions[v][1] - cy);
+        dx = std::min(dx, lx - dx);
+        dy = std::min(dy, ly - dy);
+        const double d = std::hypot(dx, dy);
+        if (d <= kCap) {
+          z[v] += kTubeHeight;
+          h[v] = 1.0;
+        } else {
+          z[v] += kTubeHeight * std::exp(-(d - kCap) * (d - kCap) / (2 * kNeck * kNeck));
+        }
+      }
+    }
+    for (int v = 0; v < n; ++v) mesh.positions[v][2] = z[v];
+    const TubeCensus census = count_tubes(mesh, h, {}, 0.5, 3);
+    std::vector<char> core_mask(n);
+    for (int v = 0; v < n; ++v) core_mask[v] = census.cluster_of[v] >= 0;
+    whole.add(mesh, {});
+    cores.add_planar(mesh, core_mask, {});
+    necks.add_planar(mesh, tubule_mask(mesh, census), {});
+  }
+}
+
+// [S] fits only the planar regions; the H >= 0.5 clusters alone leave the tubules' necks in.
+TEST(Tubules, RemovingTubulesWithTheirNecksRecoversThePlanarTension) {
+  LatticeSpec spec;
+  const Mesh mesh = build_hexagonal_lattice(spec);
+  const double area = mesh.box.length[0] * mesh.box.length[1], kappa = 20.0, sigma = 0.3;
+  std::vector<SpectrumAccumulator> whole, cores, necks;
+  for (unsigned r = 0; r < 4; ++r) {
+    whole.emplace_back(mesh.box, 1.0);
+    cores.emplace_back(mesh.box, 1.0);
+    necks.emplace_back(mesh.box, 1.0);
+    tubule_frames(kappa, sigma, 60, 100 + r, whole.back(), cores.back(), necks.back());
+  }
+  const TensionFit planar = fit_exact(bin_spectrum(necks, 0.05, 1.0), area, 0.7);
+  ASSERT_TRUE(planar.ok) << planar.flag;
+  EXPECT_NEAR(planar.kappa, kappa, 3 * planar.kappa_err);
+  EXPECT_NEAR(planar.sigma, sigma, 3 * planar.sigma_err);
+  EXPECT_LT(planar.kappa_err, 0.2 * kappa);  // a useful error bar
+  for (const auto* spectra : {&whole, &cores}) {
+    const TensionFit biased = fit_exact(bin_spectrum(*spectra, 0.05, 1.0), area, 0.7);
+    const bool recovers = biased.ok && std::abs(biased.kappa - kappa) < 3 * biased.kappa_err &&
+                          std::abs(biased.sigma - sigma) < 3 * biased.sigma_err;
+    EXPECT_FALSE(recovers) << (spectra == &whole ? "whole" : "cores") << ": kappa " << biased.kappa << " +- "
+                           << biased.kappa_err << ", sigma " << biased.sigma << " +- " << biased.sigma_err;
+  }
+}
+
 TEST(Tubules, ClustersFollowEdgesAcrossThePeriodicBoundary) {
   LatticeSpec spec;
   spec.nx = 10;

@@ -187,27 +187,13 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       const Mesh& mesh = frame.meshes[r];
       per_replica[r].push_back(count_tubes(mesh, frame.mean_curvature[r], frame.proteins[r], options.tube_cut,
                                            options.tube_min_size));
-      // Planar part only ([S] App. A): tubule vertices contribute no height and no field.
+      // Planar part only ([S] App. A): tubules with their necks take no height and no field.
       const TubeCensus& census_now = per_replica[r].back();
       if (census_now.tubes > 0) frames_with_tubes[record.replicas[r].point] = 1;
       if (planar[r].q.empty() && record.spectrum_q_max > 0)
         planar[r] = SpectrumAccumulator(mesh.box, record.spectrum_q_max);
       if (planar[r].q.empty()) continue;
-      double mean = 0;
-      int planar_vertices = 0;
-      for (int v = 0; v < mesh.vertex_count(); ++v)
-        if (census_now.cluster_of[v] < 0) {
-          mean += mesh.positions[v][2];
-          ++planar_vertices;
-        }
-      mean /= std::max(planar_vertices, 1);
-      std::vector<Real> heights(mesh.vertex_count(), 0.0), field(mesh.vertex_count(), 0.0);
-      for (int v = 0; v < mesh.vertex_count(); ++v)
-        if (census_now.cluster_of[v] < 0) {
-          heights[v] = mesh.positions[v][2] - mean;
-          field[v] = frame.spontaneous_curvature[r][v];
-        }
-      planar[r].add_values(mesh, heights, field);
+      planar[r].add_planar(mesh, tubule_mask(mesh, census_now), frame.spontaneous_curvature[r]);
     }
   }
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -333,7 +319,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
           own.push_back(
               {p.info->protein_count, p.replica_mu[0][k], 0, p.replica_mu[1][k], 0, p.replica_mu[2][k], 0});
         }
-        per_replica_crit += (k ? " " : "") + std::to_string(find_transition(own).n_p_crit);
+        if (k > 0) per_replica_crit += ' ';
+        per_replica_crit += std::to_string(find_transition(own).n_p_crit);
       }
       const Point& first = points[members.front()];
       // The group's excess area: the target when the config gave one, else the measured A/A_p

@@ -64,6 +64,61 @@ TubeCensus count_tubes(const Mesh& mesh, const std::vector<double>& mean_curvatu
   return census;
 }
 
+std::vector<char> tubule_mask(const Mesh& mesh, const TubeCensus& census, double band_width, int iterations,
+                              int margin_rings) {
+  const int n = mesh.vertex_count();
+  std::vector<char> removed(n, 0);
+  if (census.tubes == 0) return removed;
+  for (int v = 0; v < n; ++v) removed[v] = census.cluster_of[v] >= 0;
+  const std::vector<char> core = removed;
+  for (int iteration = 0; iteration < iterations; ++iteration) {
+    // The planar band from the vertices not removed so far.
+    double mean = 0, square = 0;
+    int planar = 0;
+    for (int v = 0; v < n; ++v)
+      if (!removed[v]) {
+        mean += mesh.positions[v][2];
+        ++planar;
+      }
+    if (planar < 2) break;
+    mean /= planar;
+    for (int v = 0; v < n; ++v)
+      if (!removed[v]) square += (mesh.positions[v][2] - mean) * (mesh.positions[v][2] - mean);
+    const double limit = band_width * std::sqrt(square / (planar - 1));
+    // Which side of the plane each tube stands on (mean height of its core).
+    std::vector<double> side(census.tubes, 0.0);
+    for (int v = 0; v < n; ++v)
+      if (census.cluster_of[v] >= 0) side[census.cluster_of[v]] += mesh.positions[v][2] - mean;
+    // Grow every core from scratch through edges while the height stays beyond the band.
+    std::vector<int> owner(census.cluster_of), frontier;
+    for (int v = 0; v < n; ++v)
+      if (core[v]) frontier.push_back(v);
+    while (!frontier.empty()) {
+      const int v = frontier.back();
+      frontier.pop_back();
+      const double sign = side[owner[v]] >= 0 ? 1.0 : -1.0;
+      for (int u : mesh.rings[v]) {
+        if (owner[u] >= 0) continue;
+        if ((mesh.positions[u][2] - mean) * sign > limit) {
+          owner[u] = owner[v];
+          frontier.push_back(u);
+        }
+      }
+    }
+    for (int v = 0; v < n; ++v) removed[v] = owner[v] >= 0;
+  }
+  // The foot of the neck inside the band is still part of the tubule's shape: a margin of
+  // `margin_rings` edge rings around what was grown.
+  for (int ring = 0; ring < margin_rings; ++ring) {
+    std::vector<char> grown = removed;
+    for (int v = 0; v < n; ++v)
+      if (removed[v])
+        for (int u : mesh.rings[v]) grown[u] = 1;
+    removed.swap(grown);
+  }
+  return removed;
+}
+
 double micelle_total(double n_1, double zeta, double n_ppt, double n_star) {
   const double m = zeta * n_ppt;
   return n_1 * (1.0 + std::pow(2.0 * n_1 / n_star, m - 1.0));

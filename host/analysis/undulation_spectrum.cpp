@@ -71,15 +71,53 @@ void SpectrumAccumulator::add(const Mesh& mesh, const std::vector<Real>& spontan
   add_values(mesh, centred_heights(mesh), spontaneous_curvature);
 }
 
+void SpectrumAccumulator::add_planar(const Mesh& mesh, const std::vector<char>& removed,
+                                     const std::vector<Real>& field) {
+  const int n = mesh.vertex_count();
+  const std::vector<Real> area = projected_vertex_areas(mesh);
+  Real mean = 0, planar_area = 0, total_area = 0;
+  int planar = 0;
+  for (int v = 0; v < n; ++v) {
+    total_area += area[v];
+    if (removed[v]) continue;
+    mean += mesh.positions[v][2];
+    planar_area += area[v];
+    ++planar;
+  }
+  if (planar == 0 || !(planar_area > 0)) return;  // nothing planar: no frame
+  mean /= planar;
+  std::vector<Real> heights(n, 0.0), planar_field(n, 0.0);
+  for (int v = 0; v < n; ++v)
+    if (!removed[v]) {
+      heights[v] = mesh.positions[v][2] - mean;
+      if (!field.empty()) planar_field[v] = field[v];
+    }
+  // Removed vertices: the harmonic continuation of the planar heights around them (each the mean
+  // of its ring, Gauss-Seidel), so the hole leaves no step that would spread power to high q.
+  for (int sweep = 0; sweep < 500; ++sweep) {
+    Real change = 0;
+    for (int v = 0; v < n; ++v) {
+      if (!removed[v]) continue;
+      Real sum = 0;
+      for (int u : mesh.rings[v]) sum += heights[u];
+      const Real value = sum / mesh.rings[v].size();
+      change = std::max(change, std::abs(value - heights[v]));
+      heights[v] = value;
+    }
+    if (change < 1e-10) break;
+  }
+  add_values(mesh, heights, planar_field, total_area / planar_area);
+}
+
 void SpectrumAccumulator::add_values(const Mesh& mesh, const std::vector<Real>& heights,
-                                     const std::vector<Real>& spontaneous_curvature) {
+                                     const std::vector<Real>& spontaneous_curvature, Real weight) {
   const auto h = fourier_amplitudes(mesh, heights, q);
   std::vector<std::complex<Real>> h0(q.size());
   if (!spontaneous_curvature.empty()) h0 = fourier_amplitudes(mesh, spontaneous_curvature, q);
   for (std::size_t i = 0; i < q.size(); ++i) {
-    hh[i] += std::norm(h[i]);
-    h_h0[i] += (h[i] * std::conj(h0[i])).real();
-    h0h0[i] += std::norm(h0[i]);
+    hh[i] += weight * std::norm(h[i]);
+    h_h0[i] += weight * (h[i] * std::conj(h0[i])).real();
+    h0h0[i] += weight * std::norm(h0[i]);
   }
   ++frames;
 }

@@ -21,6 +21,18 @@ struct TubeCensus {
 TubeCensus count_tubes(const Mesh& mesh, const std::vector<double>& mean_curvature,
                        const std::vector<int>& protein_vertices, double cut = 0.5, int min_size = 3);
 
+// The tubules with their necks, for the spectrum of the planar part ([S] App. A): each tube of
+// `census` grown through mesh edges into every vertex whose height lies beyond the planar band on
+// the tube's side, (z - z_p) s > band_width * sd_p, where z_p and sd_p are the mean and standard
+// deviation of the heights of the vertices not removed, s = +1 for a tube above the plane and -1
+// below; the band is re-estimated from the remaining vertices `iterations` times; then a margin
+// of `margin_rings` edge rings takes the neck's foot inside the band. The H >= cut clusters alone
+// stop where the tube's cap and wall end and leave the neck, whose heights are far outside the
+// planar fluctuations and dominate every mode (docs/analysis.md; the defaults were chosen on the
+// synthetic tubules of tests/test_analysis.cpp). Per vertex: 1 = removed (tube or neck), 0 = planar.
+std::vector<char> tubule_mask(const Mesh& mesh, const TubeCensus& census, double band_width = 1.5,
+                              int iterations = 3, int margin_rings = 1);
+
 // Micelle model n_P = n_1 [1 + (2 n_1 / n_P*)^(M - 1)] with M = zeta n_ppt.
 double micelle_total(double n_1, double zeta, double n_ppt, double n_star);
 // n_1 for a given n_P (bisection on [0, n_P]; micelle_total grows monotonically in n_1).

@@ -36,8 +36,14 @@ struct SpectrumAccumulator {
   // Adds one frame; spontaneous_curvature may be empty (no proteins).
   void add(const Mesh& mesh, const std::vector<Real>& spontaneous_curvature);
   // Adds one frame of given per-vertex heights and field (e.g. with tubule vertices set to 0 to
-  // keep the planar part only); field may be empty.
-  void add_values(const Mesh& mesh, const std::vector<Real>& heights, const std::vector<Real>& field);
+  // keep the planar part only), each product multiplied by `weight`; field may be empty.
+  void add_values(const Mesh& mesh, const std::vector<Real>& heights, const std::vector<Real>& field,
+                  Real weight = 1);
+  // Adds the planar part of a frame: vertices with removed[v] = 1 (tubules and necks) take no
+  // height and no field, heights are measured from the mean of the others, and the frame is
+  // weighted by A_p / A_planar (projected areas) so that a masked Gaussian membrane keeps its
+  // <|h_q|^2> (a mask of area fraction f scales it by ~f).
+  void add_planar(const Mesh& mesh, const std::vector<char>& removed, const std::vector<Real>& field);
   Real mean_hh(std::size_t i) const { return hh[i] / frames; }
 };
 
