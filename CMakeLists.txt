@@ -63,6 +63,7 @@ add_library(memtube_analysis STATIC
   host/analysis/curvature_modes.cpp
   host/analysis/replica_estimate.cpp
   host/analysis/spectrum_fit.cpp
+  host/analysis/test_area_tension.cpp
   host/analysis/transition_analysis.cpp
   host/analysis/tubule_analysis.cpp)
 target_include_directories(memtube_analysis PUBLIC ${PROJECT_SOURCE_DIR}/include)

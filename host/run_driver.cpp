@@ -198,6 +198,7 @@ void Run::start_fresh(const std::vector<ReplicaSetup>& setups) {
   record_.widom_settings = config_.widom;
   record_.widom.assign(R, WidomRecord{WidomAccumulator(config_.widom), {}, WidomAccumulator(config_.widom)});
   record_.spectrum_q_max = config_.output.spectrum_q_max;
+  record_.test_area_epsilon = config_.output.test_area_epsilon;
   for (const auto& s : setups) {
     record_.spectrum.push_back(config_.output.spectrum_q_max > 0
                                    ? SpectrumAccumulator(s.mesh.box, config_.output.spectrum_q_max)
@@ -268,6 +269,9 @@ void Run::observe(std::int64_t step) {
     return tried > 0 ? static_cast<double>(taken) / tried : 0.0;
   };
   const Real width = (record_.curvature_max - record_.curvature_min) / record_.curvature_bins;
+  const std::vector<double> test_area = record_.test_area_epsilon > 0
+                                            ? sampler_->test_area_energies(record_.test_area_epsilon)
+                                            : std::vector<double>{};
   for (int r = 0; r < R; ++r) {
     const Real energy = g.total_energy[r];
     if (!std::isfinite(energy))
@@ -283,6 +287,10 @@ void Run::observe(std::int64_t step) {
     s.flip_acceptance.push_back(ratio(r, flip_attempts));
     s.exchange_acceptance.push_back(ratio(r, exchange_attempts));
     s.vertex_step.push_back(deltas[r]);
+    if (!test_area.empty()) {
+      s.test_area_plus.push_back(test_area[2 * r]);
+      s.test_area_minus.push_back(test_area[2 * r + 1]);
+    }
     if (!in_production) continue;
     for (int v = 0; v < N; ++v) {
       const Real h = g.mean_curvature[r * N + v];

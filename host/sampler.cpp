@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "kernels/mc_sweeps.hpp"
+#include "kernels/test_area.hpp"
 #include "memtube/backends.hpp"
 #include "memtube/geometry.hpp"
 #include "memtube/topology_validator.hpp"
@@ -90,7 +91,8 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
       cells(r, axis) = checkerboard_cells(box_length(r, axis), true, settings_.min_cell_width);
       if (settings_.max_cells_per_axis > 0)
         cells(r, axis) = std::min(cells(r, axis), settings_.max_cells_per_axis);
-      buckets(r, axis) = std::max(1, static_cast<int>(std::floor(box_length(r, axis) / bead_width)));
+      buckets(r, axis) =
+          std::max(1, static_cast<int>(std::floor(box_length(r, axis) / (kBucketWidthFactor * bead_width))));
       columns(r, axis) = field_columns_per_axis(box_length(r, axis), field_cutoff(r));
     }
     state_.max_field_columns = std::max(state_.max_field_columns, columns(r, 0) * columns(r, 1));
@@ -181,7 +183,28 @@ void Sampler<ExecutionSpace>::run(std::int64_t steps) {
     }
   }
   exec_.fence("memtube::Sampler::run");
-  check_bead_grid();
+  // The energy checks look at the bead grid; without them every run() does (a host sync each).
+  if (settings_.energy_check_interval <= 0) check_bead_grid();
+}
+
+template <class ExecutionSpace>
+std::vector<double> Sampler<ExecutionSpace>::test_area_energies(Real epsilon) {
+  if (!(epsilon > 0 && epsilon <= kMaxTestAreaEpsilon))
+    throw std::invalid_argument("test-area epsilon must be in (0, " + std::to_string(kMaxTestAreaEpsilon) +
+                                "]");
+  const int R = batch_.replica_count;
+  // Bead buckets as they are now (also before the first step); the next step rebuilds the same.
+  build_cell_and_bucket_lists();
+  using S = SamplerState<ExecutionSpace>;
+  typename S::template View<Real* [2]> changes("memtube::test_area_changes", R);
+  Kokkos::parallel_for("memtube::test_area", replica_team_policy(exec_, R),
+                       TestAreaEnergies<ReplicaBatch<ExecutionSpace>, S, decltype(changes)>{
+                           batch_, state_, MoveConstraints::from(settings_), epsilon, changes});
+  const auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), changes);
+  std::vector<double> out(2 * static_cast<std::size_t>(R));
+  for (int r = 0; r < R; ++r)
+    for (int k = 0; k < 2; ++k) out[2 * r + k] = host(r, k);
+  return out;
 }
 
 template <class ExecutionSpace>

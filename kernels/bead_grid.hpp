@@ -1,7 +1,8 @@
 #pragma once
-// Bead self-avoidance (every vertex pair |r_u - r_v|^2 > a0^2): buckets at least a0 wide in x and
-// y (periodic, as the box) and a0 tall in z, z hashed modulo a fixed count so no z range is needed.
-// A bead within a0 of a point lies in the 3 x 3 x 3 buckets around it.
+// Bead self-avoidance (every vertex pair |r_u - r_v|^2 > a0^2): buckets at least kBucketWidth a0
+// wide in x and y (periodic, as the box) and a0 tall in z, z hashed modulo a fixed count so no z
+// range is needed. A bead within a0 of a point lies in the 3 x 3 x 3 buckets around it, and so
+// does one within a0 after the xy coordinates shrink by up to 1 % (the test-area method).
 #include "memtube/sampler.hpp"
 #include "periodic_box.hpp"
 
@@ -9,6 +10,9 @@ namespace memtube {
 
 // What went wrong with the bead grid of a replica (SamplerState::grid_error); the host stops the
 // run at the next check. The larger code wins when both happen.
+// Bucket width in bead diameters (> 1: see the header comment).
+constexpr Real kBucketWidthFactor = 1.01;
+
 enum GridError : int { grid_ok = 0, grid_build_overflow = 1, grid_move_into_full_bucket = 2 };
 
 template <class State>
@@ -44,6 +48,14 @@ struct BeadGrid {
   template <class Positions>
   KOKKOS_INLINE_FUNCTION bool overlaps(const Positions& positions, const Vec3& r, int self,
                                        Real diameter_squared) const {
+    return any_near(positions, r, self, [&](const Vec3& d) { return norm_squared(d) <= diameter_squared; });
+  }
+
+  // True if `test(d)` holds for the minimum-image difference d = r_other - r of some bead other
+  // than `self` in the 3 x 3 x 3 buckets around r (every bead closer than a bucket width).
+  template <class Positions, class Test>
+  KOKKOS_INLINE_FUNCTION bool any_near(const Positions& positions, const Vec3& r, int self,
+                                       const Test& test) const {
     const int i0 = axis_index(r.x, box.length_x, width_x, buckets_x, box.periodic_x);
     const int j0 = axis_index(r.y, box.length_y, width_y, buckets_y, box.periodic_y);
     const int k0 = floor_to_int(r.z);
@@ -63,7 +75,7 @@ struct BeadGrid {
             const Vec3 d = box.minimum_image(Vec3{positions(replica, other, 0), positions(replica, other, 1),
                                                   positions(replica, other, 2)} -
                                              r);
-            if (norm_squared(d) <= diameter_squared) return true;
+            if (test(d)) return true;
           }
         }
       }

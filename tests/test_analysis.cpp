@@ -9,6 +9,7 @@
 #include "memtube/lattice.hpp"
 #include "memtube/replica_estimate.hpp"
 #include "memtube/spectrum_fit.hpp"
+#include "memtube/test_area_tension.hpp"
 #include "memtube/transition_analysis.hpp"
 #include "memtube/tubule_analysis.hpp"
 
@@ -329,6 +330,40 @@ TEST(Transition, PaperCriterionAndDropOnASyntheticCurve) {
   // No tubular insertions anywhere: no transition.
   for (auto& p : curve) p.mu_t = INFINITY;
   EXPECT_EQ(find_transition(curve).n_p_crit, -1);
+}
+
+TEST(TestAreaTension, KnownFreeEnergyChanges) {
+  const int n = 900;
+  const double area = 1317.0, epsilon = 1e-3, s = 0.4;
+  // A frozen flat membrane of tension s: dE = s A ((1 +- eps)^2 - 1) in every sample.
+  const std::vector<std::vector<double>> plus(
+      2, std::vector<double>(50, s * area * (2 * epsilon + epsilon * epsilon))),
+      minus(2, std::vector<double>(50, s * area * (-2 * epsilon + epsilon * epsilon)));
+  const TestAreaTension flat = test_area_tension(plus, minus, n, area, epsilon);
+  EXPECT_NEAR(flat.energy, s, 1e-9);
+  const double jacobian = -2.0 * n * (std::log1p(epsilon) - std::log1p(-epsilon)) / (4 * epsilon * area);
+  EXPECT_NEAR(flat.gamma, s + jacobian, 1e-9);
+  EXPECT_NEAR(jacobian, -n / area, 1e-6);  // -N / A_p to first order
+  EXPECT_EQ(flat.samples, 100);
+  // Gaussian dE(+-) = +-m + noise of variance v: -ln <exp(-dE)> = +-m - v / 2 (the naive mean of
+  // dE would miss the -v/2 of each side only if they differed); half the shrinks with weight 0
+  // add ln 2 to dF(-).
+  std::mt19937_64 engine(9);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double m = 0.8, sd = 0.5;
+  std::vector<std::vector<double>> gp(4), gm(4);
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 5000; ++k) {
+      gp[r].push_back(m + sd * normal(engine));
+      gm[r].push_back(k % 2 ? INFINITY : -m + sd * normal(engine));
+    }
+  const TestAreaTension g = test_area_tension(gp, gm, n, area, epsilon);
+  const double expected_energy = (2 * m - std::log(2.0)) / (4 * epsilon * area);
+  EXPECT_NEAR(g.energy, expected_energy, 3 * g.energy_err);
+  EXPECT_GT(g.energy_err, 0);
+  EXPECT_LT(g.energy_err, 0.05 * std::abs(expected_energy));
+  EXPECT_NEAR(g.zero_weight_minus, 0.5, 1e-12);
+  EXPECT_NEAR(g.gamma - g.energy, jacobian, 1e-12);
 }
 
 TEST(ReplicaEstimate, OneFiniteReplicaKeepsItsOwnError) {

@@ -247,7 +247,8 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
       {"micelle.csv", "kappa,c0,epsilon2,excess_area,m,m_err,zeta,zeta_err,n_p_star,n_p_star_err,rms,points"},
       {"spectrum.csv", "point,q,hq2,hq2_err,h_h0q,h0q2,modes,replicas,source"},
       {"tension.csv",
-       "point,kappa_fit,kappa_err,sigma_fit,sigma_err,method,q_max,bins,reduced_chi2,ok,flag,selected"},
+       "point,kappa_fit,kappa_err,sigma_fit,sigma_err,method,q_max,bins,reduced_chi2,ok,flag,selected,gamma,"
+       "gamma_err,gamma_energy,gamma_energy_err,test_area_zero_weight"},
       {"tubes.csv", "point,n_p,n_tubes,n_tubes_err,n_vpt,n_vpt_err,n_ppt,n_ppt_err,n_1,n_1_err,frames"},
       {"curvature_hist.csv", "point,h_low,h_high,density"},
       {"observables.csv",

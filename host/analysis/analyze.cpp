@@ -15,6 +15,7 @@
 #include "memtube/results_file.hpp"
 #include "memtube/snapshot_file.hpp"
 #include "memtube/spectrum_fit.hpp"
+#include "memtube/test_area_tension.hpp"
 #include "memtube/transition_analysis.hpp"
 #include "memtube/tubule_analysis.hpp"
 
@@ -87,6 +88,7 @@ struct Point {
   double ess[3] = {0, 0, 0};
   std::vector<SpectrumBin> spectrum, planar_spectrum;
   std::vector<TensionFit> fits, planar_fits;  // fits_against_q_max of the whole and planar spectra
+  TestAreaTension test_area;                  // frame tension by the test-area method
   Estimate tubes, vertices_per_tube, proteins_per_tube, free_fields;
   int frames = 0;
 };
@@ -154,6 +156,23 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       p.ess[k] = ess / p.replicas.size();
     }
   }
+
+  // Frame tension by the test-area method from the production samples.
+  if (record.test_area_epsilon > 0)
+    for (Point& p : points) {
+      std::vector<std::vector<double>> plus, minus;
+      for (int r : p.replicas) {
+        plus.emplace_back();
+        minus.emplace_back();
+        for (std::size_t s = 0; s < record.series.samples(); ++s)
+          if (record.series.production[s]) {
+            plus.back().push_back(record.series.test_area_plus[s * R + r]);
+            minus.back().push_back(record.series.test_area_minus[s * R + r]);
+          }
+      }
+      p.test_area = test_area_tension(plus, minus, record.chain.vertex_count, p.info->box_x * p.info->box_y,
+                                      record.test_area_epsilon);
+    }
 
   // Undulation spectra and tension fits, at the chosen q_max and against it.
   std::vector<double> q_max_values;
@@ -363,8 +382,10 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   {
     Csv spectrum(out / "spectrum.csv",
                  {"point", "q", "hq2", "hq2_err", "h_h0q", "h0q2", "modes", "replicas", "source"});
-    Csv tension(out / "tension.csv", {"point", "kappa_fit", "kappa_err", "sigma_fit", "sigma_err", "method",
-                                      "q_max", "bins", "reduced_chi2", "ok", "flag", "selected"});
+    Csv tension(out / "tension.csv",
+                {"point", "kappa_fit", "kappa_err", "sigma_fit", "sigma_err", "method", "q_max", "bins",
+                 "reduced_chi2", "ok", "flag", "selected", "gamma", "gamma_err", "gamma_energy",
+                 "gamma_energy_err", "test_area_zero_weight"});
     for (std::size_t i = 0; i < points.size(); ++i) {
       for (const auto& b : points[i].spectrum)
         spectrum << int(i) << b.q << b.hh << b.hh_err << b.h_h0 << b.h0h0 << b.modes << b.replicas
@@ -376,7 +397,9 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
         for (const TensionFit& f : *fits)
           tension << int(i) << f.kappa << f.kappa_err << f.sigma << f.sigma_err << f.method << f.q_max
                   << f.bins << f.reduced_chi2 << int(f.ok) << f.flag
-                  << int(std::abs(f.q_max - options.fit_q_max) < 1e-9);
+                  << int(std::abs(f.q_max - options.fit_q_max) < 1e-9) << points[i].test_area.gamma
+                  << points[i].test_area.gamma_err << points[i].test_area.energy
+                  << points[i].test_area.energy_err << points[i].test_area.zero_weight_minus;
     }
     report.files.push_back(spectrum.path());
     report.files.push_back(tension.path());

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "memtube/excess_area_calibration.hpp"
+#include "memtube/sampler_settings.hpp"
 
 namespace memtube {
 
@@ -229,6 +230,7 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.output.checkpoint_interval =
       static_cast<int>(output.integer("checkpoint_interval", c.output.checkpoint_interval));
   c.output.spectrum_q_max = output.real("spectrum_q_max", c.output.spectrum_q_max);
+  c.output.test_area_epsilon = output.real("test_area_epsilon", c.output.test_area_epsilon);
   c.output.curvature_bins = static_cast<int>(output.integer("curvature_bins", c.output.curvature_bins));
   c.output.curvature_min = output.real("curvature_min", c.output.curvature_min);
   c.output.curvature_max = output.real("curvature_max", c.output.curvature_max);
@@ -282,6 +284,8 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   check_range("output.checkpoint_interval", c.output.checkpoint_interval, 0, 1 << 30,
               "[0, 2^30] steps (0: only at the end and on signals)");
   check_range("output.spectrum_q_max", c.output.spectrum_q_max, 0.0, 10.0, "[0, 10] 1/a0 (0: no spectrum)");
+  check_range("output.test_area_epsilon", c.output.test_area_epsilon, 0.0,
+              static_cast<double>(kMaxTestAreaEpsilon), "[0, 0.005] (0: no test-area tension)");
   check_range("output.curvature_bins", c.output.curvature_bins, 1, 100000, "[1, 100000]");
   if (!(c.output.curvature_max > c.output.curvature_min))
     fail("output.curvature_max", std::to_string(c.output.curvature_max), "must exceed output.curvature_min");

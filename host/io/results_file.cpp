@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "hdf5_io.hpp"
+#include "memtube/sampler_settings.hpp"
 
 namespace memtube {
 
@@ -309,6 +310,11 @@ void write_results_file(const std::string& path, const RunRecord& record) {
       g.write("flip_acceptance", s.flip_acceptance, dims);
       g.write("exchange_acceptance", s.exchange_acceptance, dims);
       g.write("vertex_step", s.vertex_step, dims);
+      if (record.test_area_epsilon > 0) {
+        g.set_attribute("test_area_epsilon", static_cast<double>(record.test_area_epsilon));
+        g.write("test_area_plus", s.test_area_plus, dims);
+        g.write("test_area_minus", s.test_area_minus, dims);
+      }
     }
     {
       const Location g = file.create_group("curvature_histogram");
@@ -412,6 +418,18 @@ RunRecord read_results_file(const std::string& path) {
     s.flip_acceptance = g.read<double>("flip_acceptance");
     s.exchange_acceptance = g.read<double>("exchange_acceptance");
     s.vertex_step = g.read<double>("vertex_step");
+    if (g.has("test_area_plus")) {
+      record.test_area_epsilon = g.real_attribute("test_area_epsilon");
+      s.test_area_plus = g.read<double>("test_area_plus");
+      s.test_area_minus = g.read<double>("test_area_minus");
+      const std::size_t expected = s.step.size() * record.replicas.size();
+      if (s.test_area_plus.size() != expected || s.test_area_minus.size() != expected ||
+          !(record.test_area_epsilon > 0 && record.test_area_epsilon <= kMaxTestAreaEpsilon))
+        throw std::runtime_error("series/test_area_*: " + std::to_string(s.test_area_plus.size()) +
+                                 " values or epsilon " + std::to_string(record.test_area_epsilon) +
+                                 " do not fit " + std::to_string(s.step.size()) + " samples x " +
+                                 std::to_string(record.replicas.size()) + " replicas");
+    }
   }
   {
     const Location g = file.open_group("curvature_histogram");

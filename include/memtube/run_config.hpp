@@ -55,6 +55,7 @@ struct OutputConfig {
   int snapshot_interval = 0;        // 0: no snapshots
   int checkpoint_interval = 10000;  // results file rewritten (atomically) this often
   Real spectrum_q_max = 1.0;        // undulation modes 0 < |q| <= q_max (1/a0)
+  Real test_area_epsilon = 1e-4;    // test-area xy scaling 1 +- epsilon at every sample (0: off)
   int curvature_bins = 100;         // P(H) histogram over [curvature_min, curvature_max)
   Real curvature_min = -1.0;
   Real curvature_max = 1.5;

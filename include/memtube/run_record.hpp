@@ -28,6 +28,9 @@ struct TimeSeries {
   std::vector<int> production;  // 1 if the sample lies in the production phase
   std::vector<Real> energy, area, excess_area, vertex_acceptance, flip_acceptance, exchange_acceptance,
       vertex_step;
+  // Test-area energy changes dE(+epsilon), dE(-epsilon) of the frozen state (+inf: weight 0);
+  // empty when the run measured none (output.test_area_epsilon = 0).
+  std::vector<Real> test_area_plus, test_area_minus;
   std::size_t samples() const { return step.size(); }
 };
 
@@ -79,6 +82,7 @@ struct RunRecord {
   std::int64_t widom_samples = 0;
 
   Real spectrum_q_max = 0;
+  Real test_area_epsilon = 0;                 // 0: no test-area samples
   std::vector<SpectrumAccumulator> spectrum;  // (R)
 
   std::vector<std::int64_t> snapshot_steps;

@@ -113,6 +113,11 @@ class Sampler {
   // (checkerboard cells are ignored; the bead grid is rebuilt first).
   std::vector<TrialResult> evaluate_trial_moves(const std::vector<TrialMove>& moves);
 
+  // Test-area method (kernels/test_area.hpp): per replica the energy changes of the frozen state
+  // when x, y and the box are scaled by 1 + epsilon and by 1 - epsilon (0 < epsilon <=
+  // kMaxTestAreaEpsilon), +inf where the scaled state breaks a hard constraint; (R, 2) row-major.
+  std::vector<double> test_area_energies(Real epsilon);
+
   // Device memory held by the batch and the sampler state (all replicas), in bytes.
   std::size_t memory_bytes() const;
 

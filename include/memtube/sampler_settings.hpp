@@ -9,6 +9,10 @@ namespace memtube {
 // Room per bead-grid bucket compiled into the sampler state (kernels/bead_grid.hpp).
 constexpr int kMaxBeadBucketCapacity = 16;
 
+// Largest relative xy scaling of the test-area method: the bead grid finds every pair that a
+// shrink by up to 1 % can bring into contact (kernels/bead_grid.hpp).
+constexpr Real kMaxTestAreaEpsilon = 0.005;
+
 struct SamplerSettings {
   std::uint64_t seed = 1;
   Real vertex_step = 0.1;  // delta: vertex displacements uniform in [-delta, delta]^3 (initial value)
