@@ -1,5 +1,5 @@
 #pragma once
-// Bead self-avoidance (every vertex pair |r_u - r_v|^2 > a0^2): buckets at least kBucketWidth a0
+// Bead self-avoidance (every vertex pair |r_u - r_v|^2 > a0^2): buckets at least kBucketWidthFactor a0
 // wide in x and y (periodic, as the box) and a0 tall in z, z hashed modulo a fixed count so no z
 // range is needed. A bead within a0 of a point lies in the 3 x 3 x 3 buckets around it, and so
 // does one within a0 after the xy coordinates shrink by up to 1 % (the test-area method).
@@ -8,11 +8,11 @@
 
 namespace memtube {
 
-// What went wrong with the bead grid of a replica (SamplerState::grid_error); the host stops the
-// run at the next check. The larger code wins when both happen.
 // Bucket width in bead diameters (> 1: see the header comment).
 constexpr Real kBucketWidthFactor = 1.01;
 
+// What went wrong with the bead grid of a replica (SamplerState::grid_error); the host stops the
+// run at the next check. The larger code wins when both happen.
 enum GridError : int { grid_ok = 0, grid_build_overflow = 1, grid_move_into_full_bucket = 2 };
 
 template <class State>
@@ -87,7 +87,8 @@ struct BeadGrid {
     return state.bucket_size(replica, bucket) < state.bucket_limit;
   }
 
-  // A move rejected for want of room would break detailed balance: flag it (never silent).
+  // A sweep move rejected for want of room would break detailed balance: the sweeps flag it
+  // (never silent); evaluate_vertex_move only reports bucket_full, so diagnostics do not.
   KOKKOS_INLINE_FUNCTION void report_full_bucket() const {
     Kokkos::atomic_max(&state.grid_error(replica), static_cast<int>(grid_move_into_full_bucket));
   }

@@ -139,7 +139,10 @@ struct VertexSweep {
         continue;
       }  // keeps proposals symmetric
       const VertexMoveTrial t = evaluate_vertex_move(batch, box, beads, limits, r, v, trial_position);
-      overflows += t.bucket_full;
+      if (t.bucket_full) {
+        ++overflows;
+        beads.report_full_bucket();
+      }
       if (!t.allowed) continue;
       Real contributions[kLocalFields];
       const Real centre_field =
@@ -257,7 +260,10 @@ struct ProteinSweep {
           box, old_position + delta * Vec3{2 * uniform_open(bits[1]) - 1, 2 * uniform_open(bits[2]) - 1,
                                            2 * uniform_open(bits[3]) - 1});
       const VertexMoveTrial t = evaluate_vertex_move(batch, box, beads, limits, r, v, trial_position);
-      if (t.bucket_full) state.move_counts(r, bucket_overflows) += 1;
+      if (t.bucket_full) {
+        state.move_counts(r, bucket_overflows) += 1;
+        beads.report_full_bucket();
+      }
       if (!t.allowed) continue;
       const FieldMoveChange change =
           host_move_energy_change(batch, scratch(), columns, box, r, v, trial_position, t, slack);

@@ -28,6 +28,7 @@ struct TestAreaEnergies {
   // Energy of replica r with xy scaled by `scale`; false if a hard constraint breaks.
   KOKKOS_INLINE_FUNCTION bool scaled_energy(int r, Real scale, Real& energy) const {
     const PeriodicBox box = replica_box(batch, r);
+    const PeriodicBox scaled_box(scale * box.length_x, scale * box.length_y, box.periodic_x, box.periodic_y);
     const auto beads = bead_grid_of(state, r, box);
     const FieldShape shape = field_shape_of(batch, r);
     const BendingParameters bending = bending_of(batch, r);
@@ -48,11 +49,10 @@ struct TestAreaEnergies {
         return false;
       const VertexGeometry g = shape_operator_geometry(ring_vectors, degree);
       if (g.min_face_dot < limits.fold_limit) return false;
-      Real h0 = 0;
-      for (int p = 0; p < proteins; ++p) {
-        const Vec3 d = box.minimum_image(vertex_position(batch, r, batch.protein_vertex(r, p)) - centre);
-        h0 += field_contribution(shape, norm_squared(scaled_in_plane(d, scale)));
-      }
+      const Real h0 =
+          spontaneous_curvature_at(scaled_in_plane(centre, scale), shape, scaled_box, proteins, [&](int p) {
+            return scaled_in_plane(vertex_position(batch, r, batch.protein_vertex(r, p)), scale);
+          });
       energy += vertex_energy(bending, g.curvature_sum(), h0, g.area);
     }
     return true;
@@ -62,6 +62,7 @@ struct TestAreaEnergies {
   KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
     const int r = member.league_rank();
     Kokkos::single(Kokkos::PerTeam(member), [&]() {
+      // The unscaled energy by the same loop (not the cached sum), so dE carries no cache drift.
       Real unscaled = 0, grown = 0, shrunk = 0;
       scaled_energy(r, 1, unscaled);
       const Real infinity = Kokkos::Experimental::infinity_v<Real>;

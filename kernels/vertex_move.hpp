@@ -33,7 +33,6 @@ KOKKOS_INLINE_FUNCTION VertexMoveTrial evaluate_vertex_move(const Batch& batch, 
   t.new_bucket = grid.bucket_of(trial);
   if (t.new_bucket != grid.state.vertex_bucket(replica, vertex) && !grid.has_room(t.new_bucket)) {
     t.bucket_full = true;
-    grid.report_full_bucket();
     return t;
   }
   t.centre = trial_geometry(batch, box, replica, vertex, t.ring, t.degree, vertex, trial);

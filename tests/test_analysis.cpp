@@ -345,9 +345,8 @@ TEST(TestAreaTension, KnownFreeEnergyChanges) {
   EXPECT_NEAR(flat.gamma, s + jacobian, 1e-9);
   EXPECT_NEAR(jacobian, -n / area, 1e-6);  // -N / A_p to first order
   EXPECT_EQ(flat.samples, 100);
-  // Gaussian dE(+-) = +-m + noise of variance v: -ln <exp(-dE)> = +-m - v / 2 (the naive mean of
-  // dE would miss the -v/2 of each side only if they differed); half the shrinks with weight 0
-  // add ln 2 to dF(-).
+  // Gaussian dE(+-) = +-m + noise of variance v: -ln <exp(-dE)> = +-m - v / 2; half the shrinks
+  // with weight 0 add ln 2 to dF(-).
   std::mt19937_64 engine(9);
   std::normal_distribution<double> normal(0.0, 1.0);
   const double m = 0.8, sd = 0.5;
@@ -363,6 +362,19 @@ TEST(TestAreaTension, KnownFreeEnergyChanges) {
   EXPECT_GT(g.energy_err, 0);
   EXPECT_LT(g.energy_err, 0.05 * std::abs(expected_energy));
   EXPECT_NEAR(g.zero_weight_minus, 0.5, 1e-12);
+  // The naive estimate, the mean dE of the samples with weight, misses the hard-core ln 2.
+  double naive_plus = 0, naive_minus = 0;
+  int finite_minus = 0;
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 5000; ++k) {
+      naive_plus += gp[r][k] / 20000;
+      if (std::isfinite(gm[r][k])) {
+        naive_minus += gm[r][k];
+        ++finite_minus;
+      }
+    }
+  const double naive_energy = (naive_plus - naive_minus / finite_minus) / (4 * epsilon * area);
+  EXPECT_GT(std::abs(naive_energy - expected_energy), 5 * g.energy_err);
   EXPECT_NEAR(g.gamma - g.energy, jacobian, 1e-12);
 }
 

@@ -1,7 +1,9 @@
 #include "memtube/test_area_tension.hpp"
 
 #include <cmath>
+#include <vector>
 
+#include "memtube/replica_estimate.hpp"
 #include "memtube/widom.hpp"
 
 namespace memtube {
@@ -52,26 +54,16 @@ TestAreaTension test_area_tension(const std::vector<std::vector<double>>& plus,
     t.gamma = t.energy = TestAreaTension::nan;
     return t;
   }
+  // Standard error over 5 blocks in time; a block without weight leaves the error undefined.
   constexpr int blocks = 5;
-  double energy_sum = 0, energy_square = 0, gamma_sum = 0, gamma_square = 0;
-  int finite = 0;
-  for (int b = 0; b < blocks; ++b) {
-    double energy = 0, gamma = 0;
-    estimate(static_cast<double>(b) / blocks, static_cast<double>(b + 1) / blocks, energy, gamma);
-    if (!std::isfinite(gamma)) continue;
-    energy_sum += energy;
-    energy_square += energy * energy;
-    gamma_sum += gamma;
-    gamma_square += gamma * gamma;
-    ++finite;
-  }
-  if (finite == blocks) {
-    auto error = [&](double sum, double square) {
-      const double mean = sum / blocks;
-      return std::sqrt(std::max(0.0, square / blocks - mean * mean) * blocks / (blocks - 1) / blocks);
-    };
-    t.energy_err = error(energy_sum, energy_square);
-    t.gamma_err = error(gamma_sum, gamma_square);
+  std::vector<double> energies(blocks), gammas(blocks);
+  for (int b = 0; b < blocks; ++b)
+    estimate(static_cast<double>(b) / blocks, static_cast<double>(b + 1) / blocks, energies[b], gammas[b]);
+  const Estimate energy_blocks = over_replicas(energies, TestAreaTension::nan),
+                 gamma_blocks = over_replicas(gammas, TestAreaTension::nan);
+  if (gamma_blocks.replicas == blocks) {
+    t.energy_err = energy_blocks.error / std::sqrt(double(blocks));
+    t.gamma_err = gamma_blocks.error / std::sqrt(double(blocks));
   }
   return t;
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include "memtube/replica_estimate.hpp"
+
 namespace memtube {
 
 Transition find_transition(std::vector<ChemicalPotentialPoint> points) {
@@ -29,16 +31,11 @@ Transition find_transition(std::vector<ChemicalPotentialPoint> points) {
         const double d = points[j].mu_p - points[j].mu_t;
         if (points[j].n_p > p.n_p && std::isfinite(d)) after.push_back(d);
       }
-      t.dmu_pt_after_points = static_cast<int>(after.size());
-      t.dmu_pt_after = t.dmu_pt_after_sd = std::nan("");
-      if (!after.empty()) {
-        double sum = 0;
-        for (double d : after) sum += d;
-        t.dmu_pt_after = sum / after.size();
-        double q = 0;
-        for (double d : after) q += (d - t.dmu_pt_after) * (d - t.dmu_pt_after);
-        t.dmu_pt_after_sd = after.size() > 1 ? std::sqrt(q / (after.size() - 1)) : std::nan("");
-      }
+      // Mean and standard deviation over those points (one point: no deviation).
+      const Estimate spread = over_replicas(after, kNaN);
+      t.dmu_pt_after_points = spread.replicas;
+      t.dmu_pt_after = spread.mean;
+      t.dmu_pt_after_sd = spread.error;
       break;
     }
   }
