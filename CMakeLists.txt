@@ -61,13 +61,14 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 add_library(memtube_analysis STATIC
   host/analysis/analyze.cpp
   host/analysis/curvature_modes.cpp
+  host/analysis/mbar.cpp
   host/analysis/replica_estimate.cpp
   host/analysis/spectrum_fit.cpp
   host/analysis/test_area_tension.cpp
   host/analysis/transition_analysis.cpp
   host/analysis/tubule_analysis.cpp)
 target_include_directories(memtube_analysis PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(memtube_analysis PUBLIC memtube_io PRIVATE Eigen3::Eigen PkgConfig::FFTW3)
+target_link_libraries(memtube_analysis PUBLIC memtube_io Eigen3::Eigen PRIVATE PkgConfig::FFTW3)
 target_compile_options(memtube_analysis PRIVATE ${MEMTUBE_WARNINGS})
 
 # Kokkos library: replica batches, kernels and the host algorithms that launch them.
