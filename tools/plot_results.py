@@ -108,6 +108,9 @@ def plot_mu(mu, transition, out):
 
 
 def plot_spectra(tables, mu, out):
+    """Equipartition check of each fit ([S] Fig. 8): A_p <|h_q - c h0_q|^2> (kappa q^4 + sigma q^2)
+    with the fitted kappa, sigma (c = 0 for `simple`, c = kappa / (kappa q^2 + sigma) for `exact`)
+    should scatter around 1 where the fit describes the spectrum."""
     spectrum, tension = tables["spectrum"], tables["tension"]
     points = sorted(set(int(p) for p in spectrum["point"]))
     if not points:
@@ -119,23 +122,28 @@ def plot_spectra(tables, mu, out):
         ax = axes[k // cols][k % cols]
         sel = (spectrum["point"] == p) & (spectrum["source"] == "run")
         q, hh, err = spectrum["q"][sel], spectrum["hq2"][sel], spectrum["hq2_err"][sel]
+        x, s0 = spectrum["h_h0q"][sel], spectrum["h0q2"][sel]
         i = list(mu["point"]).index(p)
-        area, kappa = mu["projected_area"][i], mu["kappa"][i]
-        ax.errorbar(q, area * hh * kappa * q**4, yerr=area * err * kappa * q**4, fmt="o", ms=3, capsize=2)
-        qq = np.linspace(q.min(), q.max(), 100)
-        for method, style in (("simple", "-"), ("exact", "--")):
+        area = mu["projected_area"][i]
+        for method, marker in (("simple", "o"), ("exact", "s")):
             t = (tension["point"] == p) & (tension["method"] == method) & (tension["selected"] == 1)
-            t = t & (tension["ok"] == 1)
-            if t.any():
-                kf, sf = float(tension["kappa_fit"][t][0]), float(tension["sigma_fit"][t][0])
-                ax.plot(qq, kappa * qq**4 / (kf * qq**4 + sf * qq**2), style,
-                        label=f"{method}: kappa {kf:.1f}, sigma {sf:.2f}")
+            if not t.any():
+                continue
+            kf, sf = float(tension["kappa_fit"][t][0]), float(tension["sigma_fit"][t][0])
+            flag = "" if tension["ok"][t][0] == 1 else f" (flagged: {tension['flag'][t][0]})"
+            if not (kf > 0):
+                continue  # no stiffness to test equipartition with
+            stiffness = kf * q**4 + sf * q**2
+            c = kf / (kf * q**2 + sf) if method == "exact" else 0 * q
+            conditional = hh - 2 * c * x + c**2 * s0
+            ax.errorbar(q, area * conditional * stiffness, yerr=np.abs(area * err * stiffness), fmt=marker, ms=3,
+                        capsize=2, mfc="none" if flag else None,
+                        label=f"{method}: kappa {kf:.1f}, sigma {sf:.2f}{flag}")
         ax.axhline(1.0, color="grey", lw=0.8)
-        top = np.nanmax(area * (hh + err) * kappa * q**4)
-        ax.set_ylim(0, 1.3 * top if np.isfinite(top) and top > 0 else 2)
+        ax.set_ylim(0, 3)
         ax.set_title(f"point {p}: n_P {int(mu['n_p'][i])}", fontsize=8)
         ax.set_xlabel("q (1/a0)")
-        ax.set_ylabel("A_p <|h_q|^2> kappa q^4", fontsize=7)
+        ax.set_ylabel("A_p <|h_q - c h0_q|^2> (kappa q^4 + sigma q^2)", fontsize=6)
         ax.legend(fontsize=6)
     for k in range(len(points), rows * cols):
         axes[k // cols][k % cols].axis("off")
