@@ -36,6 +36,7 @@ add_library(memtube_host STATIC
   host/lattice.cpp
   host/closed_meshes.cpp
   host/topology_validator.cpp
+  host/analysis/autocorrelation.cpp
   host/analysis/undulation_spectrum.cpp
   host/analysis/widom.cpp)
 target_include_directories(memtube_host PUBLIC ${PROJECT_SOURCE_DIR}/include)

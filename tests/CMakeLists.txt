@@ -10,7 +10,8 @@ add_executable(memtube_host_tests
   test_run_config.cpp
   test_results_file.cpp
   test_analysis.cpp
-  test_mbar.cpp)
+  test_mbar.cpp
+  test_autocorrelation.cpp)
 target_link_libraries(memtube_host_tests PRIVATE memtube_analysis GTest::gtest_main)
 target_compile_definitions(memtube_host_tests PRIVATE MEMTUBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(memtube_host_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "host."
@@ -51,9 +52,10 @@ set_tests_properties(validate.membrane PROPERTIES LABELS validate TIMEOUT 7200 E
 add_test(NAME cli.commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:memtube> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.commands PROPERTIES LABELS unit TIMEOUT 120 ENVIRONMENT "OMP_PROC_BIND=false")
 
-# The stored MBAR reference (tests/data/mbar_harmonic.txt, checked by test_mbar.cpp to 1e-6) is
-# what pymbar (Debian python3-pymbar, a test dependency only) computes from its samples.
-add_test(NAME mbar.pymbar_reference
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/data/make_mbar_reference.py --check
-                 ${CMAKE_CURRENT_SOURCE_DIR}/data/mbar_harmonic.txt)
-set_tests_properties(mbar.pymbar_reference PROPERTIES LABELS unit TIMEOUT 120)
+# The stored references (tests/data: MBAR free energies, statistical inefficiency and equilibration
+# detection, checked by test_mbar.cpp and test_autocorrelation.cpp) are what pymbar (Debian
+# python3-pymbar, a test dependency only) computes from the stored data.
+add_test(NAME pymbar.references
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/data/make_pymbar_references.py --check
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set_tests_properties(pymbar.references PROPERTIES LABELS unit TIMEOUT 120)

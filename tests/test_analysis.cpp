@@ -8,6 +8,7 @@
 #include "memtube/curvature_modes.hpp"
 #include "memtube/lattice.hpp"
 #include "memtube/replica_estimate.hpp"
+#include "memtube/results_file.hpp"
 #include "memtube/spectrum_fit.hpp"
 #include "memtube/test_area_tension.hpp"
 #include "memtube/transition_analysis.hpp"
@@ -376,6 +377,63 @@ TEST(TestAreaTension, KnownFreeEnergyChanges) {
   const double naive_energy = (naive_plus - naive_minus / finite_minus) / (4 * epsilon * area);
   EXPECT_GT(std::abs(naive_energy - expected_energy), 5 * g.energy_err);
   EXPECT_NEAR(g.gamma - g.energy, jacobian, 1e-12);
+}
+
+// Replicas of Widom insertions with dH ~ N(m, s^2): exactly -ln <exp(-dH)> = m - s^2 / 2, blocks
+// of 100 insertions.
+std::vector<WidomRecord> gaussian_widom(double m, double s, int replicas, int insertions, unsigned seed) {
+  const WidomSettings settings;
+  std::mt19937_64 engine(seed);
+  std::normal_distribution<double> normal(m, s);
+  std::vector<WidomRecord> out;
+  for (int r = 0; r < replicas; ++r) {
+    WidomRecord record{WidomAccumulator(settings), {}, WidomAccumulator(settings)};
+    for (int i = 0; i < insertions; ++i) {
+      const double dh = normal(engine);
+      record.total.add(settings, dh, 0.0, false);
+      record.current_block.add(settings, dh, 0.0, false);
+      if ((i + 1) % 100 == 0) {
+        record.blocks.push_back(record.current_block);
+        record.current_block = WidomAccumulator(settings);
+      }
+    }
+    out.push_back(record);
+  }
+  return out;
+}
+
+TEST(PooledWidom, PoolingBeatsTheMeanOfReplicasAndFlagsLowEss) {
+  // Broad weights (s = 4): a few insertions carry each replica; the mean of the per-replica
+  // -ln<w> is biased upward (Jensen), the pooled log-sum-exp much less, and both are flagged.
+  const double m = 40, broad = 4.0, exact_broad = m - broad * broad / 2;
+  const auto wide = gaussian_widom(m, broad, 16, 200, 5);
+  std::vector<const WidomRecord*> pointers;
+  double mean_of_replicas = 0;
+  for (const auto& r : wide) {
+    pointers.push_back(&r);
+    mean_of_replicas += summarize_widom(r, WidomKind::overall).mu / wide.size();
+  }
+  const PooledWidom pooled = pool_widom(pointers, WidomKind::overall);
+  EXPECT_EQ(pooled.insertions, 3200);
+  EXPECT_EQ(pooled.replicas, 16);
+  EXPECT_GT(mean_of_replicas - exact_broad, 1.0);  // the naive estimate fails by > 1 kT
+  EXPECT_GT(mean_of_replicas - pooled.mu, 0.2);    // pooling removes part of that bias
+  EXPECT_LT(std::abs(pooled.mu - exact_broad), mean_of_replicas - exact_broad);
+  EXPECT_LT(pooled.effective_sample_size, kMinConvergedWidomEss);
+  EXPECT_FALSE(pooled.converged);
+  // Narrow weights (s = 0.5): converged, and the pooled value within its bootstrap error.
+  const double narrow = 0.5, exact_narrow = m - narrow * narrow / 2;
+  const auto tight = gaussian_widom(m, narrow, 4, 2000, 6);
+  std::vector<const WidomRecord*> tight_pointers;
+  for (const auto& r : tight) tight_pointers.push_back(&r);
+  const PooledWidom good = pool_widom(tight_pointers, WidomKind::overall);
+  EXPECT_TRUE(good.converged);
+  EXPECT_GT(good.effective_sample_size, 1000);
+  EXPECT_GT(good.bootstrap_error, 0);
+  EXPECT_NEAR(good.mu, exact_narrow, 3 * good.bootstrap_error);
+  // The bootstrap error over blocks and the replica spread / sqrt(R) measure the same thing.
+  EXPECT_NEAR(good.bootstrap_error, good.replica_spread / 2, good.replica_spread);
+  EXPECT_DOUBLE_EQ(good.error(), good.replica_spread);
 }
 
 TEST(ReplicaEstimate, OneFiniteReplicaKeepsItsOwnError) {

@@ -34,7 +34,7 @@ struct HarmonicLadder {
 
 TEST(Mbar, EqualsPymbarOnStoredSamples) {
   std::ifstream in(std::string(MEMTUBE_SOURCE_DIR) + "/tests/data/mbar_harmonic.txt");
-  ASSERT_TRUE(in) << "tests/data/mbar_harmonic.txt (tests/data/make_mbar_reference.py writes it)";
+  ASSERT_TRUE(in) << "tests/data/mbar_harmonic.txt (tests/data/make_pymbar_references.py writes it)";
   int states = 0, samples = 0;
   in >> states >> samples;
   std::vector<int> counts(states);

@@ -239,11 +239,12 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
   const std::map<std::string, std::string> headers{
       {"mu_ex.csv",
        "point,kappa,c0,epsilon2,link_length,excess_area,n_p,mu_ex,mu_ex_err,mu_p,mu_p_err,mu_t,mu_t_err,"
-       "excess_area_err,ess_ex,ess_p,ess_t,replicas,projected_area,replicas_p,replicas_t"},
+       "excess_area_err,ess_ex,ess_p,ess_t,replicas,projected_area,replicas_p,replicas_t,mu_ex_boot_err,"
+       "mu_p_boot_err,mu_t_boot_err,converged_ex,converged_p,converged_t"},
       {"transition.csv",
        "kappa,c0,epsilon2,excess_area,n_p_crit,n_p_crit_resolution,n_p_crit_replicas,mu_max,mu_max_err,"
        "dmu_pt_after,dmu_pt_after_sd,dmu_pt_after_points,dmu_pt_at_crit,dmu_pt_at_crit_err,n_p_drop,"
-       "sigma_star,sigma_star_err,link_length,points"},
+       "sigma_star,sigma_star_err,link_length,points,converged"},
       {"micelle.csv", "kappa,c0,epsilon2,excess_area,m,m_err,zeta,zeta_err,n_p_star,n_p_star_err,rms,points"},
       {"spectrum.csv", "point,q,hq2,hq2_err,h_h0q,h0q2,modes,replicas,source"},
       {"tension.csv",
@@ -253,7 +254,8 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
       {"curvature_hist.csv", "point,h_low,h_high,density"},
       {"observables.csv",
        "point,n_p,energy,energy_err,excess_area,excess_area_err,vertex_acceptance,flip_acceptance,"
-       "exchange_acceptance,vertex_step,replicas"},
+       "exchange_acceptance,vertex_step,replicas,energy_g,energy_ess,excess_area_g,excess_area_ess,"
+       "equilibration_detected_step,equilibration_fixed_step"},
       {"curvature_modes.csv", "point,n_p,bimodal,main_mode,second_mode,cut"}};
   EXPECT_EQ(report.files.size(), headers.size());
   for (const auto& [name, header] : headers) {
@@ -274,8 +276,10 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
   ASSERT_EQ(mu.size(), 3u);
   EXPECT_EQ(mu[2][6], "3");
   const RunRecord record = read_results_file(dir.file("r.h5"));
-  const double expected = 0.5 * (summarize_widom(record.widom[2], WidomKind::overall).mu +
-                                 summarize_widom(record.widom[3], WidomKind::overall).mu);
+  // The pooled log-sum-exp over both replicas' insertions.
+  WidomEstimate both = record.widom[2].total.overall;
+  both.merge(record.widom[3].total.overall);
+  const double expected = both.excess_chemical_potential();
   EXPECT_NEAR(std::stod(mu[2][7]), expected, 1e-8 * std::abs(expected));
   // Tubes: two production snapshots (400, 600) per replica.
   const auto tubes = read_csv(dir.file("tables/tubes.csv"));

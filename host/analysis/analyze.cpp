@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "memtube/autocorrelation.hpp"
 #include "memtube/curvature_modes.hpp"
 #include "memtube/replica_estimate.hpp"
 #include "memtube/results_file.hpp"
@@ -83,9 +84,8 @@ struct Point {
   std::vector<int> replicas;
   const ReplicaInfo* info = nullptr;
   Estimate excess_area;
-  Estimate mu[3];
+  PooledWidom mu[3];                  // overall, planar, tubular: pooled over the replicas
   std::vector<double> replica_mu[3];  // per replica, in the order of `replicas`
-  double ess[3] = {0, 0, 0};
   std::vector<SpectrumBin> spectrum, planar_spectrum;
   std::vector<TensionFit> fits, planar_fits;  // fits_against_q_max of the whole and planar spectra
   TestAreaTension test_area;                  // frame tension by the test-area method
@@ -104,6 +104,18 @@ const TensionFit* find_fit(const std::vector<TensionFit>& fits, const std::strin
 const TensionFit* planar_tension(const Point& p, double q_max) {
   if (!p.planar_fits.empty()) return find_fit(p.planar_fits, "exact_planar", q_max);
   return find_fit(p.fits, "exact", q_max);
+}
+
+// n_P^crit (or its absence) rests on mu_ex, mu_p and mu_t of every point up to it: converged only
+// if each of those that is finite has converged.
+bool transition_converged(const std::vector<Point>& points, const std::vector<int>& members,
+                          const Transition& t) {
+  for (int i : members) {
+    if (t.n_p_crit >= 0 && points[i].info->protein_count > t.n_p_crit) continue;
+    for (const PooledWidom& m : points[i].mu)
+      if (std::isfinite(m.mu) && !m.converged) return false;
+  }
+  return true;
 }
 
 // Points that differ only in n_P form one transition curve.
@@ -142,18 +154,12 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       if (p.replicas.size() == 1) single_series = series;
     }
     p.excess_area = over_replicas(areas, block_error(single_series));
+    std::vector<const WidomRecord*> widom;
+    for (int r : p.replicas) widom.push_back(&record.widom[r]);
     for (int k = 0; k < 3; ++k) {
-      std::vector<double> mus, errors;
-      double ess = 0;
-      for (int r : p.replicas) {
-        const WidomSummary s = summarize_widom(record.widom[r], static_cast<WidomKind>(k));
-        mus.push_back(s.mu);
-        errors.push_back(s.block_error);
-        ess += s.effective_sample_size;
-      }
-      p.mu[k] = over_replicas(mus, errors);
-      p.replica_mu[k] = mus;
-      p.ess[k] = ess / p.replicas.size();
+      p.mu[k] = pool_widom(widom, static_cast<WidomKind>(k));
+      for (int r : p.replicas)
+        p.replica_mu[k].push_back(summarize_widom(record.widom[r], static_cast<WidomKind>(k)).mu);
     }
   }
 
@@ -259,17 +265,43 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
 
   // Tables.
   {
-    Csv csv(out / "mu_ex.csv",
-            {"point",  "kappa",     "c0",    "epsilon2", "link_length",    "excess_area", "n_p",
-             "mu_ex",  "mu_ex_err", "mu_p",  "mu_p_err", "mu_t",           "mu_t_err",    "excess_area_err",
-             "ess_ex", "ess_p",     "ess_t", "replicas", "projected_area", "replicas_p",  "replicas_t"});
+    Csv csv(out / "mu_ex.csv", {"point",
+                                "kappa",
+                                "c0",
+                                "epsilon2",
+                                "link_length",
+                                "excess_area",
+                                "n_p",
+                                "mu_ex",
+                                "mu_ex_err",
+                                "mu_p",
+                                "mu_p_err",
+                                "mu_t",
+                                "mu_t_err",
+                                "excess_area_err",
+                                "ess_ex",
+                                "ess_p",
+                                "ess_t",
+                                "replicas",
+                                "projected_area",
+                                "replicas_p",
+                                "replicas_t",
+                                "mu_ex_boot_err",
+                                "mu_p_boot_err",
+                                "mu_t_boot_err",
+                                "converged_ex",
+                                "converged_p",
+                                "converged_t"});
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Point& p = points[i];
       csv << int(i) << p.info->parameters.kappa << p.info->parameters.c0 << p.info->parameters.epsilon2
-          << p.info->parameters.link_length << p.excess_area.mean << p.info->protein_count << p.mu[0].mean
-          << p.mu[0].error << p.mu[1].mean << p.mu[1].error << p.mu[2].mean << p.mu[2].error
-          << p.excess_area.error << p.ess[0] << p.ess[1] << p.ess[2] << int(p.replicas.size())
-          << p.info->box_x * p.info->box_y << p.mu[1].replicas << p.mu[2].replicas;
+          << p.info->parameters.link_length << p.excess_area.mean << p.info->protein_count << p.mu[0].mu
+          << p.mu[0].error() << p.mu[1].mu << p.mu[1].error() << p.mu[2].mu << p.mu[2].error()
+          << p.excess_area.error << p.mu[0].effective_sample_size << p.mu[1].effective_sample_size
+          << p.mu[2].effective_sample_size << int(p.replicas.size()) << p.info->box_x * p.info->box_y
+          << p.mu[1].replicas << p.mu[2].replicas;
+      for (const PooledWidom& m : p.mu) csv << m.bootstrap_error;
+      for (const PooledWidom& m : p.mu) csv << int(m.converged);
     }
     report.files.push_back(csv.path());
   }
@@ -277,7 +309,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     // Production means of the time series per replica, then over replicas.
     Csv csv(out / "observables.csv",
             {"point", "n_p", "energy", "energy_err", "excess_area", "excess_area_err", "vertex_acceptance",
-             "flip_acceptance", "exchange_acceptance", "vertex_step", "replicas"});
+             "flip_acceptance", "exchange_acceptance", "vertex_step", "replicas", "energy_g", "energy_ess",
+             "excess_area_g", "excess_area_ess", "equilibration_detected_step", "equilibration_fixed_step"});
     const std::vector<const std::vector<Real>*> columns{
         &record.series.energy,          &record.series.excess_area,         &record.series.vertex_acceptance,
         &record.series.flip_acceptance, &record.series.exchange_acceptance, &record.series.vertex_step};
@@ -302,30 +335,69 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
         if (c < 2) csv << e.error;
       }
       csv << int(p.replicas.size());
+      // Correlation of the production samples (mean g over replicas, effective samples summed)
+      // and the equilibrated start detected on each replica's whole energy series (the latest).
+      std::int64_t detected = 0;
+      for (int c = 0; c < 2; ++c) {
+        double g_sum = 0, effective = 0;
+        for (int r : p.replicas) {
+          std::vector<double> production, whole;
+          for (std::size_t s = 0; s < record.series.samples(); ++s) {
+            whole.push_back((*columns[c])[s * R + r]);
+            if (record.series.production[s]) production.push_back(whole.back());
+          }
+          const double g = statistical_inefficiency(production);
+          g_sum += g;
+          effective += production.size() / g;
+          if (c == 0 && whole.size() >= 3) {
+            const Equilibration e = detect_equilibration(whole, std::max<std::size_t>(1, whole.size() / 200));
+            detected = std::max(detected, record.series.step[e.start]);
+          }
+        }
+        csv << g_sum / p.replicas.size() << effective;
+      }
+      csv << static_cast<double>(detected) << static_cast<double>(record.equilibration_steps);
     }
     report.files.push_back(csv.path());
   }
   std::map<GroupKey, Transition> transitions;
+  std::map<GroupKey, bool> converged_transition;
   std::map<GroupKey, std::vector<int>> groups;
   for (std::size_t i = 0; i < points.size(); ++i)
     groups[group_of(*points[i].info)].push_back(static_cast<int>(i));
   {
-    Csv transition(
-        out / "transition.csv",
-        {"kappa", "c0", "epsilon2", "excess_area", "n_p_crit", "n_p_crit_resolution", "n_p_crit_replicas",
-         "mu_max", "mu_max_err", "dmu_pt_after", "dmu_pt_after_sd", "dmu_pt_after_points", "dmu_pt_at_crit",
-         "dmu_pt_at_crit_err", "n_p_drop", "sigma_star", "sigma_star_err", "link_length", "points"});
+    Csv transition(out / "transition.csv", {"kappa",
+                                            "c0",
+                                            "epsilon2",
+                                            "excess_area",
+                                            "n_p_crit",
+                                            "n_p_crit_resolution",
+                                            "n_p_crit_replicas",
+                                            "mu_max",
+                                            "mu_max_err",
+                                            "dmu_pt_after",
+                                            "dmu_pt_after_sd",
+                                            "dmu_pt_after_points",
+                                            "dmu_pt_at_crit",
+                                            "dmu_pt_at_crit_err",
+                                            "n_p_drop",
+                                            "sigma_star",
+                                            "sigma_star_err",
+                                            "link_length",
+                                            "points",
+                                            "converged"});
     Csv micelle(out / "micelle.csv", {"kappa", "c0", "epsilon2", "excess_area", "m", "m_err", "zeta",
                                       "zeta_err", "n_p_star", "n_p_star_err", "rms", "points"});
     for (const auto& [key, members] : groups) {
       std::vector<ChemicalPotentialPoint> curve;
       for (int i : members) {
         const Point& p = points[i];
-        curve.push_back({p.info->protein_count, p.mu[0].mean, p.mu[0].error, p.mu[1].mean, p.mu[1].error,
-                         p.mu[2].mean, p.mu[2].error});
+        curve.push_back({p.info->protein_count, p.mu[0].mu, p.mu[0].error(), p.mu[1].mu, p.mu[1].error(),
+                         p.mu[2].mu, p.mu[2].error()});
       }
       const Transition t = find_transition(curve);
       transitions[key] = t;
+      converged_transition[key] = transition_converged(points, members, t);
       // n_P^crit of each replica index alone (the k-th replica of every point).
       std::size_t most = 0;
       for (int i : members) most = std::max(most, points[i].replicas.size());
@@ -362,7 +434,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                  << first.info->parameters.epsilon2 << area << t.n_p_crit << t.n_p_crit_resolution
                  << per_replica_crit << t.mu_max << t.mu_max_err << t.dmu_pt_after << t.dmu_pt_after_sd
                  << t.dmu_pt_after_points << t.dmu_pt_at_crit << t.dmu_pt_at_crit_err << t.n_p_drop
-                 << sigma_star << sigma_star_err << first.info->parameters.link_length << int(members.size());
+                 << sigma_star << sigma_star_err << first.info->parameters.link_length << int(members.size())
+                 << int(converged_transition[key]);
       std::vector<double> n_p, n_1, n_ppt;
       for (int i : members) {
         if (points[i].frames == 0) continue;
@@ -449,7 +522,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     const auto& info = *points[members.front()].info;
     summary << "  kappa " << info.parameters.kappa << ", C0 " << info.parameters.c0 << ", eps2 "
             << info.parameters.epsilon2 << ", l " << info.parameters.link_length << ": n_P^crit "
-            << (t.n_p_crit >= 0 ? std::to_string(t.n_p_crit) : std::string("none in range")) << "\n";
+            << (t.n_p_crit >= 0 ? std::to_string(t.n_p_crit) : std::string("none in range"))
+            << (converged_transition[key] ? "" : " (UNCONVERGED: a Widom ESS below 50)") << "\n";
   }
   report.summary = summary.str();
   return report;

@@ -1,11 +1,14 @@
 #include "memtube/results_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 #include <sstream>
 
 #include "hdf5_io.hpp"
+#include "memtube/autocorrelation.hpp"
 #include "memtube/sampler_settings.hpp"
 
 namespace memtube {
@@ -265,6 +268,44 @@ WidomSummary summarize_widom(const WidomRecord& record, WidomKind kind) {
   return s;
 }
 
+PooledWidom pool_widom(const std::vector<const WidomRecord*>& replicas, WidomKind kind,
+                       int bootstrap_samples) {
+  const int slot = static_cast<int>(kind);
+  PooledWidom p;
+  WidomEstimate pooled;
+  std::vector<double> own;
+  std::vector<const WidomEstimate*> blocks;
+  for (const WidomRecord* r : replicas) {
+    const WidomEstimate& e = estimate_of(r->total, slot);
+    pooled.merge(e);
+    const double mu = e.excess_chemical_potential();
+    if (std::isfinite(mu)) own.push_back(mu);
+    for (const auto& b : r->blocks) blocks.push_back(&estimate_of(b, slot));
+  }
+  p.mu = pooled.excess_chemical_potential();
+  p.effective_sample_size = pooled.effective_sample_size();
+  p.insertions = pooled.insertions;
+  p.replicas = static_cast<int>(own.size());
+  p.replica_spread = own.size() >= 2 ? std_of(own) : std::nan("");
+  p.converged = p.effective_sample_size >= kMinConvergedWidomEss;
+  std::vector<double> resampled;
+  if (blocks.size() >= 2) {
+    std::mt19937_64 engine(20080101);
+    std::uniform_int_distribution<std::size_t> pick(0, blocks.size() - 1);
+    for (int b = 0; b < bootstrap_samples; ++b) {
+      WidomEstimate sample;
+      for (std::size_t i = 0; i < blocks.size(); ++i) sample.merge(*blocks[pick(engine)]);
+      const double mu = sample.excess_chemical_potential();
+      if (std::isfinite(mu)) resampled.push_back(mu);
+    }
+  }
+  // Resamples without any weight (all blocks empty of weight) leave the error undefined.
+  p.bootstrap_error = resampled.size() >= 2 && resampled.size() == static_cast<std::size_t>(bootstrap_samples)
+                          ? std_of(resampled)
+                          : std::nan("");
+  return p;
+}
+
 void write_results_file(const std::string& path, const RunRecord& record) {
   hdf5::write_atomically(path, [&](const Location& file) {
     file.set_attribute("format", record.format);
@@ -481,15 +522,37 @@ std::string describe_results_file(const std::string& path) {
       << r.chain.vertex_count << " vertices\n"
       << "  series: " << r.series.samples() << " samples; Widom: " << r.widom_samples
       << " samples; snapshots: " << r.snapshot_steps.size() << "\n";
-  out << "  point  kappa   c0     eps2   l      n_p   A/A_p          mu_ex (mean +- std over replicas)\n";
+  // Where each replica's energy series looks equilibrated (pymbar's criterion), against the
+  // fixed start of production.
+  std::int64_t detected = 0;
+  double g_max = 1;
+  const std::size_t R = r.replicas.size();
+  for (std::size_t k = 0; k < R && r.series.samples() >= 3; ++k) {
+    std::vector<double> energy, production;
+    for (std::size_t s = 0; s < r.series.samples(); ++s) {
+      energy.push_back(r.series.energy[s * R + k]);
+      if (r.series.production[s]) production.push_back(energy.back());
+    }
+    detected = std::max(
+        detected,
+        r.series.step[detect_equilibration(energy, std::max<std::size_t>(1, energy.size() / 200)).start]);
+    g_max = std::max(g_max, statistical_inefficiency(production));
+  }
+  if (r.series.samples() >= 3)
+    out << "  energy: production starts at step " << r.equilibration_steps << "; equilibrated from step "
+        << detected << " (detected, latest replica"
+        << (detected > r.equilibration_steps ? ": LATER than the production start" : "")
+        << "); statistical inefficiency up to " << g_max << " samples\n";
+  out << "  point  kappa   c0     eps2   l      n_p   A/A_p          mu_ex (pooled over replicas +- their "
+         "std; ESS < 50: unconverged)\n";
   for (int p = 0; p < r.point_count; ++p) {
-    std::vector<double> mus, areas;
+    std::vector<double> areas;
     const ReplicaInfo* first = nullptr;
+    std::vector<const WidomRecord*> widom;
     for (std::size_t k = 0; k < r.replicas.size(); ++k) {
       if (r.replicas[k].point != p) continue;
       if (!first) first = &r.replicas[k];
-      const double mu = summarize_widom(r.widom[k], WidomKind::overall).mu;
-      if (std::isfinite(mu)) mus.push_back(mu);
+      widom.push_back(&r.widom[k]);
       double sum = 0;
       int n = 0;
       for (std::size_t s = 0; s < r.series.samples(); ++s)
@@ -506,12 +569,14 @@ std::string describe_results_file(const std::string& path) {
                   first->parameters.link_length, first->protein_count,
                   areas.empty() ? "-" : std::to_string(mean_of(areas)).substr(0, 6).c_str());
     out << line;
-    if (mus.empty()) {
+    const PooledWidom mu = pool_widom(widom, WidomKind::overall);
+    if (mu.insertions == 0 || !std::isfinite(mu.mu)) {
       out << "-\n";
     } else {
-      out << mean_of(mus);
-      if (mus.size() > 1) out << " +- " << std_of(mus);
-      out << "\n";
+      out << mu.mu;
+      if (std::isfinite(mu.error())) out << " +- " << mu.error();
+      out << "  (ESS " << std::round(mu.effective_sample_size) << (mu.converged ? ")" : ", UNCONVERGED)")
+          << "\n";
     }
   }
   return out.str();

@@ -2,6 +2,7 @@
 // The HDF5 results file of a run (layout in docs/output.md). Written whole and atomically at
 // every checkpoint (temporary file, fsync, rename), so a kill at any moment leaves a readable file
 // with everything up to the last checkpoint. Pure C++.
+#include <cmath>
 #include <string>
 
 #include "memtube/run_record.hpp"
@@ -24,5 +25,25 @@ struct WidomSummary {
 };
 enum class WidomKind { overall = 0, planar = 1, tubular = 2 };
 WidomSummary summarize_widom(const WidomRecord& record, WidomKind kind);
+
+// Below this effective sample size a Widom estimate is unconverged (one or a few insertions carry
+// the average).
+constexpr double kMinConvergedWidomEss = 50;
+
+// Widom estimate of one sweep point from all its replicas: mu from the pooled log-sum-exp over
+// every replica's insertions (the mean of per-replica -ln<w> is biased upward when the ESS is
+// small), with the standard deviation of the per-replica mu (as [S] reports its replicas), a
+// bootstrap error over the completed blocks of all replicas (resampled with replacement, fixed
+// seed), and the pooled effective sample size (sum w)^2 / sum w^2.
+struct PooledWidom {
+  double mu = 0, replica_spread = 0, bootstrap_error = 0, effective_sample_size = 0;
+  std::int64_t insertions = 0;
+  int replicas = 0;        // replicas with a finite mu of their own
+  bool converged = false;  // effective_sample_size >= kMinConvergedWidomEss
+  // The error to quote: the replica spread, or the bootstrap error with a single replica.
+  double error() const { return std::isfinite(replica_spread) ? replica_spread : bootstrap_error; }
+};
+PooledWidom pool_widom(const std::vector<const WidomRecord*>& replicas, WidomKind kind,
+                       int bootstrap_samples = 200);
 
 }  // namespace memtube

@@ -97,6 +97,9 @@ sample_interval = 20
 snapshot_interval = 100
 TOML
 check "short run completes" expect_exit 0 short.log "$memtube" run short.toml
+check "info: pooled mu_ex with its ESS per point" bash -c "[[ \$('$memtube' info short.h5 | grep -c '(ESS ') -eq 2 ]]"
+check "info: detected equilibration next to the fixed one" bash -c "'$memtube' info short.h5 | grep -q 'equilibrated from step'"
+check "info: a 400-step Widom estimate is flagged unconverged" bash -c "'$memtube' info short.h5 | grep -q 'UNCONVERGED'"
 check "analyze: exit 0" expect_exit 0 analyze.log "$memtube" analyze short.h5 --out tables
 for t in mu_ex observables transition micelle spectrum tension tubes curvature_hist curvature_modes; do
   check "analyze wrote $t.csv with rows" bash -c "[[ \$(wc -l < tables/$t.csv) -ge 2 ]]"

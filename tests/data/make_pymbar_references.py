@@ -1,51 +1,78 @@
 #!/usr/bin/python3
-"""Reference free energies from pymbar (Debian python3-pymbar) for tests/test_mbar.cpp.
+"""Reference values from pymbar 3 (Debian python3-pymbar, a test dependency only) for the C++ tests.
 
-Five harmonic states u_k(x) = (k_k / 2) (x - x0_k)^2, one of them unsampled, samples drawn exactly
-from the sampled states (numpy, fixed seed). Writes K N / N_k / pymbar f_k / the K x N reduced
-energies to FILE:  make_mbar_reference.py FILE
-With --check FILE it recomputes pymbar's f_k on the stored energies and exits 1 unless they match
-the stored ones to 1e-9 (ctest mbar.pymbar_reference: the stored reference is pymbar's answer).
-pymbar is a test dependency only."""
+  make_pymbar_references.py DIR          writes DIR/mbar_harmonic.txt and DIR/timeseries_ar1.txt
+  make_pymbar_references.py --check DIR  recomputes pymbar's values from the stored data and exits 1
+                                         unless they equal the stored ones (ctest pymbar.references)
+
+mbar_harmonic.txt (tests/test_mbar.cpp): five harmonic states u_k(x) = (k_k / 2)(x - x0_k)^2, one
+unsampled, samples drawn exactly (numpy, fixed seed); lines: K N / N_k / pymbar f_k / K rows of
+the reduced energies u_kn.
+timeseries_ar1.txt (tests/test_autocorrelation.cpp): an AR(1) series (phi 0.9) with a decaying
+initial offset; lines: N / statisticalInefficiency (fast=False) / detectEquilibration (fast=True,
+nskip=1) as t g Neff / the series."""
+import os
 import sys
 
 import numpy as np
 import pymbar
+from pymbar import timeseries
 
 SPRINGS = np.array([1.0, 1.5, 2.5, 4.0, 6.0])
 CENTRES = np.array([0.0, 0.3, 0.6, 0.9, 1.2])
 COUNTS = np.array([150, 0, 200, 150, 100])
 
 
-def pymbar_free_energies(u_kn, n_k):
+def numbers(values):
+    return " ".join(f"{v:.17g}" for v in values)
+
+
+def mbar_free_energies(u_kn, n_k):
     mbar = pymbar.MBAR(u_kn, n_k, relative_tolerance=1e-14, maximum_iterations=100000)
     return mbar.f_k - mbar.f_k[0]
 
 
-def write(path):
+def timeseries_values(x):
+    t, g, neff = timeseries.detectEquilibration(x, fast=True, nskip=1)
+    return [timeseries.statisticalInefficiency(x, fast=False), t, g, neff]
+
+
+def write(folder):
     rng = np.random.default_rng(2008)
     x = np.concatenate([CENTRES[k] + rng.normal(size=COUNTS[k]) / np.sqrt(SPRINGS[k])
                         for k in range(len(COUNTS))])
     u_kn = 0.5 * SPRINGS[:, None] * (x[None, :] - CENTRES[:, None]) ** 2
-    f_k = pymbar_free_energies(u_kn, COUNTS)
-    with open(path, "w") as out:
+    with open(os.path.join(folder, "mbar_harmonic.txt"), "w") as out:
         out.write(f"{u_kn.shape[0]} {u_kn.shape[1]}\n")
         out.write(" ".join(str(n) for n in COUNTS) + "\n")
-        out.write(" ".join(f"{v:.17g}" for v in f_k) + "\n")
+        out.write(numbers(mbar_free_energies(u_kn, COUNTS)) + "\n")
         for row in u_kn:
-            out.write(" ".join(f"{v:.17g}" for v in row) + "\n")
+            out.write(numbers(row) + "\n")
+    series = np.zeros(2000)
+    noise = rng.normal(size=series.size)
+    for i in range(1, series.size):
+        series[i] = 0.9 * series[i - 1] + noise[i]
+    series += 8.0 * np.exp(-np.arange(series.size) / 150.0)
+    with open(os.path.join(folder, "timeseries_ar1.txt"), "w") as out:
+        out.write(f"{series.size}\n")
+        out.write(numbers(timeseries_values(series)) + "\n")
+        out.write(numbers(series) + "\n")
 
 
-def check(path):
-    with open(path) as f:
+def check(folder):
+    with open(os.path.join(folder, "mbar_harmonic.txt")) as f:
         lines = f.read().split("\n")
     n_k = np.array([int(v) for v in lines[1].split()])
     stored = np.array([float(v) for v in lines[2].split()])
     u_kn = np.array([[float(v) for v in line.split()] for line in lines[3:3 + len(n_k)]])
-    f_k = pymbar_free_energies(u_kn, n_k)
-    worst = np.max(np.abs(f_k - stored))
-    print(f"pymbar f_k {f_k}\nstored    {stored}\nlargest difference {worst:.3g}")
-    return 0 if worst < 1e-9 else 1
+    mbar_worst = np.max(np.abs(mbar_free_energies(u_kn, n_k) - stored))
+    with open(os.path.join(folder, "timeseries_ar1.txt")) as f:
+        lines = f.read().split("\n")
+    stored = np.array([float(v) for v in lines[1].split()])
+    series = np.array([float(v) for v in lines[2].split()])
+    series_worst = np.max(np.abs(np.array(timeseries_values(series)) - stored) / np.maximum(1, np.abs(stored)))
+    print(f"largest differences: MBAR f_k {mbar_worst:.3g}, timeseries {series_worst:.3g}")
+    return 0 if mbar_worst < 1e-9 and series_worst < 1e-9 else 1
 
 
 if __name__ == "__main__":
