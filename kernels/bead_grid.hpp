@@ -2,7 +2,7 @@
 // Bead self-avoidance (every vertex pair |r_u - r_v|^2 > a0^2): buckets at least kBucketWidthFactor a0
 // wide in x and y (periodic, as the box) and a0 tall in z, z hashed modulo a fixed count so no z
 // range is needed. A bead within a0 of a point lies in the 3 x 3 x 3 buckets around it, and so
-// does one within a0 after the xy coordinates shrink by up to 1 % (the test-area method).
+// does one within a0 after the xy coordinates shrink by up to 0.99 % (the test-area method caps it at 0.5 %).
 #include "memtube/sampler.hpp"
 #include "periodic_box.hpp"
 

@@ -156,6 +156,33 @@ TEST(SpectrumFit, TheExactRelationRecoversKappaAndSigmaWithFields) {
   }
 }
 
+// Exact averages of the conditional Gaussian model (no noise): S_00 of 14 fields, X = c S_00,
+// S = c^2 S_00 + 1 / (A_p P). The exact relation must return (kappa, sigma) to round-off with
+// narrow and wide bins alike: it is nonlinear in q, so a fit on bin averages at the bin's mean q
+// misses (kappa 18.4 at width 0.05), and the minimiser must go to the bottom of a narrow valley.
+TEST(SpectrumFit, TheExactRelationIsExactOnModelAveragesForAnyBinWidth) {
+  LatticeSpec spec;
+  const Mesh mesh = build_hexagonal_lattice(spec);
+  const double area = mesh.box.length[0] * mesh.box.length[1], kappa = 20.0;
+  for (double sigma : {0.3, 1.0}) {
+    SpectrumAccumulator s(mesh.box, 1.0);
+    s.frames = 1;
+    for (std::size_t i = 0; i < s.q.size(); ++i) {
+      const double q2 = s.q[i].q * s.q[i].q, c = kappa / (kappa * q2 + sigma);
+      const double amplitude = 0.8 * 2 * kPi * 6.3 * std::exp(-0.5 * q2 * 6.3) / area;
+      s.h0h0[i] = 14 * amplitude * amplitude;
+      s.h_h0[i] = c * s.h0h0[i];
+      s.hh[i] = c * c * s.h0h0[i] + 1.0 / (area * (kappa * q2 * q2 + sigma * q2));
+    }
+    for (double width : {0.02, 0.05}) {
+      const TensionFit fit = fit_exact(bin_spectrum({s}, width, 1.0), area, 1.0);
+      ASSERT_TRUE(fit.ok) << fit.flag;
+      EXPECT_NEAR(fit.kappa, kappa, 1e-6 * kappa) << "sigma " << sigma << ", width " << width;
+      EXPECT_NEAR(fit.sigma, sigma, 1e-6) << "sigma " << sigma << ", width " << width;
+    }
+  }
+}
+
 TEST(SpectrumFit, FitsWithoutMeaningAreFlagged) {
   LatticeSpec spec;
   const Mesh mesh = build_hexagonal_lattice(spec);
@@ -206,9 +233,9 @@ TEST(GridSpectrum, InterpolatedHeightsRecoverASingleMode) {
 }
 
 // Frames of a Gaussian membrane (kappa, sigma; modes up to q = 1.5) on the 30 x 30 lattice with
-// three tubules at random places: height 6 over a cap of radius 1.5 (H = 1 there, the H >= 0.5
-// cluster) and a neck z = 6 exp(-(d - 1.5)^2 / (2 * 1.5^2)) around it (H = 0: outside the
-// cluster). Each frame goes to `whole` unmasked, to `cores` with the H clusters removed and to
+// three tubules at random places: height kTubeHeight over a cap of radius kCap (H = 1 there, the
+// H >= 0.5 cluster) and a neck z = kTubeHeight exp(-(d - kCap)^2 / (2 kNeck^2)) around it (H = 0:
+// outside the cluster). Each frame goes to `whole` unmasked, to `cores` with the H clusters removed and to
 // `necks` with tubule_mask.
 constexpr double kCap = 1.3, kNeck = 1.0, kTubeHeight = 5.0;
 void tubule_frames(double kappa, double sigma, int frames, unsigned seed, SpectrumAccumulator& whole,

@@ -111,14 +111,21 @@ std::vector<SpectrumBin> bin_spectrum(const std::vector<SpectrumAccumulator>& re
     bin.modes = static_cast<int>(modes.size());
     for (std::size_t i : modes) bin.q += q[i].q / modes.size();
     std::vector<double> hh, h_h0, h0h0, per_mode;
+    bin.mode_hh.assign(modes.size(), 0.0);
+    bin.mode_h_h0 = bin.mode_h0h0 = bin.mode_hh;
+    for (std::size_t i : modes) bin.mode_q.push_back(q[i].q);
     for (const auto& r : replicas) {
       if (r.frames == 0) continue;
       double a = 0, b = 0, c = 0;
-      for (std::size_t i : modes) {
+      for (std::size_t m = 0; m < modes.size(); ++m) {
+        const std::size_t i = modes[m];
         a += r.hh[i] / r.frames;
         b += r.h_h0[i] / r.frames;
         c += r.h0h0[i] / r.frames;
         per_mode.push_back(r.hh[i] / r.frames);
+        bin.mode_hh[m] += r.hh[i] / r.frames;
+        bin.mode_h_h0[m] += r.h_h0[i] / r.frames;
+        bin.mode_h0h0[m] += r.h0h0[i] / r.frames;
       }
       hh.push_back(a / modes.size());
       h_h0.push_back(b / modes.size());
@@ -126,6 +133,11 @@ std::vector<SpectrumBin> bin_spectrum(const std::vector<SpectrumAccumulator>& re
     }
     if (hh.empty()) continue;
     bin.replicas = static_cast<int>(hh.size());
+    for (std::size_t m = 0; m < modes.size(); ++m) {
+      bin.mode_hh[m] /= bin.replicas;
+      bin.mode_h_h0[m] /= bin.replicas;
+      bin.mode_h0h0[m] /= bin.replicas;
+    }
     bin.hh = mean_of(hh);
     bin.h_h0 = mean_of(h_h0);
     bin.h0h0 = mean_of(h0h0);
@@ -198,27 +210,41 @@ struct ExactRelation {
   // P <= 0 (a negative tension beyond the smallest mode) has no Gaussian spectrum.
   static constexpr double kWall = 1e6;
 
+  // Calls visit(q, S, X, S0, weight) for each mode of bin b (the bin itself without modes).
+  template <class Visit>
+  static void for_each_mode(const SpectrumBin& b, Visit&& visit) {
+    if (b.mode_q.empty()) return visit(b.q, b.hh, b.h_h0, b.h0h0, 1.0);
+    for (std::size_t m = 0; m < b.mode_q.size(); ++m)
+      visit(b.mode_q[m], b.mode_hh[m], b.mode_h_h0[m], b.mode_h0h0[m], 1.0 / b.mode_q.size());
+  }
+
   int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
+    const double k = x(0), s = x(1);
     for (std::size_t i = 0; i < bins.size(); ++i) {
-      const SpectrumBin& b = *bins[i];
-      const double q2 = b.q * b.q, p = x(0) * q2 * q2 + x(1) * q2;
-      f(i) = p > 0 ? (area * (p * b.hh - 2 * x(0) * q2 * b.h_h0 + x(0) * x(0) * q2 * q2 * b.h0h0 / p) - 1) /
-                         relative[i]
-                   : kWall;
+      double mean = 0;
+      bool wall = false;
+      for_each_mode(*bins[i], [&](double q, double hh, double h_h0, double h0h0, double weight) {
+        const double q2 = q * q, p = k * q2 * q2 + s * q2;
+        if (!(p > 0)) wall = true;
+        mean += weight * (p * hh - 2 * k * q2 * h_h0 + k * k * q2 * q2 * h0h0 / p);
+      });
+      f(i) = wall ? kWall : (area * mean - 1) / relative[i];
     }
     return 0;
   }
   int df(const Eigen::VectorXd& x, Eigen::MatrixXd& j) const {
+    const double k = x(0), s = x(1);
     for (std::size_t i = 0; i < bins.size(); ++i) {
-      const SpectrumBin& b = *bins[i];
-      const double q2 = b.q * b.q, q4 = q2 * q2, p = x(0) * q4 + x(1) * q2;
-      if (!(p > 0)) {
-        j(i, 0) = j(i, 1) = 0;
-        continue;
-      }
-      const double k = x(0), tail = k * k * q4 * b.h0h0 / (p * p);
-      j(i, 0) = area * (q4 * b.hh - 2 * q2 * b.h_h0 + 2 * k * q4 * b.h0h0 / p - tail * q4) / relative[i];
-      j(i, 1) = area * (q2 * b.hh - tail * q2) / relative[i];
+      double dk = 0, ds = 0;
+      for_each_mode(*bins[i], [&](double q, double hh, double h_h0, double h0h0, double weight) {
+        const double q2 = q * q, q4 = q2 * q2, p = k * q4 + s * q2;
+        if (!(p > 0)) return;
+        const double tail = k * k * q4 * h0h0 / (p * p);
+        dk += weight * (q4 * hh - 2 * q2 * h_h0 + 2 * k * q4 * h0h0 / p - tail * q4);
+        ds += weight * (q2 * hh - tail * q2);
+      });
+      j(i, 0) = area * dk / relative[i];
+      j(i, 1) = area * ds / relative[i];
     }
     return 0;
   }
@@ -236,8 +262,12 @@ TensionFit fit_exact(const std::vector<SpectrumBin>& bins, double projected_area
   relation.area = projected_area;
   fit.bins = relation.values();
   if (fit.bins < 3) return flagged(fit);
-  // Starts: the linear fits and a stiff tensionless membrane; the lowest converged chi^2 wins.
-  std::vector<Eigen::Vector2d> starts{{20.0, 0.0}};
+  // Starts: the linear fits and a grid over (kappa, sigma); the lowest converged chi^2 wins. The
+  // chi^2 surface has more than one minimum with fields (tests/test_analysis.cpp: from (20, 0)
+  // alone the minimiser can settle 0.6 % off in kappa and 2 % in sigma on exact model data).
+  std::vector<Eigen::Vector2d> starts;
+  for (double kappa : {2.0, 5.0, 10.0, 20.0, 40.0, 80.0})
+    for (double sigma : {-0.1, 0.0, 0.1, 0.3, 1.0, 3.0}) starts.push_back({kappa, sigma});
   for (const TensionFit& f :
        {fit_paper(bins, projected_area, q_max), fit_simple(bins, projected_area, q_max)})
     if (std::isfinite(f.kappa) && f.kappa > 0 && std::isfinite(f.sigma)) starts.push_back({f.kappa, f.sigma});
@@ -246,10 +276,32 @@ TensionFit fit_exact(const std::vector<SpectrumBin>& bins, double projected_area
   for (const auto& start : starts) {
     Eigen::VectorXd x = start;
     Eigen::LevenbergMarquardt<ExactRelation> solver(relation);
+    // The valley is narrow and curved: Eigen's default tolerances (1.5e-8) stop short of it.
+    solver.parameters.ftol = solver.parameters.xtol = 1e-15;
+    solver.parameters.maxfev = 5000;
     const auto status = solver.minimize(x);
     if (status == Eigen::LevenbergMarquardtSpace::ImproperInputParameters) continue;
     Eigen::VectorXd f(fit.bins);
     relation(x, f);
+    // Gauss-Newton steps with backtracking finish the minimisation.
+    Eigen::MatrixXd jacobian(fit.bins, 2);
+    for (int polish = 0; polish < 50; ++polish) {
+      relation.df(x, jacobian);
+      const Eigen::Vector2d step = (jacobian.transpose() * jacobian).ldlt().solve(jacobian.transpose() * f);
+      if (!step.allFinite()) break;
+      bool improved = false;
+      for (double scale = 1; scale > 1e-6; scale *= 0.5) {
+        Eigen::VectorXd trial = x - scale * step, trial_f(fit.bins);
+        relation(trial, trial_f);
+        if (trial_f.squaredNorm() < f.squaredNorm()) {
+          x = trial;
+          f = trial_f;
+          improved = true;
+          break;
+        }
+      }
+      if (!improved) break;
+    }
     const double chi2 = f.squaredNorm();
     if (std::isfinite(chi2) && chi2 < best && f.maxCoeff() < ExactRelation::kWall) {
       best = chi2;

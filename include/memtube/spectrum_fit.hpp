@@ -21,6 +21,10 @@ struct SpectrumBin {
   double hh = 0, hh_err = 0;  // <|h_q|^2>: mean over replicas of the bin average, its standard error
   double h_h0 = 0, h0h0 = 0;  // <Re h_q h0_q*>, <|h0_q|^2>
   int modes = 0, replicas = 0;
+  // Per mode of the bin (means over replicas): the exact relation is nonlinear in q, so it is
+  // evaluated mode by mode and then averaged (a bin's S_hh - 2 c X + c^2 S_00 is a small
+  // difference of large terms, and c varies within a bin).
+  std::vector<double> mode_q, mode_hh, mode_h_h0, mode_h0h0;
 };
 
 // Replicas of one point share the box and so the mode set. Bins [k w, (k+1) w) up to q_max; the
