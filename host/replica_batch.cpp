@@ -46,6 +46,8 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   b.degree = typename B::template View<int**>(alloc("degree"), R, N);
   b.protein_vertex = typename B::template View<int**>(alloc("protein_vertex"), R, std::max(max_proteins, 1));
   b.protein_count = typename B::template View<int*>(alloc("protein_count"), R);
+  b.protein_strength =
+      typename B::template View<Real**>(alloc("protein_strength"), R, std::max(max_proteins, 1));
   b.vertex_protein = typename B::template View<int**>(alloc("vertex_protein"), R, N);
   b.replica_id = typename B::template View<std::uint32_t*>(alloc("replica_id"), R);
   b.kappa = typename B::template View<Real*>(alloc("kappa"), R);
@@ -71,6 +73,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   auto degree = host_mirror(b.degree);
   auto protein_vertex = host_mirror(b.protein_vertex);
   auto protein_count = host_mirror(b.protein_count);
+  auto protein_strength = host_mirror(b.protein_strength);
   auto vertex_protein = host_mirror(b.vertex_protein);
   auto replica_id = host_mirror(b.replica_id);
   auto kappa = host_mirror(b.kappa);
@@ -99,7 +102,21 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
       vertex_protein(r, v) = -1;
     }
     protein_count(r) = static_cast<int>(setup.protein_vertices.size());
-    for (int p = 0; p < static_cast<int>(protein_vertex.extent(1)); ++p) protein_vertex(r, p) = -1;
+    for (int p = 0; p < static_cast<int>(protein_vertex.extent(1)); ++p) {
+      protein_vertex(r, p) = -1;
+      protein_strength(r, p) = 1;
+    }
+    if (!setup.protein_strengths.empty() && setup.protein_strengths.size() != setup.protein_vertices.size())
+      throw std::invalid_argument("replica " + std::to_string(r) + ": " +
+                                  std::to_string(setup.protein_strengths.size()) + " field strengths for " +
+                                  std::to_string(setup.protein_vertices.size()) + " fields");
+    for (std::size_t p = 0; p < setup.protein_strengths.size(); ++p) {
+      const Real s = setup.protein_strengths[p];
+      if (!(s >= 0 && s <= 1))
+        throw std::invalid_argument("replica " + std::to_string(r) + ": field " + std::to_string(p) +
+                                    " has strength " + std::to_string(s) + " outside [0, 1]");
+      protein_strength(r, p) = s;
+    }
     for (int p = 0; p < protein_count(r); ++p) {
       const int v = setup.protein_vertices[p];
       if (v < 0 || v >= N) {
@@ -136,6 +153,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   Kokkos::deep_copy(exec, b.degree, degree);
   Kokkos::deep_copy(exec, b.protein_vertex, protein_vertex);
   Kokkos::deep_copy(exec, b.protein_count, protein_count);
+  Kokkos::deep_copy(exec, b.protein_strength, protein_strength);
   Kokkos::deep_copy(exec, b.vertex_protein, vertex_protein);
   Kokkos::deep_copy(exec, b.replica_id, replica_id);
   Kokkos::deep_copy(exec, b.kappa, kappa);

@@ -295,10 +295,10 @@ std::size_t Sampler<ExecutionSpace>::memory_bytes() const {
     ((total += views.span() * sizeof(typename std::decay_t<decltype(views)>::value_type)), ...);
   };
   const auto& b = batch_;
-  add(b.positions, b.neighbors, b.degree, b.protein_vertex, b.protein_count, b.vertex_protein, b.replica_id,
-      b.kappa, b.sigma_bare, b.c0, b.epsilon2, b.field_cutoff, b.link_length, b.box_length, b.box_periodic,
-      b.vertex_area, b.vertex_normal, b.principal_curvatures, b.mean_curvature, b.spontaneous_curvature,
-      b.field_contributions, b.vertex_energy, b.total_energy);
+  add(b.positions, b.neighbors, b.degree, b.protein_vertex, b.protein_count, b.vertex_protein,
+      b.protein_strength, b.replica_id, b.kappa, b.sigma_bare, b.c0, b.epsilon2, b.field_cutoff,
+      b.link_length, b.box_length, b.box_periodic, b.vertex_area, b.vertex_normal, b.principal_curvatures,
+      b.mean_curvature, b.spontaneous_curvature, b.field_contributions, b.vertex_energy, b.total_energy);
   const auto& s = state_;
   add(s.vertex_step, s.cells_per_axis, s.grid_shift, s.colour_order, s.vertex_cell, s.cell_offsets,
       s.cell_members, s.buckets_per_axis, s.bucket_size, s.bucket_members, s.vertex_bucket, s.grid_error,

@@ -26,7 +26,8 @@ struct GeometrySweep {
     const FieldShape shape{batch.c0(replica), batch.epsilon2(replica), cutoff * cutoff};
     const Real h0 = store_field_contributions(
         batch.field_contributions, replica, vertex, centre, shape, box, batch.protein_count(replica),
-        [&](int p) { return vertex_position(batch, replica, batch.protein_vertex(replica, p)); });
+        [&](int p) { return vertex_position(batch, replica, batch.protein_vertex(replica, p)); },
+        [&](int p) { return batch.protein_strength(replica, p); });
     const BendingParameters bending{batch.kappa(replica), batch.sigma_bare(replica)};
 
     batch.vertex_area(replica, vertex) = g.area;

@@ -52,9 +52,11 @@ template <class Batch>
 KOKKOS_INLINE_FUNCTION Real trial_field_at(const Batch& batch, const PeriodicBox& box, int replica,
                                            const Vec3& r, int moved, const Vec3& moved_position) {
   return spontaneous_curvature_at(
-      r, field_shape_of(batch, replica), box, batch.protein_count(replica), [&](int p) {
+      r, field_shape_of(batch, replica), box, batch.protein_count(replica),
+      [&](int p) {
         return trial_position(batch, replica, batch.protein_vertex(replica, p), moved, moved_position);
-      });
+      },
+      [&](int p) { return batch.protein_strength(replica, p); });
 }
 
 // Stores a vertex's geometry, field and energy in the batch caches.

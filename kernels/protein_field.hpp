@@ -20,29 +20,33 @@ KOKKOS_INLINE_FUNCTION Real field_contribution(const FieldShape& shape, Real dis
   return shape.c0 * Kokkos::exp(distance_squared * shape.minus_half_inverse);
 }
 
-// H0 at point r from the fields hosted at `host_positions(protein)`, summed in protein order.
-template <class HostPositionOf>
+// H0 at point r from the fields hosted at `host_positions(protein)`, each of amplitude
+// strength(protein) C0, summed in protein order.
+template <class HostPositionOf, class StrengthOf>
 KOKKOS_INLINE_FUNCTION Real spontaneous_curvature_at(const Vec3& r, const FieldShape& shape,
                                                      const PeriodicBox& box, int protein_count,
-                                                     const HostPositionOf& host_position) {
+                                                     const HostPositionOf& host_position,
+                                                     const StrengthOf& strength) {
   Real h0 = 0;
   for (int p = 0; p < protein_count; ++p) {
     const Vec3 d = box.minimum_image(r - host_position(p));
-    h0 += field_contribution(shape, norm_squared(d));
+    h0 += strength(p) * field_contribution(shape, norm_squared(d));
   }
   return h0;
 }
 
 // Recomputes the contribution of every field at `vertex` (position r) into
 // contributions(replica, p, vertex) and returns their sum H0 in protein order.
-template <class Contributions, class HostPositionOf>
+template <class Contributions, class HostPositionOf, class StrengthOf>
 KOKKOS_INLINE_FUNCTION Real store_field_contributions(const Contributions& contributions, int replica,
                                                       int vertex, const Vec3& r, const FieldShape& shape,
                                                       const PeriodicBox& box, int protein_count,
-                                                      const HostPositionOf& host_position) {
+                                                      const HostPositionOf& host_position,
+                                                      const StrengthOf& strength) {
   Real h0 = 0;
   for (int p = 0; p < protein_count; ++p) {
-    const Real g = field_contribution(shape, norm_squared(box.minimum_image(r - host_position(p))));
+    const Real g =
+        strength(p) * field_contribution(shape, norm_squared(box.minimum_image(r - host_position(p))));
     contributions(replica, p, vertex) = g;
     h0 += g;
   }

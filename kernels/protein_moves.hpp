@@ -40,8 +40,9 @@ template <class Batch>
 KOKKOS_INLINE_FUNCTION Real field_change_at(const Batch& batch, const FieldShape& shape,
                                             const PeriodicBox& box, int replica, int protein, int w,
                                             const Vec3& to_position, Real& moved) {
-  moved = field_contribution(
-      shape, norm_squared(box.minimum_image(vertex_position(batch, replica, w) - to_position)));
+  moved = batch.protein_strength(replica, protein) *
+          field_contribution(
+              shape, norm_squared(box.minimum_image(vertex_position(batch, replica, w) - to_position)));
   return moved - batch.field_contributions(replica, protein, w);
 }
 
@@ -67,10 +68,11 @@ KOKKOS_INLINE_FUNCTION FieldMoveChange field_move_energy_change(
   const auto new_energies = Kokkos::subview(scratch.energy, replica, Kokkos::ALL);
   const auto visited = Kokkos::subview(scratch.visited, replica, Kokkos::ALL);
   FieldMoveChange result{0, 0};
+  const Real strength = batch.protein_strength(replica, protein);
   const Vec3 from_position = vertex_position(batch, replica, batch.protein_vertex(replica, protein));
   columns.for_each_near(from_position, to_position, radius, [&](int w) {
     const Vec3 d = box.minimum_image(Vec3{positions(w, 0), positions(w, 1), positions(w, 2)} - to_position);
-    const Real moved = field_contribution(shape, norm_squared(d));
+    const Real moved = strength * field_contribution(shape, norm_squared(d));
     const Real change = moved - contributions(w);
     if (change == 0) return;
     const Real h0 = fields(w) + change;
@@ -139,7 +141,8 @@ KOKKOS_INLINE_FUNCTION void refresh_contributions_at(const Batch& batch, const P
   store_field_contributions(
       batch.field_contributions, replica, vertex, vertex_position(batch, replica, vertex),
       field_shape_of(batch, replica), box, batch.protein_count(replica),
-      [&](int p) { return vertex_position(batch, replica, batch.protein_vertex(replica, p)); });
+      [&](int p) { return vertex_position(batch, replica, batch.protein_vertex(replica, p)); },
+      [&](int p) { return batch.protein_strength(replica, p); });
 }
 
 // Free-vertex moves: H0 at the trial position with the contribution of each of the first
@@ -156,7 +159,8 @@ KOKKOS_INLINE_FUNCTION Real trial_field_keeping_contributions(const Batch& batch
   Real h0 = 0;
   for (int p = 0; p < proteins; ++p) {
     const Vec3 host = vertex_position(batch, replica, batch.protein_vertex(replica, p));
-    const Real g = field_contribution(shape, norm_squared(box.minimum_image(position - host)));
+    const Real g = batch.protein_strength(replica, p) *
+                   field_contribution(shape, norm_squared(box.minimum_image(position - host)));
     if (p < kLocalFields) contributions[p] = g;
     h0 += g;
   }

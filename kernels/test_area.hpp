@@ -49,10 +49,12 @@ struct TestAreaEnergies {
         return false;
       const VertexGeometry g = shape_operator_geometry(ring_vectors, degree);
       if (g.min_face_dot < limits.fold_limit) return false;
-      const Real h0 =
-          spontaneous_curvature_at(scaled_in_plane(centre, scale), shape, scaled_box, proteins, [&](int p) {
+      const Real h0 = spontaneous_curvature_at(
+          scaled_in_plane(centre, scale), shape, scaled_box, proteins,
+          [&](int p) {
             return scaled_in_plane(vertex_position(batch, r, batch.protein_vertex(r, p)), scale);
-          });
+          },
+          [&](int p) { return batch.protein_strength(r, p); });
       energy += vertex_energy(bending, g.curvature_sum(), h0, g.area);
     }
     return true;

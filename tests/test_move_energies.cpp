@@ -21,11 +21,14 @@ struct Expected {
 
 // `field_cutoff` > 0 also exercises the column queries of the field moves (cutoff 3 gives 15 x 13
 // columns on the 12 x 12 membrane, so most vertices lie outside a field's reach).
+// `strengths` (empty: all 1) give the fields fractional couplings, as the test field of a staged
+// insertion window has.
 template <class TypeParam>
-void check_local_differences(Real field_cutoff) {
+void check_local_differences(Real field_cutoff, const std::vector<Real>& strengths = {}) {
   const TypeParam exec;
   ReplicaSetup start = membrane(12, 12, 1.3, 8, 3, 0.1);
   start.parameters.sigma_bare = 0.05;
+  start.protein_strengths = strengths;
   start.parameters.field_cutoff = field_cutoff;
   SamplerSettings settings;
   settings.seed = 11;
@@ -35,9 +38,9 @@ void check_local_differences(Real field_cutoff) {
 
   ReplicaSetup current{download_mesh(exec, sampler.batch(), 0), start.parameters,
                        download_proteins(exec, sampler.batch(), 0)};
+  current.protein_strengths = strengths;
   const Real energy_before =
-      testing_support::geometry_of<TypeParam>(current.mesh, current.parameters, current.protein_vertices)
-          .total_energy[0];
+      testing_support::geometry_of<TypeParam>(std::vector<ReplicaSetup>{current}).total_energy[0];
   std::vector<int> host_of(current.mesh.vertex_count(), -1);
   for (std::size_t p = 0; p < current.protein_vertices.size(); ++p) host_of[current.protein_vertices[p]] = p;
 
@@ -116,6 +119,12 @@ TYPED_TEST(MoveEnergies, LocalDifferencesMatchFullRecomputation) { check_local_d
 
 TYPED_TEST(MoveEnergies, LocalDifferencesMatchFullRecomputationWithCutoff) {
   check_local_differences<TypeParam>(3.0);
+}
+
+TYPED_TEST(MoveEnergies, LocalDifferencesMatchFullRecomputationWithFieldStrengths) {
+  const std::vector<Real> strengths{1.0, 0.37, 1.0, 0.0, 0.8, 1.0, 1.0, 0.05};
+  check_local_differences<TypeParam>(0.0, strengths);
+  check_local_differences<TypeParam>(3.0, strengths);
 }
 
 TYPED_TEST(MoveEnergies, HardConstraintsReject) {

@@ -22,12 +22,13 @@ struct ReplicaBatch {
   int max_proteins = 0;
 
   // Configuration.
-  View<Real** [3]> positions;  // (R, N, 3)
-  View<int***> neighbors;      // (R, N, kMaxDegree) ccw 1-rings, unused slots -1
-  View<int**> degree;          // (R, N)
-  View<int**> protein_vertex;  // (R, max_proteins) host vertex of each field
-  View<int*> protein_count;    // (R)
-  View<int**> vertex_protein;  // (R, N) field hosted by the vertex, -1 if none
+  View<Real** [3]> positions;     // (R, N, 3)
+  View<int***> neighbors;         // (R, N, kMaxDegree) ccw 1-rings, unused slots -1
+  View<int**> degree;             // (R, N)
+  View<int**> protein_vertex;     // (R, max_proteins) host vertex of each field
+  View<int*> protein_count;       // (R)
+  View<int**> vertex_protein;     // (R, N) field hosted by the vertex, -1 if none
+  View<Real**> protein_strength;  // (R, max_proteins) coupling of each field (amplitude strength * C0)
 
   View<std::uint32_t*> replica_id;  // (R) keys the random numbers of each replica
 

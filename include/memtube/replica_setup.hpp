@@ -23,6 +23,9 @@ struct ReplicaSetup {
   // Identity of the replica in its run (keys its random numbers): a replica gives the same
   // trajectory alone or inside any batch. -1: its index in the batch.
   long long replica_id = -1;
+  // Coupling of each field (its amplitude is strength * C0); empty: all 1. A staged-insertion
+  // window carries its test field as a field of strength lambda in [0, 1].
+  std::vector<Real> protein_strengths;
 };
 
 }  // namespace memtube
