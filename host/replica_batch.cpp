@@ -48,6 +48,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   b.protein_count = typename B::template View<int*>(alloc("protein_count"), R);
   b.protein_strength =
       typename B::template View<Real**>(alloc("protein_strength"), R, std::max(max_proteins, 1));
+  b.test_field = typename B::template View<int*>(alloc("test_field"), R);
   b.vertex_protein = typename B::template View<int**>(alloc("vertex_protein"), R, N);
   b.replica_id = typename B::template View<std::uint32_t*>(alloc("replica_id"), R);
   b.kappa = typename B::template View<Real*>(alloc("kappa"), R);
@@ -74,6 +75,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   auto protein_vertex = host_mirror(b.protein_vertex);
   auto protein_count = host_mirror(b.protein_count);
   auto protein_strength = host_mirror(b.protein_strength);
+  auto test_field = host_mirror(b.test_field);
   auto vertex_protein = host_mirror(b.vertex_protein);
   auto replica_id = host_mirror(b.replica_id);
   auto kappa = host_mirror(b.kappa);
@@ -117,6 +119,11 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
                                     " has strength " + std::to_string(s) + " outside [0, 1]");
       protein_strength(r, p) = s;
     }
+    if (setup.test_field < -1 || setup.test_field >= static_cast<int>(setup.protein_vertices.size()))
+      throw std::invalid_argument("replica " + std::to_string(r) + ": test field " +
+                                  std::to_string(setup.test_field) + " is not one of its " +
+                                  std::to_string(setup.protein_vertices.size()) + " fields");
+    test_field(r) = setup.test_field;
     for (int p = 0; p < protein_count(r); ++p) {
       const int v = setup.protein_vertices[p];
       if (v < 0 || v >= N) {
@@ -154,6 +161,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   Kokkos::deep_copy(exec, b.protein_vertex, protein_vertex);
   Kokkos::deep_copy(exec, b.protein_count, protein_count);
   Kokkos::deep_copy(exec, b.protein_strength, protein_strength);
+  Kokkos::deep_copy(exec, b.test_field, test_field);
   Kokkos::deep_copy(exec, b.vertex_protein, vertex_protein);
   Kokkos::deep_copy(exec, b.replica_id, replica_id);
   Kokkos::deep_copy(exec, b.kappa, kappa);

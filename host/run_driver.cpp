@@ -44,10 +44,10 @@ std::uint64_t split_mix(std::uint64_t& state) {
 }
 
 const std::vector<std::string>& move_counter_names() {
-  static const std::vector<std::string> names{"vertex_attempts",   "vertex_accepts",     "flip_attempts",
-                                              "flip_accepts",      "host_move_attempts", "host_move_accepts",
-                                              "exchange_attempts", "exchange_accepts",   "bucket_overflows",
-                                              "vertex_cell_exits", "flip_cell_exits"};
+  static const std::vector<std::string> names{
+      "vertex_attempts",   "vertex_accepts",    "flip_attempts",    "flip_accepts",     "host_move_attempts",
+      "host_move_accepts", "exchange_attempts", "exchange_accepts", "bucket_overflows", "vertex_cell_exits",
+      "flip_cell_exits",   "teleport_attempts", "teleport_accepts"};
   return names;
 }
 

@@ -32,7 +32,7 @@ void check_settings(const SamplerSettings& s) {
   if (s.min_degree < 3 || s.min_degree >= s.max_degree) fail("min_degree must be in [3, max_degree)");
   if (!(s.min_tether_squared > 0 && s.max_tether_squared > s.min_tether_squared)) fail("tether bounds");
   if (s.vertex_moves_per_vertex < 0 || s.link_flips_per_vertex < 0 || s.protein_exchanges_per_vertex < 0 ||
-      s.host_moves_per_protein < 0) {
+      s.host_moves_per_protein < 0 || s.test_field_teleports < 0) {
     fail("attempt counts must be >= 0");
   }
   if (!(s.min_cell_width > 0)) fail("min_cell_width must be > 0");
@@ -161,7 +161,8 @@ void Sampler<ExecutionSpace>::protein_phase() {
   Kokkos::parallel_for("memtube::protein_sweep", replica_team_policy(exec_, batch_.replica_count),
                        ProteinSweep<ReplicaBatch<ExecutionSpace>, SamplerState<ExecutionSpace>>{
                            batch_, state_, MoveConstraints::from(settings_), settings_.seed, step_,
-                           settings_.host_moves_per_protein, settings_.protein_exchanges_per_vertex});
+                           settings_.host_moves_per_protein, settings_.protein_exchanges_per_vertex,
+                           settings_.test_field_teleports});
 }
 
 template <class ExecutionSpace>
@@ -296,7 +297,7 @@ std::size_t Sampler<ExecutionSpace>::memory_bytes() const {
   };
   const auto& b = batch_;
   add(b.positions, b.neighbors, b.degree, b.protein_vertex, b.protein_count, b.vertex_protein,
-      b.protein_strength, b.replica_id, b.kappa, b.sigma_bare, b.c0, b.epsilon2, b.field_cutoff,
+      b.protein_strength, b.test_field, b.replica_id, b.kappa, b.sigma_bare, b.c0, b.epsilon2, b.field_cutoff,
       b.link_length, b.box_length, b.box_periodic, b.vertex_area, b.vertex_normal, b.principal_curvatures,
       b.mean_curvature, b.spontaneous_curvature, b.field_contributions, b.vertex_energy, b.total_energy);
   const auto& s = state_;

@@ -221,6 +221,7 @@ struct ProteinSweep {
   std::int64_t step;
   Real host_moves_per_protein;
   Real exchanges_per_vertex;
+  Real teleports;
 
   using Scratch =
       FieldMoveScratch<typename State::template View<Real**>, typename State::template View<int**>>;
@@ -235,6 +236,7 @@ struct ProteinSweep {
       host_moves(r, columns);
       columns.build(batch);  // hosts moved; the exchanges move no vertex
       exchanges(r, columns);
+      if (batch.test_field(r) >= 0) teleport_test_field(r, columns);
     });
   }
 
@@ -317,6 +319,34 @@ struct ProteinSweep {
     }
     state.move_counts(r, exchange_attempts) += attempts;
     state.move_counts(r, exchange_accepts) += accepts;
+  }
+
+  // The test field to a uniformly drawn vertex: the pick does not depend on where it is, so the
+  // proposal is symmetric; an occupied target is rejected (one field per vertex).
+  template <class Columns>
+  KOKKOS_INLINE_FUNCTION void teleport_test_field(int r, const Columns& columns) const {
+    const RandomStream random = random_stream(batch, seed, r, step);
+    const PeriodicBox box = replica_box(batch, r);
+    const Real reach = field_reach(batch, r);
+    const int protein = batch.test_field(r);
+    const int trials = static_cast<int>(teleports + 0.5);
+    std::int64_t accepts = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+      const auto bits = random.words(RandomPhase::test_field_teleports, 0, trial, 0);
+      const int to = uniform_index(bits[0], batch.vertex_count);
+      if (batch.vertex_protein(r, to) >= 0) continue;
+      const int from = batch.protein_vertex(r, protein);
+      const FieldMoveChange change = field_move_energy_change(batch, scratch(), columns, box, r, protein,
+                                                              vertex_position(batch, r, to), reach);
+      if (!metropolis_accepts(change.energy_change, uniform_open(bits[1]))) continue;
+      batch.protein_vertex(r, protein) = to;
+      batch.vertex_protein(r, to) = protein;
+      batch.vertex_protein(r, from) = -1;
+      commit_field_change(batch, scratch(), r, protein, change.visited);
+      ++accepts;
+    }
+    state.move_counts(r, teleport_attempts) += trials;
+    state.move_counts(r, teleport_accepts) += accepts;
   }
 };
 

@@ -20,6 +20,7 @@ enum class RandomPhase : std::uint32_t {
   host_vertex_moves = 4,
   protein_hops = 5,
   widom = 6,
+  test_field_teleports = 7,
 };
 
 struct RandomStream {

@@ -15,20 +15,28 @@ KOKKOS_INLINE_FUNCTION int widom_site(const RandomStream& random, int n, int sam
   return uniform_index(bits[0], n);
 }
 
-template <class Batch>
-KOKKOS_INLINE_FUNCTION Real insertion_energy(const Batch& batch, int replica, int site) {
+// visit((kappa/2) A_v, h_v, m_v) for every vertex: h_v of a unit-strength field centred on `site`
+// (same shape and cutoff as the sampler's fields), m_v = C1 + C2 - H0_v of the current state.
+template <class Batch, class Visit>
+KOKKOS_INLINE_FUNCTION void visit_test_field(const Batch& batch, int replica, int site, const Visit& visit) {
   const PeriodicBox box = replica_box(batch, replica);
   const FieldShape shape = field_shape_of(batch, replica);
   const Real half_kappa = 0.5 * batch.kappa(replica);
   const Vec3 centre = vertex_position(batch, replica, site);
-  Real cost = 0;
   for (int v = 0; v < batch.vertex_count; ++v) {
     const Real h = field_contribution(
         shape, norm_squared(box.minimum_image(vertex_position(batch, replica, v) - centre)));
     const Real mismatch = batch.principal_curvatures(replica, v, 0) +
                           batch.principal_curvatures(replica, v, 1) - batch.spontaneous_curvature(replica, v);
-    cost += half_kappa * batch.vertex_area(replica, v) * (h * h - 2 * h * mismatch);
+    visit(half_kappa * batch.vertex_area(replica, v), h, mismatch);
   }
+}
+
+template <class Batch>
+KOKKOS_INLINE_FUNCTION Real insertion_energy(const Batch& batch, int replica, int site) {
+  Real cost = 0;
+  visit_test_field(batch, replica, site,
+                   [&](Real weight, Real h, Real mismatch) { cost += weight * (h * h - 2 * h * mismatch); });
   return cost;
 }
 

@@ -32,6 +32,7 @@ add_executable(memtube_tests
   test_detailed_balance.cpp
   test_widom.cpp
   test_test_area.cpp
+  test_staged_insertion.cpp
   test_run_driver.cpp)
 target_link_libraries(memtube_tests PRIVATE memtube_core memtube_analysis GTest::gtest)
 memtube_kokkos_target(memtube_tests)

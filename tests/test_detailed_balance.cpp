@@ -44,9 +44,11 @@ double chi_square_critical(int k) {
 }
 
 // Runs Kawasaki exchanges only (vertices and links frozen) and compares the histogram of field
-// configurations with exp(-E) from full recomputations of every configuration.
+// configurations with exp(-E) from full recomputations of every configuration. `teleport_strength`
+// >= 0: the first field is instead a staged-insertion test field of that strength moved only by
+// teleports (the others stay put).
 template <class Space>
-void check_boltzmann_occupancy(int nx, int ny, int fields, std::uint64_t seed) {
+void check_boltzmann_occupancy(int nx, int ny, int fields, std::uint64_t seed, Real teleport_strength = -1) {
   ReplicaSetup frozen = testing_support::membrane(nx, ny, 1.3, 0, 17, 0.35);
   frozen.parameters.kappa = 4.0;
   frozen.parameters.c0 = 0.4;
@@ -62,6 +64,12 @@ void check_boltzmann_occupancy(int nx, int ny, int fields, std::uint64_t seed) {
     }
   }
   std::vector<ReplicaSetup> each;
+  const bool teleports = teleport_strength >= 0;
+  if (teleports) {
+    frozen.protein_strengths.assign(fields, 1.0);
+    frozen.protein_strengths[0] = teleport_strength;
+    frozen.test_field = 0;
+  }
   for (const auto& c : configurations) {
     ReplicaSetup s = frozen;
     s.protein_vertices = c;
@@ -90,7 +98,8 @@ void check_boltzmann_occupancy(int nx, int ny, int fields, std::uint64_t seed) {
   settings.vertex_moves_per_vertex = 0;
   settings.link_flips_per_vertex = 0;
   settings.host_moves_per_protein = 0;
-  settings.protein_exchanges_per_vertex = 1.0;
+  settings.protein_exchanges_per_vertex = teleports ? 0.0 : 1.0;
+  settings.test_field_teleports = teleports ? 3.0 : 0.0;
   settings.energy_check_interval = 1000;
   const Space exec;
   Sampler<Space> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{start}), settings);
@@ -110,6 +119,12 @@ void check_boltzmann_occupancy(int nx, int ny, int fields, std::uint64_t seed) {
 
 TYPED_TEST(DetailedBalance, OneFieldVisitsSitesWithBoltzmannWeights) {
   check_boltzmann_occupancy<TypeParam>(6, 6, 1, 314);
+}
+
+// The teleports of a test field (a uniformly drawn target, occupied ones rejected) at an
+// intermediate coupling: the same Boltzmann weights, now of E at lambda = 0.9.
+TYPED_TEST(DetailedBalance, TeleportsOfATestFieldVisitSitesWithBoltzmannWeights) {
+  check_boltzmann_occupancy<TypeParam>(6, 6, 1, 271, 0.9);
 }
 
 TYPED_TEST(DetailedBalance, TwoFieldsVisitPairsWithBoltzmannWeights) {

@@ -29,6 +29,7 @@ struct ReplicaBatch {
   View<int*> protein_count;       // (R)
   View<int**> vertex_protein;     // (R, N) field hosted by the vertex, -1 if none
   View<Real**> protein_strength;  // (R, max_proteins) coupling of each field (amplitude strength * C0)
+  View<int*> test_field;          // (R) index of the staged-insertion test field, -1 if none
 
   View<std::uint32_t*> replica_id;  // (R) keys the random numbers of each replica
 

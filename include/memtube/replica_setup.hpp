@@ -26,6 +26,9 @@ struct ReplicaSetup {
   // Coupling of each field (its amplitude is strength * C0); empty: all 1. A staged-insertion
   // window carries its test field as a field of strength lambda in [0, 1].
   std::vector<Real> protein_strengths;
+  // Index of the staged-insertion test field among the fields (-1: none). It moves like the
+  // others and also by teleports (SamplerSettings::test_field_teleports).
+  int test_field = -1;
 };
 
 }  // namespace memtube

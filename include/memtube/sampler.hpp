@@ -23,6 +23,8 @@ enum MoveCounter : int {
   bucket_overflows,   // moves rejected because a bead-grid bucket was full
   vertex_cell_exits,  // vertex moves rejected for leaving their checkerboard cell
   flip_cell_exits,    // flips rejected because a corner lay outside the active cell
+  teleport_attempts,  // test-field teleports (a draw of an occupied vertex counts, rejected)
+  teleport_accepts,
   move_counter_count
 };
 

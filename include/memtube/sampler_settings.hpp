@@ -23,6 +23,9 @@ struct SamplerSettings {
   Real link_flips_per_vertex = 3.0;
   Real protein_exchanges_per_vertex = 3.0;
   Real host_moves_per_protein = 1.0;
+  // Teleports of a replica's staged-insertion test field per step: to a uniformly drawn vertex
+  // (symmetric), rejected if occupied, Metropolis otherwise (samples its position at small lambda).
+  Real test_field_teleports = 0.0;
 
   // Hard constraints of the moves.
   Real min_tether_squared = 1.0;  // bonds keep 1 < l^2 < 3 (a0 = 1)

@@ -1,0 +1,151 @@
+// Staged insertion: the couplings (a, b) of a test field give its energy at every lambda, and
+// windows sampled with teleports plus MBAR reproduce the exact mu_ex of a frozen membrane.
+#include <cmath>
+#include <vector>
+
+#include "memtube/mbar.hpp"
+#include "memtube/staged_insertion.hpp"
+#include "memtube/widom_insertion.hpp"
+#include "sampler_fixture.hpp"
+
+namespace memtube {
+namespace {
+
+using testing_support::membrane;
+
+template <class Space>
+class StagedInsertion : public ::testing::Test {};
+TYPED_TEST_SUITE(StagedInsertion, testing_support::ExecutionSpaces);
+
+template <class Space>
+double total_energy(const ReplicaSetup& setup) {
+  const HostGeometry g = testing_support::geometry_of<Space>(std::vector<ReplicaSetup>{setup});
+  double sum = 0;
+  for (double e : g.vertex_energy) sum += e;
+  return sum;
+}
+
+// E(lambda') - E(0) = lambda'^2 a - 2 lambda' b on a fluctuating membrane with six other fields.
+TYPED_TEST(StagedInsertion, CouplingsGiveTheEnergyAtEveryLambda) {
+  const TypeParam exec;
+  ReplicaSetup setup = membrane(12, 12, 1.3, 7, 5, 0.1);
+  setup.protein_strengths.assign(7, 1.0);
+  setup.protein_strengths[6] = 0.4;
+  setup.test_field = 6;
+  SamplerSettings settings;
+  settings.seed = 3;
+  settings.test_field_teleports = 2;
+  Sampler<TypeParam> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setup}), settings);
+  sampler.run(200);
+  EXPECT_GT(sampler.statistics().count(0, teleport_accepts), 0);
+  const TestFieldSample sample = test_field_sample(exec, sampler.batch());
+  ReplicaSetup now = setup;
+  now.mesh = download_mesh(exec, sampler.batch(), 0);
+  now.protein_vertices = download_proteins(exec, sampler.batch(), 0);
+  now.protein_strengths[6] = 0.0;
+  const double base = total_energy<TypeParam>(now);
+  for (double lambda : {0.3, 0.4, 0.7, 1.0}) {
+    now.protein_strengths[6] = lambda;
+    const double expected = total_energy<TypeParam>(now) - base;
+    EXPECT_NEAR(window_energy(sample.a[0], sample.b[0], lambda), expected, 1e-9 * std::abs(base)) << lambda;
+  }
+  EXPECT_GT(sample.a[0], 10.0);  // a real field, not an empty sum
+}
+
+// A frozen rough membrane with only the test field: Z(lambda) = sum over sites, so the exact
+// mu_ex = -ln <exp(-dH)> over all N sites. Windows at 8 couplings (4 independent replicas each),
+// the test field moved by teleports, MBAR over the (a, b) samples.
+TYPED_TEST(StagedInsertion, WindowsAndMbarGiveTheExactMuOfAFrozenMembrane) {
+  const TypeParam exec;
+  ReplicaSetup frozen = membrane(12, 12, 1.3, 0, 9, 0.25);
+  const int n = frozen.mesh.vertex_count();
+  // Exact reference: the Widom energy at every site of the frozen state.
+  std::vector<int> all_sites(n);
+  std::vector<ReplicaSetup> copies(n, frozen);
+  for (int s = 0; s < n; ++s) all_sites[s] = s;
+  const auto reference_batch = make_replica_batch(exec, copies);
+  compute_geometry(exec, reference_batch);
+  const std::vector<Real> cost = insertion_energies(exec, reference_batch, all_sites);
+  double lowest = cost[0];
+  for (double c : cost) lowest = std::min(lowest, c);
+  double sum = 0;
+  for (double c : cost) sum += std::exp(-(c - lowest));
+  const double exact = lowest - std::log(sum / n);
+
+  const int windows = 8, per_window = 4;
+  std::vector<ReplicaSetup> replicas;
+  std::vector<double> lambdas;
+  for (int k = 0; k < windows; ++k) lambdas.push_back(static_cast<double>(k) / (windows - 1));
+  for (int k = 0; k < windows; ++k)
+    for (int i = 0; i < per_window; ++i) {
+      ReplicaSetup w = frozen;
+      w.protein_vertices = {(37 * (k * per_window + i) + 11) % n};
+      w.protein_strengths = {lambdas[k]};
+      w.test_field = 0;
+      w.replica_id = k * per_window + i;
+      replicas.push_back(w);
+    }
+  SamplerSettings settings;
+  settings.seed = 77;
+  settings.vertex_moves_per_vertex = 0;
+  settings.link_flips_per_vertex = 0;
+  settings.host_moves_per_protein = 0;
+  settings.protein_exchanges_per_vertex = 0.5;
+  settings.test_field_teleports = 4;
+  Sampler<TypeParam> sampler(exec, make_replica_batch(exec, replicas), settings);
+  sampler.run(50);
+  const int samples = 300;
+  // a, b per (replica, sample)
+  std::vector<std::vector<double>> a(replicas.size()), b(replicas.size());
+  for (int s = 0; s < samples; ++s) {
+    sampler.run(3);
+    const TestFieldSample t = test_field_sample(exec, sampler.batch());
+    for (std::size_t r = 0; r < replicas.size(); ++r) {
+      a[r].push_back(t.a[r]);
+      b[r].push_back(t.b[r]);
+    }
+  }
+  // MBAR from the replicas `members` (one per window each): mu = f(1) - f(0).
+  auto staged_mu = [&](const std::vector<int>& members, double* overlap = nullptr) {
+    std::vector<int> counts;
+    std::vector<double> pa, pb;
+    for (int k = 0; k < windows; ++k) {
+      int count = 0;
+      for (int r : members)
+        if (r / per_window == k) {
+          pa.insert(pa.end(), a[r].begin(), a[r].end());
+          pb.insert(pb.end(), b[r].begin(), b[r].end());
+          count += samples;
+        }
+      counts.push_back(count);
+    }
+    Eigen::MatrixXd u(windows, pa.size());
+    for (int k = 0; k < windows; ++k)
+      for (std::size_t m = 0; m < pa.size(); ++m) u(k, m) = window_energy(pa[m], pb[m], lambdas[k]);
+    const MbarResult result = solve_mbar(u, counts);
+    EXPECT_TRUE(result.converged);
+    if (overlap) *overlap = smallest_neighbour_overlap(result);
+    return result.free_energies(windows - 1);
+  };
+  std::vector<int> everyone;
+  for (std::size_t r = 0; r < replicas.size(); ++r) everyone.push_back(static_cast<int>(r));
+  double overlap = 0;
+  const double pooled = staged_mu(everyone, &overlap);
+  std::vector<double> independent;
+  for (int i = 0; i < per_window; ++i) {
+    std::vector<int> one;
+    for (int k = 0; k < windows; ++k) one.push_back(k * per_window + i);
+    independent.push_back(staged_mu(one));
+  }
+  double mean = 0, square = 0;
+  for (double m : independent) mean += m / per_window;
+  for (double m : independent) square += (m - mean) * (m - mean);
+  const double error = std::sqrt(square / (per_window - 1) / per_window);  // of the pooled value
+  EXPECT_NEAR(pooled, exact, std::max(4 * error, 0.05)) << "exact " << exact << ", error " << error;
+  EXPECT_LT(error, 0.5);
+  EXPECT_GT(overlap, 0.03);
+  EXPECT_GT(exact, 20.0);  // a field that costs energy, so the test can fail
+}
+
+}  // namespace
+}  // namespace memtube
