@@ -80,6 +80,7 @@ add_library(memtube_core STATIC
   host/sampler.cpp
   host/widom_insertion.cpp
   host/staged_insertion.cpp
+  host/window_exchange.cpp
   host/run_driver.cpp)
 target_include_directories(memtube_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR})
 target_link_libraries(memtube_core PUBLIC memtube_io Kokkos::kokkos)

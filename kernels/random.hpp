@@ -21,6 +21,7 @@ enum class RandomPhase : std::uint32_t {
   protein_hops = 5,
   widom = 6,
   test_field_teleports = 7,
+  window_exchanges = 8,  // host side: replica exchange between staged-insertion windows
 };
 
 struct RandomStream {

@@ -6,6 +6,7 @@
 #include "memtube/mbar.hpp"
 #include "memtube/staged_insertion.hpp"
 #include "memtube/widom_insertion.hpp"
+#include "memtube/window_exchange.hpp"
 #include "sampler_fixture.hpp"
 
 namespace memtube {
@@ -145,6 +146,75 @@ TYPED_TEST(StagedInsertion, WindowsAndMbarGiveTheExactMuOfAFrozenMembrane) {
   EXPECT_LT(error, 0.5);
   EXPECT_GT(overlap, 0.03);
   EXPECT_GT(exact, 20.0);  // a field that costs energy, so the test can fail
+}
+
+}  // namespace
+}  // namespace memtube
+
+namespace memtube {
+namespace {
+
+// Replica exchange alone (nothing else moves): three frozen replicas, each test field on its own
+// site, exchange their three couplings. The labels must visit the 6 permutations pi with
+// P(pi) ~ exp(-sum_i u_{lambda_pi(i)}(x_i)) (chi-square at a fixed seed).
+TYPED_TEST(StagedInsertion, WindowExchangesVisitPermutationsWithBoltzmannWeights) {
+  const TypeParam exec;
+  const ReplicaSetup frozen = testing_support::membrane(8, 8, 1.3, 0, 21, 0.3);
+  const std::vector<double> lambdas{0.2, 0.5, 0.8};
+  std::vector<ReplicaSetup> replicas;
+  for (int i = 0; i < 3; ++i) {
+    ReplicaSetup w = frozen;
+    w.parameters.kappa = 5.0;  // couplings of a few kT: every permutation is visited
+    w.protein_vertices = {5 + 17 * i};
+    w.protein_strengths = {lambdas[i]};
+    w.test_field = 0;
+    replicas.push_back(w);
+  }
+  const auto batch = make_replica_batch(exec, replicas);
+  compute_geometry(exec, batch);
+  const TestFieldSample couplings = test_field_sample(exec, batch);
+  std::vector<std::vector<int>> permutations{{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
+                                             {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  std::vector<double> probability;
+  double norm = 0;
+  for (const auto& pi : permutations) {  // pi[i]: window of replica i
+    double u = 0;
+    for (int i = 0; i < 3; ++i) u += window_energy(couplings.a[i], couplings.b[i], lambdas[pi[i]]);
+    probability.push_back(std::exp(-u));
+    norm += probability.back();
+  }
+  for (double& p : probability) p /= norm;
+  double smallest = 1;
+  for (double p : probability) smallest = std::min(smallest, p);
+  ASSERT_GT(smallest, 0.01) << "the test needs every permutation visited";
+  ASSERT_LT(smallest, 0.12) << "... and clearly different weights";
+  std::vector<WindowLadder> ladders{WindowLadder(lambdas, {0, 1, 2}, 0)};
+  std::vector<double> observed(permutations.size(), 0.0);
+  const int events = 40000, thinning = 20;  // thinned well beyond the label correlation time
+  for (int e = 0; e < events; ++e) {
+    exchange_windows(exec, batch, ladders, 99, e);
+    if (e % thinning != thinning - 1) continue;
+    std::vector<int> pi(3);
+    for (int k = 0; k < 3; ++k) pi[ladders[0].replica_of_window[k]] = k;
+    for (std::size_t p = 0; p < permutations.size(); ++p)
+      if (permutations[p] == pi) observed[p] += 1;
+  }
+  const double samples = events / thinning;
+  double chi2 = 0;
+  for (std::size_t p = 0; p < permutations.size(); ++p) {
+    const double expected = probability[p] * samples;
+    chi2 += (observed[p] - expected) * (observed[p] - expected) / expected;
+  }
+  EXPECT_LT(chi2, 20.5) << "chi2 over 5 degrees of freedom";  // 0.1 % point of chi2(5)
+  EXPECT_GT(chi2, 0.2);                                         // not suspiciously perfect
+  // The couplings in the batch follow the labels, and the caches are a full recomputation.
+  const TestFieldSample after = test_field_sample(exec, batch);
+  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(after.a[i], couplings.a[i]);
+  EXPECT_GT(ladders[0].acceptance(0), 0.05);
+  EXPECT_GT(ladders[0].acceptance(1), 0.05);
+  std::int64_t trips = 0;
+  for (auto t : ladders[0].round_trips) trips += t;
+  EXPECT_GT(trips, 100);
 }
 
 }  // namespace
