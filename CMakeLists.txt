@@ -65,6 +65,7 @@ add_library(memtube_analysis STATIC
   host/analysis/mbar.cpp
   host/analysis/replica_estimate.cpp
   host/analysis/spectrum_fit.cpp
+  host/analysis/staged_estimate.cpp
   host/analysis/test_area_tension.cpp
   host/analysis/transition_analysis.cpp
   host/analysis/tubule_analysis.cpp)

@@ -55,7 +55,7 @@ Eigen::MatrixXd weight_matrix(const Eigen::MatrixXd& u, const Eigen::VectorXd& f
 }  // namespace
 
 MbarResult solve_mbar(const Eigen::MatrixXd& reduced_energies, const std::vector<int>& samples_per_state,
-                      double tolerance, int max_iterations) {
+                      double tolerance, int max_iterations, const Eigen::VectorXd* start) {
   const Eigen::Index states = reduced_energies.rows(), samples = reduced_energies.cols();
   if (states < 1 || static_cast<Eigen::Index>(samples_per_state.size()) != states)
     throw std::invalid_argument("MBAR: " + std::to_string(samples_per_state.size()) + " sample counts for " +
@@ -81,6 +81,10 @@ MbarResult solve_mbar(const Eigen::MatrixXd& reduced_energies, const std::vector
 
   MbarResult result;
   Eigen::VectorXd f = Eigen::VectorXd::Zero(states);
+  if (start) {
+    if (start->size() != states) throw std::invalid_argument("MBAR: a start with the wrong number of states");
+    f = start->array() - (*start)(0);
+  }
   Eigen::VectorXd log_denominator = log_denominators(reduced_energies, log_counts, f);
   // Self-consistent iteration until the change is small, then Newton (quadratic convergence).
   for (; result.iterations < max_iterations; ++result.iterations) {
@@ -88,7 +92,8 @@ MbarResult solve_mbar(const Eigen::MatrixXd& reduced_energies, const std::vector
     const double change = (next - f).cwiseAbs().maxCoeff();
     f = next;
     log_denominator = log_denominators(reduced_energies, log_counts, f);
-    if (change < 1e-4 || states == 1) break;
+    // Newton takes over early: the iteration converges linearly, slowly where overlap is poor.
+    if (change < 1e-2 || result.iterations >= 50 || states == 1) break;
   }
   // Newton on the sampled states but the first (its f fixed); the unsampled ones do not enter the
   // denominators and follow from the solution.

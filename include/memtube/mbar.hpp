@@ -20,8 +20,10 @@ struct MbarResult {
 // reduced_energies: K x N, entry (k, n) = u_k(x_n); samples_per_state: N_k (sum = N; a state
 // with N_k = 0 is evaluated, not sampled). Throws std::invalid_argument on inconsistent sizes or
 // non-finite energies of sampled states' own samples.
+// `start` (optional, K values): initial f, e.g. the full solution when bootstrapping.
 MbarResult solve_mbar(const Eigen::MatrixXd& reduced_energies, const std::vector<int>& samples_per_state,
-                      double tolerance = 1e-12, int max_iterations = 100000);
+                      double tolerance = 1e-12, int max_iterations = 100000,
+                      const Eigen::VectorXd* start = nullptr);
 
 // Normalised MBAR weights W_n of the samples in a state with reduced energies u(x_n) (one of the
 // K states or any other): W_n = exp(f - u_n - log_denominator_n), f from the normalisation.

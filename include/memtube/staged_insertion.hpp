@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "memtube/replica_batch.hpp"
+#include "memtube/window_energy.hpp"
 
 namespace memtube {
 
@@ -15,10 +16,5 @@ struct TestFieldSample {
 
 template <class ExecutionSpace>
 TestFieldSample test_field_sample(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch);
-
-// Reduced energy of a sample at coupling lambda relative to lambda = 0: lambda^2 a - 2 lambda b.
-inline double window_energy(double a, double b, double lambda) {
-  return lambda * lambda * a - 2 * lambda * b;
-}
 
 }  // namespace memtube
