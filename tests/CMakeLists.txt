@@ -44,7 +44,7 @@ foreach(threads 1 2)
 endforeach()
 
 # Long physics validation runs (label validate; `ctest -L validate`), not part of CI.
-add_executable(memtube_validate kokkos_test_main.cpp validate_membrane.cpp)
+add_executable(memtube_validate kokkos_test_main.cpp validate_membrane.cpp validate_staged.cpp)
 target_link_libraries(memtube_validate PRIVATE memtube_core memtube_analysis GTest::gtest)
 memtube_kokkos_target(memtube_validate)
 add_test(NAME validate.membrane COMMAND memtube_validate)

@@ -116,6 +116,11 @@ TEST(StagedEstimate, BlockErrorsFollowCorrelatedSamples) {
   EXPECT_GT(blocks.mu_ex_err, 2 * naive.mu_ex_err);
   EXPECT_NEAR(blocks.mu_ex, ex, 4 * blocks.mu_ex_err);
   EXPECT_DOUBLE_EQ(blocks.mu_ex, naive.mu_ex);  // the point estimate does not depend on the blocks
+  // Series of fewer than 10 blocks cannot give an error: flagged.
+  StagedSettings long_blocks;
+  long_blocks.block_length = 200;
+  EXPECT_FALSE(
+      staged_insertion_estimate(correlated, lambdas, table.n, table.occupied, long_blocks).converged);
 }
 
 TEST(StagedEstimate, RefusesInconsistentInput) {

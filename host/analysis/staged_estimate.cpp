@@ -106,6 +106,13 @@ StagedEstimate staged_insertion_estimate(const std::vector<std::vector<StagedSam
     }
     e.block_length = static_cast<int>(std::ceil(2 * g + 1));
   }
+  std::size_t shortest = std::numeric_limits<std::size_t>::max();
+  for (const auto& s : series)
+    if (!s.empty()) shortest = std::min(shortest, s.size());
+  e.blocks_per_replica =
+      shortest == std::numeric_limits<std::size_t>::max() ? 0.0 : double(shortest) / e.block_length;
+  // A bootstrap over a handful of blocks cannot measure the error: unconverged.
+  e.converged = e.converged && e.blocks_per_replica >= kMinBlocksPerReplica;
   // Moving-block bootstrap: each replica's series rebuilt from blocks drawn with replacement.
   std::mt19937_64 engine(settings.bootstrap_seed);
   std::vector<double> mu_ex, mu_p, mu_t;

@@ -12,8 +12,8 @@
 //   fields prefer tubules, as they do.)
 // - errors by a moving-block bootstrap over each replica's time series (blocks of
 //   2 g + 1 samples, g the largest statistical inefficiency of the samples' window energy
-//   differences), and the smallest neighbour overlap of the MBAR overlap matrix (< 0.03:
-//   unconverged). Pure C++.
+//   differences), and the smallest neighbour overlap of the MBAR overlap matrix; converged only
+//   with overlap >= 0.03 and at least 10 blocks in every replica's series. Pure C++.
 #include <vector>
 
 #include <Eigen/Dense>
@@ -42,11 +42,13 @@ struct StagedEstimate {
   double smallest_overlap = 0;  // min_k O_{k,k+1}
   bool converged = false;       // MBAR converged and smallest_overlap >= 0.03
   int block_length = 0, samples = 0;
+  double blocks_per_replica = 0;  // the shortest replica series in blocks
   Eigen::VectorXd free_energies;  // f_k, f_0 = 0 (without the exclusion term)
   Eigen::MatrixXd overlap;
 };
 
 constexpr double kMinConvergedOverlap = 0.03;
+constexpr double kMinBlocksPerReplica = 10;
 
 // series[r]: the samples of ladder replica r in time order (windows change by replica exchange).
 StagedEstimate staged_insertion_estimate(const std::vector<std::vector<StagedSample>>& series,
