@@ -25,6 +25,15 @@ inline ReplicaSetup membrane(int nx, int ny, Real link_length, int proteins, std
   return setup;
 }
 
+// Full energy of a replica (geometry and fields recomputed from scratch), in vertex order.
+template <class Space>
+double total_energy(const ReplicaSetup& setup) {
+  const HostGeometry g = geometry_of<Space>(std::vector<ReplicaSetup>{setup});
+  double sum = 0;
+  for (double e : g.vertex_energy) sum += e;
+  return sum;
+}
+
 // FNV-1a over positions, rings and protein sites of every replica.
 template <class Space>
 std::uint64_t state_hash(const Space& exec, const ReplicaBatch<Space>& batch) {

@@ -18,14 +18,6 @@ template <class Space>
 class StagedInsertion : public ::testing::Test {};
 TYPED_TEST_SUITE(StagedInsertion, testing_support::ExecutionSpaces);
 
-template <class Space>
-double total_energy(const ReplicaSetup& setup) {
-  const HostGeometry g = testing_support::geometry_of<Space>(std::vector<ReplicaSetup>{setup});
-  double sum = 0;
-  for (double e : g.vertex_energy) sum += e;
-  return sum;
-}
-
 // E(lambda') - E(0) = lambda'^2 a - 2 lambda' b on a fluctuating membrane with six other fields.
 TYPED_TEST(StagedInsertion, CouplingsGiveTheEnergyAtEveryLambda) {
   const TypeParam exec;
@@ -44,10 +36,10 @@ TYPED_TEST(StagedInsertion, CouplingsGiveTheEnergyAtEveryLambda) {
   now.mesh = download_mesh(exec, sampler.batch(), 0);
   now.protein_vertices = download_proteins(exec, sampler.batch(), 0);
   now.protein_strengths[6] = 0.0;
-  const double base = total_energy<TypeParam>(now);
+  const double base = testing_support::total_energy<TypeParam>(now);
   for (double lambda : {0.3, 0.4, 0.7, 1.0}) {
     now.protein_strengths[6] = lambda;
-    const double expected = total_energy<TypeParam>(now) - base;
+    const double expected = testing_support::total_energy<TypeParam>(now) - base;
     EXPECT_NEAR(window_energy(sample.a[0], sample.b[0], lambda), expected, 1e-9 * std::abs(base)) << lambda;
   }
   EXPECT_GT(sample.a[0], 10.0);  // a real field, not an empty sum
@@ -206,7 +198,7 @@ TYPED_TEST(StagedInsertion, WindowExchangesVisitPermutationsWithBoltzmannWeights
     chi2 += (observed[p] - expected) * (observed[p] - expected) / expected;
   }
   EXPECT_LT(chi2, 20.5) << "chi2 over 5 degrees of freedom";  // 0.1 % point of chi2(5)
-  EXPECT_GT(chi2, 0.2);                                         // not suspiciously perfect
+  EXPECT_GT(chi2, 0.2);                                       // not suspiciously perfect
   // The couplings in the batch follow the labels, and the caches are a full recomputation.
   const TestFieldSample after = test_field_sample(exec, batch);
   for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(after.a[i], couplings.a[i]);

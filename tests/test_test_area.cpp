@@ -25,14 +25,6 @@ Mesh scaled_in_plane(Mesh mesh, double scale) {
   return mesh;
 }
 
-template <class Space>
-double total_energy(const ReplicaSetup& setup) {
-  const HostGeometry g = testing_support::geometry_of<Space>(std::vector<ReplicaSetup>{setup});
-  double sum = 0;
-  for (double e : g.vertex_energy) sum += e;
-  return sum;
-}
-
 // A flat membrane has energy sigma_bare A exactly, so the energy part of the test-area tension,
 // (dE+ - dE-) / (2 dA) with dA = 2 epsilon A_p, is sigma_bare.
 TYPED_TEST(TestArea, AFlatMembraneHasItsBareTension) {
@@ -63,7 +55,7 @@ TYPED_TEST(TestArea, ChangesEqualTheFullEnergyOfTheScaledMembrane) {
   now.protein_vertices = download_proteins(exec, sampler.batch(), 0);
   const double epsilon = 2e-3;
   const auto changes = sampler.test_area_energies(epsilon);
-  const double reference = total_energy<TypeParam>(now);
+  const double reference = testing_support::total_energy<TypeParam>(now);
   int compared = 0;
   for (int k = 0; k < 2; ++k) {
     ReplicaSetup scaled = now;
@@ -80,7 +72,7 @@ TYPED_TEST(TestArea, ChangesEqualTheFullEnergyOfTheScaledMembrane) {
       EXPECT_TRUE(std::isinf(changes[k])) << "a bond of length^2 " << shortest;
       continue;
     }
-    const double expected = total_energy<TypeParam>(scaled) - reference;
+    const double expected = testing_support::total_energy<TypeParam>(scaled) - reference;
     EXPECT_NEAR(changes[k], expected, 1e-9 * std::abs(reference)) << (k == 0 ? "+" : "-");
     EXPECT_GT(std::abs(changes[k]), 1e-3);  // a real change, not zero
     ++compared;
