@@ -37,7 +37,7 @@ void check_column_queries() {
       "build", Kokkos::RangePolicy<Space>(exec, 0, 1), KOKKOS_LAMBDA(int) { columns.build(batch); });
 
   // Centres at vertices near the corners, edges and middle; the second centre one link away.
-  const std::vector<int> hosts = {0, 23, 24 * 23, n - 1, 12, 24 * 12, 24 * 12 + 12, 300, 451, 577};
+  const std::vector<int> hosts = {0, 23, 24 * 23, n - 1, 12, 24 * 12, 24 * 12 + 12, 300, 451, 557};
   const int queries = static_cast<int>(hosts.size());
   Kokkos::View<int*, typename Space::memory_space> host_vertex("hosts", queries);
   auto hosts_mirror = Kokkos::create_mirror_view(host_vertex);
