@@ -66,6 +66,8 @@ add_library(memtube_analysis STATIC
   host/analysis/replica_estimate.cpp
   host/analysis/spectrum_fit.cpp
   host/analysis/staged_estimate.cpp
+  host/analysis/ladder_spacing.cpp
+  host/analysis/staged_results.cpp
   host/analysis/test_area_tension.cpp
   host/analysis/transition_analysis.cpp
   host/analysis/tubule_analysis.cpp)
@@ -84,7 +86,7 @@ add_library(memtube_core STATIC
   host/window_exchange.cpp
   host/run_driver.cpp)
 target_include_directories(memtube_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR})
-target_link_libraries(memtube_core PUBLIC memtube_io Kokkos::kokkos)
+target_link_libraries(memtube_core PUBLIC memtube_io memtube_analysis Kokkos::kokkos)
 target_compile_definitions(memtube_core PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")
 memtube_kokkos_target(memtube_core)
 

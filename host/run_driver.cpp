@@ -15,12 +15,15 @@
 #include <sstream>
 
 #include "memtube/geometry.hpp"
+#include "memtube/ladder_spacing.hpp"
 #include "memtube/lattice.hpp"
 #include "memtube/results_file.hpp"
 #include "memtube/runtime.hpp"
 #include "memtube/sampler.hpp"
 #include "memtube/snapshot_file.hpp"
+#include "memtube/staged_insertion.hpp"
 #include "memtube/widom_insertion.hpp"
+#include "memtube/window_exchange.hpp"
 
 namespace memtube {
 
@@ -61,44 +64,62 @@ SamplerSettings sampler_settings(const RunConfig& c) {
   s.vertex_step = c.run.vertex_step;
   s.energy_check_interval = c.run.energy_check_interval;
   s.max_cells_per_axis = c.run.max_cells_per_axis;
+  s.test_field_teleports = c.insertion.staged() ? c.insertion.teleports : 0;
   return s;
 }
 
-// The replica table and starting configurations of a fresh run: replica id = point * replicas + k
-// keys the lattice noise, the protein placement and every random number of the chain.
+int windows_per_ladder(const RunConfig& c) { return c.insertion.staged() ? c.insertion.windows : 1; }
+
+// The replica table and starting configurations of a fresh run: replica id = (point * replicas +
+// k) * windows + window keys the lattice noise, the protein placement and every random number of
+// the chain (windows = 1 without staged insertion). A staged-insertion window gets its test field
+// as one more field, at a random free vertex, with the window's coupling.
 std::vector<ReplicaSetup> fresh_replicas(const RunConfig& c, const std::vector<SweepPoint>& points,
                                          std::vector<ReplicaInfo>& infos) {
+  const int windows = windows_per_ladder(c);
+  const std::vector<double> lambdas = c.insertion.initial_lambdas();
   std::vector<ReplicaSetup> setups;
   for (std::size_t p = 0; p < points.size(); ++p) {
     for (int k = 0; k < c.run.replicas; ++k) {
-      const std::uint32_t id = static_cast<std::uint32_t>(p * c.run.replicas + k);
-      std::uint64_t stream = c.run.seed ^ (0xD1B54A32D192ED03ull * (id + 1));
-      LatticeSpec spec;
-      spec.nx = c.membrane.nx;
-      spec.ny = c.membrane.ny;
-      spec.link_length = points[p].parameters.link_length;
-      spec.z_noise = c.membrane.initial_noise;
-      spec.seed = split_mix(stream);
-      ReplicaSetup setup{build_hexagonal_lattice(spec), points[p].parameters, {}, id};
-      // Distinct random host vertices (partial Fisher-Yates).
-      std::vector<int> sites(setup.mesh.vertex_count());
-      for (std::size_t v = 0; v < sites.size(); ++v) sites[v] = static_cast<int>(v);
-      for (int f = 0; f < points[p].protein_count; ++f) {
-        const std::size_t j = f + split_mix(stream) % (sites.size() - f);
-        std::swap(sites[f], sites[j]);
-        setup.protein_vertices.push_back(sites[f]);
+      for (int w = 0; w < windows; ++w) {
+        const int ladder = static_cast<int>(p) * c.run.replicas + k;
+        const std::uint32_t id = static_cast<std::uint32_t>(ladder * windows + w);
+        std::uint64_t stream = c.run.seed ^ (0xD1B54A32D192ED03ull * (id + 1));
+        LatticeSpec spec;
+        spec.nx = c.membrane.nx;
+        spec.ny = c.membrane.ny;
+        spec.link_length = points[p].parameters.link_length;
+        spec.z_noise = c.membrane.initial_noise;
+        spec.seed = split_mix(stream);
+        ReplicaSetup setup{build_hexagonal_lattice(spec), points[p].parameters, {}, id};
+        // Distinct random host vertices (partial Fisher-Yates).
+        const int fields = points[p].protein_count + (c.insertion.staged() ? 1 : 0);
+        std::vector<int> sites(setup.mesh.vertex_count());
+        for (std::size_t v = 0; v < sites.size(); ++v) sites[v] = static_cast<int>(v);
+        for (int f = 0; f < fields; ++f) {
+          const std::size_t j = f + split_mix(stream) % (sites.size() - f);
+          std::swap(sites[f], sites[j]);
+          setup.protein_vertices.push_back(sites[f]);
+        }
+        ReplicaInfo info;
+        if (c.insertion.staged()) {
+          setup.test_field = points[p].protein_count;
+          setup.protein_strengths.assign(fields, 1.0);
+          setup.protein_strengths.back() = static_cast<Real>(lambdas[w]);
+          info.ladder = ladder;
+          info.window = w;
+        }
+        info.point = static_cast<int>(p);
+        info.replica_in_point = k;
+        info.replica_id = id;
+        info.parameters = points[p].parameters;
+        info.protein_count = points[p].protein_count;
+        info.excess_area_target = points[p].excess_area_target;
+        info.box_x = setup.mesh.box.length[0];
+        info.box_y = setup.mesh.box.length[1];
+        infos.push_back(info);
+        setups.push_back(std::move(setup));
       }
-      ReplicaInfo info;
-      info.point = static_cast<int>(p);
-      info.replica_in_point = k;
-      info.replica_id = id;
-      info.parameters = points[p].parameters;
-      info.protein_count = points[p].protein_count;
-      info.excess_area_target = points[p].excess_area_target;
-      info.box_x = setup.mesh.box.length[0];
-      info.box_y = setup.mesh.box.length[1];
-      infos.push_back(info);
-      setups.push_back(std::move(setup));
     }
   }
   return setups;
@@ -129,7 +150,54 @@ std::vector<ReplicaSetup> checkpointed_replicas(const RunRecord& record) {
       setup.protein_vertices.push_back(c.protein_vertex[r * c.max_proteins + p]);
     setups.push_back(std::move(setup));
   }
+  // Test fields with the couplings of the windows their replicas hold.
+  const StagedRecord& staged = record.staged;
+  for (std::size_t i = 0; i < staged.replica_of_window.size(); ++i) {
+    ReplicaSetup& setup = setups.at(staged.replica_of_window[i]);
+    if (setup.protein_vertices.empty())
+      throw std::runtime_error("checkpoint: a ladder replica has no test field");
+    setup.test_field = static_cast<int>(setup.protein_vertices.size()) - 1;
+    setup.protein_strengths.assign(setup.protein_vertices.size(), 1.0);
+    setup.protein_strengths.back() = static_cast<Real>(staged.lambdas[i]);
+  }
   return setups;
+}
+
+// Window ladders <-> their record (checkpointed with the chain).
+std::vector<WindowLadder> ladders_of(const StagedRecord& s) {
+  std::vector<WindowLadder> ladders;
+  const std::size_t K = s.windows;
+  for (int l = 0; l < s.ladders(); ++l) {
+    const auto at = [&](const auto& v) { return std::vector(v.begin() + l * K, v.begin() + (l + 1) * K); };
+    WindowLadder ladder(at(s.lambdas), at(s.members), static_cast<std::uint32_t>(l));
+    ladder.replica_of_window = at(s.replica_of_window);
+    ladder.last_end = at(s.last_end);
+    ladder.round_trips = at(s.round_trips);
+    ladder.attempts.assign(s.attempts.begin() + l * (K - 1), s.attempts.begin() + (l + 1) * (K - 1));
+    ladder.accepts.assign(s.accepts.begin() + l * (K - 1), s.accepts.begin() + (l + 1) * (K - 1));
+    ladders.push_back(std::move(ladder));
+  }
+  return ladders;
+}
+
+void store_ladders(const std::vector<WindowLadder>& ladders, StagedRecord& s) {
+  s.lambdas.clear();
+  s.members.clear();
+  s.replica_of_window.clear();
+  s.last_end.clear();
+  s.round_trips.clear();
+  s.attempts.clear();
+  s.accepts.clear();
+  for (const WindowLadder& l : ladders) {
+    s.lambdas.insert(s.lambdas.end(), l.lambdas.begin(), l.lambdas.end());
+    s.members.insert(s.members.end(), l.members.begin(), l.members.end());
+    s.replica_of_window.insert(s.replica_of_window.end(), l.replica_of_window.begin(),
+                               l.replica_of_window.end());
+    s.last_end.insert(s.last_end.end(), l.last_end.begin(), l.last_end.end());
+    s.round_trips.insert(s.round_trips.end(), l.round_trips.begin(), l.round_trips.end());
+    s.attempts.insert(s.attempts.end(), l.attempts.begin(), l.attempts.end());
+    s.accepts.insert(s.accepts.end(), l.accepts.begin(), l.accepts.end());
+  }
 }
 
 std::string format_duration(double seconds) {
@@ -163,7 +231,18 @@ class Run {
   void tune(std::int64_t step);
   void observe(std::int64_t step);
   void widom(std::int64_t step);
+  void staged_sample(std::int64_t step);
+  void exchange(std::int64_t step);
+  void pilot(std::int64_t step);
   void snapshot(std::int64_t step);
+  // The batch replica holding the window of results row `row` (the row itself without staged
+  // insertion).
+  int holder(int row) const {
+    if (ladders_.empty()) return row;
+    const int K = record_.staged.windows;
+    return ladders_[row / K].replica_of_window[row % K];
+  }
+  bool staged() const { return !ladders_.empty(); }
   void checkpoint(std::int64_t step, const std::string& status, const std::string& message = "");
   void capture_chain(std::int64_t step);
   bool production(std::int64_t step) const { return step > record_.equilibration_steps; }
@@ -175,6 +254,7 @@ class Run {
   Exec exec_;
   RunRecord record_;
   std::unique_ptr<Sampler<Exec>> sampler_;
+  std::vector<WindowLadder> ladders_;
   std::int64_t tune_end_ = 0;
   RunSummary summary_;
   Clock::time_point started_, last_progress_;
@@ -199,6 +279,21 @@ void Run::start_fresh(const std::vector<ReplicaSetup>& setups) {
   record_.widom.assign(R, WidomRecord{WidomAccumulator(config_.widom), {}, WidomAccumulator(config_.widom)});
   record_.spectrum_q_max = config_.output.spectrum_q_max;
   record_.test_area_epsilon = config_.output.test_area_epsilon;
+  if (config_.insertion.staged()) {
+    StagedRecord& staged = record_.staged;
+    staged.windows = config_.insertion.windows;
+    staged.interval = config_.insertion.interval;
+    staged.exchange_interval = config_.insertion.exchange_interval;
+    staged.pilot_steps = config_.insertion.pilot_steps;
+    const int K = staged.windows, ladders = static_cast<int>(R) / K;
+    for (int l = 0; l < ladders; ++l) {
+      std::vector<int> members;
+      for (int k = 0; k < K; ++k) members.push_back(l * K + k);
+      ladders_.emplace_back(config_.insertion.initial_lambdas(), members, static_cast<std::uint32_t>(l));
+    }
+    store_ladders(ladders_, staged);
+  }
+  if (!config_.insertion.widom()) record_.widom_settings.insertions = 0;
   for (const auto& s : setups) {
     record_.spectrum.push_back(config_.output.spectrum_q_max > 0
                                    ? SpectrumAccumulator(s.mesh.box, config_.output.spectrum_q_max)
@@ -262,7 +357,7 @@ void Run::observe(std::int64_t step) {
   s.step.push_back(step);
   s.production.push_back(production(step) ? 1 : 0);
   const bool in_production = production(step);
-  auto ratio = [&](int r, MoveCounter attempts) {
+  auto ratio = [&](int r, MoveCounter attempts) {  // r: batch replica
     const std::size_t base = static_cast<std::size_t>(r) * move_counter_count;
     const auto tried = now[base + attempts] - before[base + attempts];
     const auto taken = now[base + attempts + 1] - before[base + attempts + 1];
@@ -272,14 +367,16 @@ void Run::observe(std::int64_t step) {
   const std::vector<double> test_area = record_.test_area_epsilon > 0
                                             ? sampler_->test_area_energies(record_.test_area_epsilon)
                                             : std::vector<double>{};
-  for (int r = 0; r < R; ++r) {
+  // Row `row` of the results follows its window; `r` is the batch replica holding it now.
+  for (int row = 0; row < R; ++row) {
+    const int r = holder(row);
     const Real energy = g.total_energy[r];
     if (!std::isfinite(energy))
       throw RunFailure("replica " + std::to_string(r) + ": energy is not finite at step " +
                        std::to_string(step));
     Real area = 0;
     for (int v = 0; v < N; ++v) area += g.vertex_area[r * N + v];
-    const ReplicaInfo& info = record_.replicas[r];
+    const ReplicaInfo& info = record_.replicas[row];
     s.energy.push_back(energy);
     s.area.push_back(area);
     s.excess_area.push_back(area / (info.box_x * info.box_y));
@@ -296,19 +393,19 @@ void Run::observe(std::int64_t step) {
       const Real h = g.mean_curvature[r * N + v];
       const Real x = (h - record_.curvature_min) / width;
       if (x < 0) {
-        ++record_.curvature_outside[2 * r];
+        ++record_.curvature_outside[2 * row];
       } else if (x >= record_.curvature_bins) {
-        ++record_.curvature_outside[2 * r + 1];
+        ++record_.curvature_outside[2 * row + 1];
       } else {
         ++record_
-              .curvature_counts[static_cast<std::size_t>(r) * record_.curvature_bins + static_cast<int>(x)];
+              .curvature_counts[static_cast<std::size_t>(row) * record_.curvature_bins + static_cast<int>(x)];
       }
     }
     if (record_.spectrum_q_max > 0) {
       const Mesh mesh = download_mesh(exec_, batch, r);
       const std::vector<Real> field(g.spontaneous_curvature.begin() + static_cast<std::size_t>(r) * N,
                                     g.spontaneous_curvature.begin() + static_cast<std::size_t>(r + 1) * N);
-      record_.spectrum[r].add(mesh, info.protein_count > 0 ? field : std::vector<Real>{});
+      record_.spectrum[row].add(mesh, info.protein_count > 0 || staged() ? field : std::vector<Real>{});
     }
   }
   before = now;
@@ -318,8 +415,11 @@ void Run::widom(std::int64_t step) {
   const WidomSettings& w = record_.widom_settings;
   if (w.insertions <= 0) return;
   const WidomSample sample = widom_sample(exec_, sampler_->batch(), record_.seed, step, 0, w.insertions);
-  for (int r = 0; r < sample.replica_count; ++r) {
-    WidomRecord& acc = record_.widom[r];
+  for (int row = 0; row < sample.replica_count; ++row) {
+    // With staged insertion only the lambda = 0 windows sample Widom's ensemble.
+    if (record_.replicas[row].window > 0) continue;
+    const int r = holder(row);
+    WidomRecord& acc = record_.widom[row];
     for (int k = 0; k < sample.insertions; ++k) {
       const std::size_t i = static_cast<std::size_t>(r) * sample.insertions + k;
       acc.total.add(w, sample.energy[i], sample.site_curvature[i], sample.occupied[i] != 0);
@@ -335,13 +435,93 @@ void Run::widom(std::int64_t step) {
   }
 }
 
+// (a, b), H at the test field and the tubular fraction of every batch replica.
+void Run::staged_sample(std::int64_t step) {
+  const auto& batch = sampler_->batch();
+  const TestFieldSample couplings = test_field_sample(exec_, batch);
+  const HostGeometry g = download_geometry(exec_, batch);
+  StagedRecord& s = record_.staged;
+  const int R = g.replica_count, N = g.vertex_count;
+  std::vector<int> window_of(R, -1);
+  for (const WindowLadder& l : ladders_)
+    for (std::size_t k = 0; k < l.lambdas.size(); ++k)
+      window_of[l.replica_of_window[k]] = static_cast<int>(k);
+  s.step.push_back(step);
+  const Real cut = record_.widom_settings.curvature_cut;
+  for (int r = 0; r < R; ++r) {
+    int tubular = 0;
+    for (int v = 0; v < N; ++v) tubular += g.mean_curvature[static_cast<std::size_t>(r) * N + v] >= cut;
+    s.window.push_back(window_of[r]);
+    s.a.push_back(couplings.a[r]);
+    s.b.push_back(couplings.b[r]);
+    s.host_curvature.push_back(couplings.host_curvature[r]);
+    s.tubular_fraction.push_back(static_cast<double>(tubular) / N);
+  }
+}
+
+// Event number = step / exchange_interval: no state beyond the ladders, the same on resume.
+void Run::exchange(std::int64_t step) {
+  const int interval = record_.staged.exchange_interval;
+  if (step % interval == 0)
+    exchange_windows(exec_, sampler_->batch(), ladders_, record_.seed, step / interval);
+  if (step == record_.equilibration_steps) {
+    // Exchange statistics and round trips count from the start of production.
+    for (WindowLadder& l : ladders_) {
+      std::fill(l.attempts.begin(), l.attempts.end(), 0);
+      std::fill(l.accepts.begin(), l.accepts.end(), 0);
+      std::fill(l.round_trips.begin(), l.round_trips.end(), 0);
+      std::fill(l.last_end.begin(), l.last_end.end(), -1);
+    }
+  }
+}
+
+// End of the pilot: each point's ladders get couplings evenly spaced in thermodynamic length,
+// from the samples of the pilot's second half pooled over the point's ladders.
+void Run::pilot(std::int64_t step) {
+  StagedRecord& s = record_.staged;
+  const int K = s.windows, R = static_cast<int>(record_.replicas.size());
+  s.pilot_lambdas = s.lambdas;
+  for (int p = 0; p < record_.point_count; ++p) {
+    std::vector<int> ladders;
+    for (int row = 0; row < R; row += K)
+      if (record_.replicas[row].point == p) ladders.push_back(row / K);
+    std::vector<StagedSample> samples;
+    for (std::size_t i = 0; i < s.samples(); ++i) {
+      if (!(s.step[i] > step / 2 && s.step[i] <= step)) continue;
+      for (int l : ladders)
+        for (int r : ladders_[l].members) {
+          const std::size_t j = i * R + r;
+          samples.push_back({s.window[j], s.a[j], s.b[j], s.host_curvature[j], s.tubular_fraction[j]});
+        }
+    }
+    const LadderSpacing spacing =
+        space_by_thermodynamic_length(samples, ladders_[ladders.front()].lambdas, K);
+    for (int l : ladders) ladders_[l].lambdas = spacing.lambdas;
+    std::ostringstream line;
+    line << "pilot, point " << p << ": thermodynamic length " << std::setprecision(3)
+         << spacing.thermodynamic_length << ", " << spacing.length_per_gap << " per window gap"
+         << (spacing.length_per_gap > 1.5 ? " (more windows would overlap better)" : "") << "; lambdas";
+    for (double l : spacing.lambdas) line << " " << std::setprecision(3) << l;
+    log(line.str());
+  }
+  apply_window_couplings(exec_, sampler_->batch(), ladders_);
+  // The pilot's samples belong to other couplings: production uses only later ones.
+  s.step.clear();
+  s.window.clear();
+  s.a.clear();
+  s.b.clear();
+  s.host_curvature.clear();
+  s.tubular_fraction.clear();
+}
+
 void Run::snapshot(std::int64_t step) {
   const auto& batch = sampler_->batch();
   const HostGeometry g = download_geometry(exec_, batch);
   SnapshotFrame frame;
   frame.step = step;
   const int N = g.vertex_count;
-  for (int r = 0; r < g.replica_count; ++r) {
+  for (int row = 0; row < g.replica_count; ++row) {
+    const int r = holder(row);
     frame.meshes.push_back(download_mesh(exec_, batch, r));
     frame.proteins.push_back(download_proteins(exec_, batch, r));
     frame.mean_curvature.emplace_back(g.mean_curvature.begin() + static_cast<std::size_t>(r) * N,
@@ -390,6 +570,7 @@ void Run::capture_chain(std::int64_t step) {
   }
   c.vertex_step = sampler_->vertex_steps();
   c.move_counts = counts();
+  if (staged()) store_ladders(ladders_, record_.staged);
 }
 
 // Refreshes the caches (the resumed run starts from a fresh recomputation too, so both continue
@@ -436,6 +617,7 @@ RunSummary Run::execute() {
       return summary_;
     }
     setups = checkpointed_replicas(record_);
+    if (record_.staged.windows > 0) ladders_ = ladders_of(record_.staged);
     log("resuming " + path_ + " at step " + std::to_string(record_.chain.step));
   } else {
     const auto points = sweep_points(config_);
@@ -449,6 +631,13 @@ RunSummary Run::execute() {
   log("memtube run: " + std::to_string(record_.point_count) + " sweep points, " +
       std::to_string(setups.size()) + " replicas of " + std::to_string(summary_.vertices) + " vertices on " +
       default_backend_name() + ", " + std::to_string(record_.total_steps) + " steps -> " + path_);
+  if (staged())
+    log("staged insertion: " + std::to_string(ladders_.size()) + " ladders of " +
+        std::to_string(record_.staged.windows) + " windows, exchange every " +
+        std::to_string(record_.staged.exchange_interval) + " steps" +
+        (record_.staged.pilot_steps > 0
+             ? ", pilot over the first " + std::to_string(record_.staged.pilot_steps) + " steps"
+             : ""));
 
   sampler_ =
       std::make_unique<Sampler<Exec>>(exec_, make_replica_batch(exec_, setups), sampler_settings(config_));
@@ -484,6 +673,11 @@ RunSummary Run::execute() {
       std::int64_t next = std::min<std::int64_t>(total, step + 100);
       next = std::min(next, next_multiple(step, config_.output.sample_interval));
       next = std::min(next, next_multiple(step, record_.widom_settings.interval));
+      if (staged()) {
+        next = std::min(next, next_multiple(step, record_.staged.exchange_interval));
+        next = std::min(next, next_multiple(step, record_.staged.interval));
+        if (step < record_.staged.pilot_steps) next = std::min(next, record_.staged.pilot_steps);
+      }
       next = std::min(next, next_multiple(step, snapshot_interval));
       next = std::min(next, next_multiple(step, checkpoint_interval));
       if (step < equilibration) next = std::min(next, equilibration);
@@ -500,6 +694,13 @@ RunSummary Run::execute() {
       summary_.observation_seconds += seconds_since(t);
       t = Clock::now();
       if (production(step) && step % record_.widom_settings.interval == 0) widom(step);
+      if (staged()) {
+        exchange(step);
+        const std::int64_t pilot_steps = record_.staged.pilot_steps;
+        if (step % record_.staged.interval == 0 && (production(step) || step <= pilot_steps))
+          staged_sample(step);
+        if (step == pilot_steps) pilot(step);
+      }
       summary_.widom_seconds += seconds_since(t);
       t = Clock::now();
       if (snapshot_interval > 0 && step % snapshot_interval == 0) snapshot(step);

@@ -66,9 +66,26 @@ void exchange_windows(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSp
   compute_geometry(exec, batch);
 }
 
-#define MEMTUBE_INSTANTIATE_WINDOW_EXCHANGE(SPACE)                                \
-  template void exchange_windows<SPACE>(const SPACE&, const ReplicaBatch<SPACE>&, \
-                                        std::vector<WindowLadder>&, std::uint64_t, std::int64_t);
+template <class ExecutionSpace>
+void apply_window_couplings(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch,
+                            const std::vector<WindowLadder>& ladders) {
+  auto strength = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch.protein_strength);
+  const auto test_field = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch.test_field);
+  for (const WindowLadder& ladder : ladders)
+    for (std::size_t k = 0; k < ladder.lambdas.size(); ++k) {
+      const int r = ladder.replica_of_window[k];
+      if (test_field(r) < 0) throw std::invalid_argument("a ladder replica has no test field");
+      strength(r, test_field(r)) = ladder.lambdas[k];
+    }
+  Kokkos::deep_copy(exec, batch.protein_strength, strength);
+  compute_geometry(exec, batch);
+}
+
+#define MEMTUBE_INSTANTIATE_WINDOW_EXCHANGE(SPACE)                                                \
+  template void exchange_windows<SPACE>(const SPACE&, const ReplicaBatch<SPACE>&,                 \
+                                        std::vector<WindowLadder>&, std::uint64_t, std::int64_t); \
+  template void apply_window_couplings<SPACE>(const SPACE&, const ReplicaBatch<SPACE>&,           \
+                                              const std::vector<WindowLadder>&);
 MEMTUBE_INSTANTIATE(MEMTUBE_INSTANTIATE_WINDOW_EXCHANGE)
 
 }  // namespace memtube

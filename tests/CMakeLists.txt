@@ -12,7 +12,8 @@ add_executable(memtube_host_tests
   test_analysis.cpp
   test_mbar.cpp
   test_autocorrelation.cpp
-  test_staged_estimate.cpp)
+  test_staged_estimate.cpp
+  test_ladder_spacing.cpp)
 target_link_libraries(memtube_host_tests PRIVATE memtube_analysis GTest::gtest_main)
 target_compile_definitions(memtube_host_tests PRIVATE MEMTUBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(memtube_host_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "host."

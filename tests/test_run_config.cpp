@@ -105,6 +105,46 @@ TEST(RunConfig, BadValuesNameTheKeyTheValueAndTheRange) {
             "widom.insertions = 901: allowed range [0, nx * ny = 900] (0: no Widom)");
 }
 
+TEST(RunConfig, InsertionSectionIsValidatedLikeEveryOther) {
+  const RunConfig plain = parse_run_config("");
+  EXPECT_EQ(plain.insertion.method, "widom");
+  EXPECT_FALSE(plain.insertion.staged());
+  const RunConfig staged = parse_run_config("[insertion]\nmethod = \"both\"\nwindows = 5\n");
+  EXPECT_TRUE(staged.insertion.staged());
+  EXPECT_TRUE(staged.insertion.widom());
+  EXPECT_EQ(staged.insertion.initial_lambdas(), (std::vector<double>{0, 0.25, 0.5, 0.75, 1}));
+  const RunConfig by_hand =
+      parse_run_config("[insertion]\nmethod = \"staged\"\nlambdas = [0, 0.1, 0.5, 1]\n");
+  EXPECT_EQ(by_hand.insertion.windows, 4);
+  EXPECT_FALSE(by_hand.insertion.widom());
+  EXPECT_EQ(error_of("[insertion]\nmethod = \"fep\"\n"),
+            "insertion.method = \"fep\": one of \"widom\", \"staged\", \"both\"");
+  EXPECT_EQ(error_of("[insertion]\nmethod = \"staged\"\nwindows = 1\n"),
+            "insertion.windows = 1: allowed range [2, 256]");
+  EXPECT_EQ(error_of("[insertion]\nmethod = \"staged\"\nlambdas = [0, 0.5, 0.4, 1]\n"),
+            "insertion.lambdas[2] = 0.4: must exceed insertion.lambdas[1] (the couplings increase)");
+  EXPECT_NE(
+      error_of("[insertion]\nmethod = \"staged\"\nlambdas = [0.1, 1]\n").find("must start at 0 and end at 1"),
+      std::string::npos);
+  EXPECT_NE(error_of("[insertion]\nmethod = \"staged\"\nwindows = 3\nlambdas = [0, 1]\n")
+                .find("insertion.windows = 3: disagrees with the 2 insertion.lambdas"),
+            std::string::npos);
+  EXPECT_NE(error_of("[run]\nsteps = 1000\n[insertion]\nmethod = \"staged\"\npilot_steps = 600\n")
+                .find("insertion.pilot_steps = 600: 0 (no pilot) or [2 * insertion.interval, equilibration "
+                      "steps = 500]"),
+            std::string::npos);
+  EXPECT_NE(error_of("[insertion]\nwindows = 8\n").find("apply to method = \"staged\" or \"both\""),
+            std::string::npos);
+  EXPECT_NE(error_of("[insertion]\nmethod = \"staged\"\nwindow = 8\n").find("unknown key insertion.window"),
+            std::string::npos);
+  EXPECT_EQ(error_of("[insertion]\nmethod = \"staged\"\nexchange_interval = 0\n"),
+            "insertion.exchange_interval = 0: allowed range [1, 2^30] steps");
+  EXPECT_NE(error_of("[membrane]\nnx = 4\nny = 4\n[proteins]\ncount = 16\n[widom]\ninsertions = "
+                     "4\n[insertion]\nmethod = \"staged\"\n")
+                .find("no free vertex"),
+            std::string::npos);
+}
+
 TEST(RunConfig, UnknownKeysAndSectionsAreErrors) {
   const std::string key = error_of("[membrane]\nkapa = 20\n");
   EXPECT_NE(key.find("unknown key membrane.kapa"), std::string::npos) << key;

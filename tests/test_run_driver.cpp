@@ -288,3 +288,106 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
 
 }  // namespace
 }  // namespace memtube
+
+namespace memtube {
+namespace {
+
+const char* kStagedConfig = R"(
+[membrane]
+nx = 10
+ny = 10
+link_length = 1.3
+[proteins]
+c0 = 0.5
+count = 2
+[run]
+steps = 600
+equilibration_fraction = 0.5
+seed = 4
+replicas = 2
+[widom]
+interval = 50
+insertions = 10
+[insertion]
+method = "both"
+windows = 3
+pilot_steps = 100
+interval = 10
+exchange_interval = 10
+teleports = 2
+[output]
+sample_interval = 50
+checkpoint_interval = 200
+)";
+
+// A staged run: one ladder of three windows per replica, a pilot that re-spaces the couplings,
+// samples and exchange statistics from production only, Widom on the lambda = 0 windows, and a
+// killed run resumed bitwise; `memtube analyze` turns it into staged.csv.
+TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
+  RunFolder dir("staged");
+  const RunConfig config = parse_run_config(kStagedConfig);
+  run_simulation(config, options_for(dir.file("whole.h5")));
+  const RunRecord a = read_results_file(dir.file("whole.h5"));
+  ASSERT_EQ(a.replicas.size(), 6u);
+  for (int row = 0; row < 6; ++row) {
+    EXPECT_EQ(a.replicas[row].ladder, row / 3);
+    EXPECT_EQ(a.replicas[row].window, row % 3);
+    EXPECT_EQ(a.chain.protein_count[row], 3);  // two fields and the test field
+    EXPECT_EQ(a.widom[row].total.overall.insertions, row % 3 == 0 ? 60 : 0);
+  }
+  const StagedRecord& s = a.staged;
+  ASSERT_EQ(s.windows, 3);
+  ASSERT_EQ(s.ladders(), 2);
+  EXPECT_EQ(s.pilot_lambdas, (std::vector<double>{0, 0.5, 1, 0, 0.5, 1}));
+  EXPECT_EQ(s.lambdas[0], 0.0);
+  EXPECT_EQ(s.lambdas[2], 1.0);
+  EXPECT_NE(s.lambdas[1], 0.5);  // the pilot moved the middle window
+  EXPECT_EQ(s.lambdas[1], s.lambdas[4]);
+  ASSERT_EQ(s.samples(), 30u);  // steps 310 ... 600
+  EXPECT_EQ(s.step.front(), 310);
+  for (std::size_t i = 0; i < s.samples(); ++i)
+    for (int l = 0; l < 2; ++l) {
+      int windows_seen = 0;
+      for (int k = 0; k < 3; ++k) windows_seen |= 1 << s.window[i * 6 + s.members[l * 3 + k]];
+      EXPECT_EQ(windows_seen, 7) << "each ladder holds every window once";
+    }
+  for (int l = 0; l < 2; ++l) EXPECT_EQ(s.attempts[2 * l] + s.attempts[2 * l + 1], 30);  // events 31 ... 60
+
+  RunOptions first = options_for(dir.file("split.h5"));
+  first.abort_after_step = 450;
+  run_simulation(config, first);
+  RunOptions again = options_for(dir.file("split.h5"));
+  again.resume = true;
+  EXPECT_TRUE(run_simulation(config, again).completed);
+  const RunRecord b = read_results_file(dir.file("split.h5"));
+  EXPECT_EQ(a.chain.positions, b.chain.positions);
+  EXPECT_EQ(a.chain.protein_vertex, b.chain.protein_vertex);
+  EXPECT_EQ(a.series.energy, b.series.energy);
+  EXPECT_EQ(s.a, b.staged.a);
+  EXPECT_EQ(s.b, b.staged.b);
+  EXPECT_EQ(s.window, b.staged.window);
+  EXPECT_EQ(s.replica_of_window, b.staged.replica_of_window);
+  EXPECT_EQ(s.accepts, b.staged.accepts);
+  EXPECT_EQ(s.round_trips, b.staged.round_trips);
+  EXPECT_EQ(a.widom[3].total.overall.weights.scaled_sum(), b.widom[3].total.overall.weights.scaled_sum());
+
+  AnalyzeOptions options;
+  options.out_dir = dir.file("tables");
+  analyze_results(dir.file("whole.h5"), options);
+  const auto staged = read_csv(dir.file("tables/staged.csv"));
+  ASSERT_EQ(staged.size(), 2u);
+  ASSERT_EQ(staged[0][9], "mu_ex");
+  const double mu = std::stod(staged[1][9]);
+  EXPECT_GT(mu, 0.0);
+  EXPECT_LT(mu, 200.0);
+  EXPECT_EQ(staged[1][7], "3");  // windows
+  const auto windows = read_csv(dir.file("tables/staged_windows.csv"));
+  ASSERT_EQ(windows.size(), 4u);
+  EXPECT_NEAR(std::stod(windows[3][3]), mu - std::stod(staged[1][15]), 1e-6 * mu);  // f_{K-1} + exclusion
+  // The other analyses see only the lambda = 0 windows: two replicas per point.
+  const auto observables = read_csv(dir.file("tables/observables.csv"));
+  EXPECT_EQ(observables[1][10], "2");
+}
+
+}  // namespace
+}  // namespace memtube

@@ -1,6 +1,8 @@
 // Staged insertion: the couplings (a, b) of a test field give its energy at every lambda, and
 // windows sampled with teleports plus MBAR reproduce the exact mu_ex of a frozen membrane.
+#include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "memtube/mbar.hpp"
@@ -207,6 +209,95 @@ TYPED_TEST(StagedInsertion, WindowExchangesVisitPermutationsWithBoltzmannWeights
   std::int64_t trips = 0;
   for (auto t : ladders[0].round_trips) trips += t;
   EXPECT_GT(trips, 100);
+}
+
+}  // namespace
+}  // namespace memtube
+
+namespace memtube {
+namespace {
+
+// The lambda = 0 window is Widom's ensemble: on the same frozen configuration (five other fields),
+// its reweighting factor to lambda = 1, exp(-(a - 2 b)), is Widom's insertion weight exp(-dH) at
+// the test field's site, site by site.
+TYPED_TEST(StagedInsertion, LambdaZeroWindowReproducesWidomWeights) {
+  const TypeParam exec;
+  const ReplicaSetup frozen = testing_support::membrane(12, 12, 1.3, 5, 13, 0.2);
+  const int n = frozen.mesh.vertex_count();
+  std::vector<int> sites;
+  for (int v = 1; v < n && sites.size() < 24; v += 7)
+    if (std::find(frozen.protein_vertices.begin(), frozen.protein_vertices.end(), v) ==
+        frozen.protein_vertices.end())
+      sites.push_back(v);
+  const auto plain = make_replica_batch(exec, std::vector<ReplicaSetup>(sites.size(), frozen));
+  compute_geometry(exec, plain);
+  const std::vector<Real> widom = insertion_energies(exec, plain, sites);
+  std::vector<ReplicaSetup> windows;
+  for (int site : sites) {
+    ReplicaSetup w = frozen;
+    w.protein_vertices.push_back(site);
+    w.protein_strengths.assign(w.protein_vertices.size(), 1.0);
+    w.protein_strengths.back() = 0.0;
+    w.test_field = static_cast<int>(w.protein_vertices.size()) - 1;
+    windows.push_back(w);
+  }
+  const auto batch = make_replica_batch(exec, windows);
+  compute_geometry(exec, batch);
+  const TestFieldSample sample = test_field_sample(exec, batch);
+  double spread = 0;
+  for (std::size_t i = 0; i < sites.size(); ++i) {
+    const double staged =
+        window_energy(sample.a[i], sample.b[i], 1.0) - window_energy(sample.a[i], sample.b[i], 0.0);
+    EXPECT_NEAR(staged, widom[i], 1e-9 * std::abs(widom[i])) << "site " << sites[i];
+    spread = std::max(spread, std::abs(widom[i] - widom[0]));
+  }
+  EXPECT_GT(spread, 1.0);  // the sites differ, so a mix-up of sites would fail
+}
+
+// A staged ladder (teleports, other fields, replica exchange every 5 steps) gives the same bits
+// on this backend at any thread count as on Serial.
+TYPED_TEST(StagedInsertion, LadderIsBitwiseTheSameAsOnSerial) {
+  const std::vector<double> lambdas{0.0, 0.4, 1.0};
+  std::vector<ReplicaSetup> setups;
+  for (int k = 0; k < 3; ++k) {
+    ReplicaSetup w = testing_support::membrane(10, 10, 1.3, 3, 40 + k, 0.1);
+    w.parameters.c0 = 0.2;  // couplings of a few kT: exchanges are accepted
+    w.protein_vertices.push_back(50 + k);
+    w.protein_strengths = {1, 1, 1, lambdas[k]};
+    w.test_field = 3;
+    w.replica_id = k;
+    setups.push_back(w);
+  }
+  SamplerSettings settings;
+  settings.seed = 8;
+  settings.test_field_teleports = 3;
+  auto run = [&](const auto& exec) {
+    using Space = std::decay_t<decltype(exec)>;
+    Sampler<Space> sampler(exec, make_replica_batch(exec, setups), settings);
+    std::vector<WindowLadder> ladders{WindowLadder(lambdas, {0, 1, 2}, 0)};
+    for (int e = 0; e < 40; ++e) {
+      sampler.run(5);
+      exchange_windows(exec, sampler.batch(), ladders, settings.seed, e);
+    }
+    std::vector<double> state;
+    for (int r = 0; r < 3; ++r) {
+      for (const auto& p : download_mesh(exec, sampler.batch(), r).positions)
+        state.insert(state.end(), p.begin(), p.end());
+      for (int v : download_proteins(exec, sampler.batch(), r)) state.push_back(v);
+    }
+    const TestFieldSample t = test_field_sample(exec, sampler.batch());
+    state.insert(state.end(), t.a.begin(), t.a.end());
+    state.insert(state.end(), t.b.begin(), t.b.end());
+    for (int r : ladders[0].replica_of_window) state.push_back(r);
+    for (auto a : ladders[0].accepts) state.push_back(static_cast<double>(a));
+    return state;
+  };
+  const std::vector<double> here = run(TypeParam());
+  const std::vector<double> serial = run(Kokkos::Serial());
+  ASSERT_EQ(here.size(), serial.size());
+  EXPECT_TRUE(here == serial);
+  // Exchanges happened, so the comparison covers them.
+  EXPECT_GT(here.back() + here[here.size() - 2], 0);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "memtube/results_file.hpp"
 #include "memtube/snapshot_file.hpp"
 #include "memtube/spectrum_fit.hpp"
+#include "memtube/staged_results.hpp"
 #include "memtube/test_area_tension.hpp"
 #include "memtube/transition_analysis.hpp"
 #include "memtube/tubule_analysis.hpp"
@@ -91,6 +92,25 @@ struct Point {
   TestAreaTension test_area;                  // frame tension by the test-area method
   Estimate tubes, vertices_per_tube, proteins_per_tube, free_fields;
   int frames = 0;
+  // Staged insertion (docs/analysis.md): MBAR over the windows, pooled over the point's ladders.
+  std::vector<int> ladders;
+  StagedEstimate staged;
+  std::vector<double> lambdas, exchange_acceptance;  // (K), (K - 1) mean over ladders
+  std::int64_t round_trips = 0;
+  bool has_staged() const { return !ladders.empty(); }
+  // The chemical potentials the transition rests on: staged where the run has them.
+  ChemicalPotentialPoint chemical_potentials() const {
+    if (has_staged())
+      return {info->protein_count, staged.mu_ex, staged.mu_ex_err, staged.mu_p,
+              staged.mu_p_err,     staged.mu_t,  staged.mu_t_err};
+    return {info->protein_count, mu[0].mu, mu[0].error(), mu[1].mu, mu[1].error(), mu[2].mu, mu[2].error()};
+  }
+  bool chemical_potentials_converged() const {
+    if (has_staged()) return staged.converged;
+    for (const PooledWidom& m : mu)
+      if (std::isfinite(m.mu) && !m.converged) return false;
+    return true;
+  }
 };
 
 const TensionFit* find_fit(const std::vector<TensionFit>& fits, const std::string& method, double q_max) {
@@ -112,8 +132,7 @@ bool transition_converged(const std::vector<Point>& points, const std::vector<in
                           const Transition& t) {
   for (int i : members) {
     if (t.n_p_crit >= 0 && points[i].info->protein_count > t.n_p_crit) continue;
-    for (const PooledWidom& m : points[i].mu)
-      if (std::isfinite(m.mu) && !m.converged) return false;
+    if (!points[i].chemical_potentials_converged()) return false;
   }
   return true;
 }
@@ -135,9 +154,21 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   AnalyzeReport report;
   std::vector<Point> points(record.point_count);
   for (std::size_t r = 0; r < R; ++r) {
-    Point& p = points.at(record.replicas[r].point);
-    p.replicas.push_back(static_cast<int>(r));
+    const ReplicaInfo& info = record.replicas[r];
+    Point& p = points.at(info.point);
+    // Only the lambda = 0 windows sample the physical ensemble of n_P fields.
+    if (info.window <= 0) p.replicas.push_back(static_cast<int>(r));
     if (!p.info) p.info = &record.replicas[r];
+  }
+  const int vertices = record.chain.vertex_count;
+  for (StagedPoint& staged : staged_points(record)) {
+    Point& p = points[staged.point];
+    if (staged.ladders.empty()) continue;
+    p.ladders = std::move(staged.ladders);
+    p.lambdas = std::move(staged.lambdas);
+    p.exchange_acceptance = std::move(staged.exchange_acceptance);
+    p.round_trips = staged.round_trips;
+    p.staged = std::move(staged.estimate);
   }
 
   // Excess area and chemical potentials per point.
@@ -156,10 +187,18 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     p.excess_area = over_replicas(areas, block_error(single_series));
     std::vector<const WidomRecord*> widom;
     for (int r : p.replicas) widom.push_back(&record.widom[r]);
+    // In a staged run the lambda = 0 window's test field takes one of the N - n_P free sites from
+    // the insertions, which puts Widom's estimate ln((N - n_P) / (N - n_P - 1)) above the n_P-field
+    // value (docs/analysis.md).
+    const double test_site =
+        p.has_staged()
+            ? std::log(double(vertices - p.info->protein_count - 1) / (vertices - p.info->protein_count))
+            : 0.0;
     for (int k = 0; k < 3; ++k) {
       p.mu[k] = pool_widom(widom, static_cast<WidomKind>(k));
+      p.mu[k].mu += test_site;
       for (int r : p.replicas)
-        p.replica_mu[k].push_back(summarize_widom(record.widom[r], static_cast<WidomKind>(k)).mu);
+        p.replica_mu[k].push_back(summarize_widom(record.widom[r], static_cast<WidomKind>(k)).mu + test_site);
     }
   }
 
@@ -305,6 +344,60 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     }
     report.files.push_back(csv.path());
   }
+  if (record.staged.windows > 0) {
+    Csv csv(out / "staged.csv", {"point",
+                                 "kappa",
+                                 "c0",
+                                 "epsilon2",
+                                 "link_length",
+                                 "excess_area",
+                                 "n_p",
+                                 "windows",
+                                 "ladders",
+                                 "mu_ex",
+                                 "mu_ex_err",
+                                 "mu_p",
+                                 "mu_p_err",
+                                 "mu_t",
+                                 "mu_t_err",
+                                 "exclusion",
+                                 "smallest_overlap",
+                                 "converged",
+                                 "block_length",
+                                 "blocks_per_replica",
+                                 "samples",
+                                 "round_trips",
+                                 "min_exchange_acceptance",
+                                 "widom_mu_ex",
+                                 "widom_mu_ex_err",
+                                 "widom_ess"});
+    Csv windows(out / "staged_windows.csv",
+                {"point", "window", "lambda", "free_energy", "overlap_next", "exchange_acceptance_next"});
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Point& p = points[i];
+      if (!p.has_staged()) continue;
+      const StagedEstimate& e = p.staged;
+      const double min_acceptance =
+          *std::min_element(p.exchange_acceptance.begin(), p.exchange_acceptance.end());
+      csv << int(i) << p.info->parameters.kappa << p.info->parameters.c0 << p.info->parameters.epsilon2
+          << p.info->parameters.link_length << p.excess_area.mean << p.info->protein_count
+          << int(p.lambdas.size()) << int(p.ladders.size()) << e.mu_ex << e.mu_ex_err << e.mu_p << e.mu_p_err
+          << e.mu_t << e.mu_t_err << e.exclusion << e.smallest_overlap << int(e.converged) << e.block_length
+          << e.blocks_per_replica << e.samples << static_cast<double>(p.round_trips) << min_acceptance
+          << (p.mu[0].insertions > 0 ? p.mu[0].mu : std::nan("")) << p.mu[0].error()
+          << p.mu[0].effective_sample_size;
+      const int K = static_cast<int>(p.lambdas.size());
+      for (int k = 0; k < K; ++k) {
+        const bool last = k + 1 == K;
+        windows << int(i) << k << p.lambdas[k]
+                << (e.free_energies.size() == K ? e.free_energies(k) : std::nan(""))
+                << (!last && e.overlap.rows() == K ? e.overlap(k, k + 1) : std::nan(""))
+                << (!last ? p.exchange_acceptance[k] : std::nan(""));
+      }
+    }
+    report.files.push_back(csv.path());
+    report.files.push_back(windows.path());
+  }
   {
     // Production means of the time series per replica, then over replicas.
     Csv csv(out / "observables.csv",
@@ -390,11 +483,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                                       "zeta_err", "n_p_star", "n_p_star_err", "rms", "points"});
     for (const auto& [key, members] : groups) {
       std::vector<ChemicalPotentialPoint> curve;
-      for (int i : members) {
-        const Point& p = points[i];
-        curve.push_back({p.info->protein_count, p.mu[0].mu, p.mu[0].error(), p.mu[1].mu, p.mu[1].error(),
-                         p.mu[2].mu, p.mu[2].error()});
-      }
+      for (int i : members) curve.push_back(points[i].chemical_potentials());
       const Transition t = find_transition(curve);
       transitions[key] = t;
       converged_transition[key] = transition_converged(points, members, t);
@@ -523,7 +612,12 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     summary << "  kappa " << info.parameters.kappa << ", C0 " << info.parameters.c0 << ", eps2 "
             << info.parameters.epsilon2 << ", l " << info.parameters.link_length << ": n_P^crit "
             << (t.n_p_crit >= 0 ? std::to_string(t.n_p_crit) : std::string("none in range"))
-            << (converged_transition[key] ? "" : " (UNCONVERGED: a Widom ESS below 50)") << "\n";
+            << (converged_transition[key]
+                    ? ""
+                    : (points[members.front()].has_staged()
+                           ? " (UNCONVERGED: an MBAR overlap below 0.03 or too few blocks)"
+                           : " (UNCONVERGED: a Widom ESS below 50)"))
+            << "\n";
   }
   report.summary = summary.str();
   return report;

@@ -12,6 +12,7 @@
 #include "memtube/run_config.hpp"
 #include "memtube/run_driver.hpp"
 #include "memtube/runtime.hpp"
+#include "memtube/staged_results.hpp"
 
 namespace memtube {
 
@@ -131,7 +132,7 @@ int cli_main(int argc, char** argv) {
   if (*info) {
     if (!results_path.empty()) {
       try {
-        std::cout << describe_results_file(results_path);
+        std::cout << describe_results_file(results_path) << describe_staged(read_results_file(results_path));
         return kExitSuccess;
       } catch (const std::exception& error) {
         std::cerr << "memtube info: " << error.what() << "\n";

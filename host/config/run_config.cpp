@@ -147,7 +147,69 @@ void check_each(const std::string& key, const std::vector<T>& values, T low, T h
 
 constexpr Real kSqrt3 = 1.7320508075688772;
 
+std::string text_of(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+void validate_insertion(RunConfig& c, bool has_windows, bool has_lambdas, bool has_staged_keys) {
+  InsertionConfig& s = c.insertion;
+  if (s.method != "widom" && s.method != "staged" && s.method != "both")
+    fail("insertion.method", "\"" + s.method + "\"", "one of \"widom\", \"staged\", \"both\"");
+  if (!s.staged()) {
+    if (has_staged_keys)
+      throw ConfigError(
+          "[insertion]: windows, lambdas, interval, exchange_interval, teleports and pilot_steps "
+          "apply to method = \"staged\" or \"both\" (method is \"widom\")");
+    return;
+  }
+  if (has_lambdas) {
+    if (has_windows && s.windows != static_cast<int>(s.lambdas.size()))
+      fail(
+          "insertion.windows", std::to_string(s.windows),
+          "disagrees with the " + std::to_string(s.lambdas.size()) + " insertion.lambdas (give one of them)");
+    s.windows = static_cast<int>(s.lambdas.size());
+    if (s.lambdas.size() < 2) fail("insertion.lambdas", "one value", "at least two couplings, 0 and 1");
+    if (s.lambdas.front() != 0 || s.lambdas.back() != 1)
+      fail("insertion.lambdas",
+           "[" + text_of(s.lambdas.front()) + ", ..., " + text_of(s.lambdas.back()) + "]",
+           "must start at 0 and end at 1");
+    for (std::size_t k = 1; k < s.lambdas.size(); ++k)
+      if (!(s.lambdas[k] > s.lambdas[k - 1]))
+        fail("insertion.lambdas[" + std::to_string(k) + "]", text_of(s.lambdas[k]),
+             "must exceed insertion.lambdas[" + std::to_string(k - 1) + "] (the couplings increase)");
+  }
+  check_range("insertion.windows", s.windows, 2, 256, "[2, 256]");
+  check_range("insertion.interval", s.interval, 1, 1 << 30, "[1, 2^30] steps");
+  check_range("insertion.exchange_interval", s.exchange_interval, 1, 1 << 30, "[1, 2^30] steps");
+  check_range("insertion.teleports", s.teleports, 0.0, 100.0, "[0, 100] attempts per step");
+  const std::int64_t equilibration = equilibration_steps(c);
+  if (s.pilot_steps != 0 && !(s.pilot_steps >= 2 * s.interval && s.pilot_steps <= equilibration))
+    fail("insertion.pilot_steps", std::to_string(s.pilot_steps),
+         "0 (no pilot) or [2 * insertion.interval, equilibration steps = " + std::to_string(equilibration) +
+             "]: the pilot is part of equilibration");
+  if (has_lambdas && s.pilot_steps > 0)
+    throw ConfigError("[insertion]: give lambdas by hand or pilot_steps, not both");
+  const int vertices = c.membrane.nx * c.membrane.ny;
+  for (int count : c.proteins.count)
+    if (count + 1 > vertices)
+      fail("proteins.count", std::to_string(count),
+           "leaves no free vertex for the staged-insertion test field");
+  const std::int64_t ladders = static_cast<std::int64_t>(c.run.replicas) * s.windows;
+  if (ladders > (1 << 20))
+    fail("insertion.windows", std::to_string(s.windows),
+         "run.replicas x windows = " + std::to_string(ladders) + " replicas per point exceeds 2^20");
+}
+
 }  // namespace
+
+std::vector<double> InsertionConfig::initial_lambdas() const {
+  if (!lambdas.empty()) return {lambdas.begin(), lambdas.end()};
+  std::vector<double> out;
+  for (int k = 0; k < windows; ++k) out.push_back(static_cast<double>(k) / (windows - 1));
+  return out;
+}
 
 Real ProteinConfig::cutoff_for(Real epsilon2) const {
   return cutoff_auto ? 4.3 * std::sqrt(epsilon2) : cutoff;
@@ -163,11 +225,12 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
             << ": TOML syntax error: " << error.description();
     throw ConfigError(message.str());
   }
-  static const std::set<std::string> sections{"membrane", "proteins", "run", "widom", "output"};
+  static const std::set<std::string> sections{"membrane", "proteins", "run", "widom", "insertion", "output"};
   for (auto&& [k, node] : root) {
     const std::string name(k.str());
     if (!sections.count(name))
-      throw ConfigError("unknown section [" + name + "] (sections: membrane, proteins, run, widom, output)");
+      throw ConfigError("unknown section [" + name +
+                        "] (sections: membrane, proteins, run, widom, insertion, output)");
     if (!node.is_table()) throw ConfigError(name + " must be a [section]");
   }
   auto table = [&](const char* name) { return root.get_as<toml::table>(name); };
@@ -221,6 +284,20 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.widom.histogram_max = widom.real("histogram_max", c.widom.histogram_max);
   c.widom.block_samples = static_cast<int>(widom.integer("block_samples", c.widom.block_samples));
   widom.reject_unknown_keys();
+
+  Section insertion(table("insertion"), "insertion");
+  c.insertion.method = insertion.string("method", c.insertion.method);
+  const bool has_windows = insertion.find("windows") != nullptr, has_lambdas = insertion.find("lambdas");
+  c.insertion.windows = static_cast<int>(insertion.integer("windows", c.insertion.windows));
+  c.insertion.lambdas = insertion.reals("lambdas", {});
+  c.insertion.interval = static_cast<int>(insertion.integer("interval", c.insertion.interval));
+  c.insertion.exchange_interval =
+      static_cast<int>(insertion.integer("exchange_interval", c.insertion.exchange_interval));
+  c.insertion.teleports = insertion.real("teleports", c.insertion.teleports);
+  c.insertion.pilot_steps = insertion.integer("pilot_steps", c.insertion.pilot_steps);
+  const bool has_staged_keys =
+      table("insertion") && table("insertion")->size() > (insertion.find("method") ? 1u : 0u);
+  insertion.reject_unknown_keys();
 
   Section output(table("output"), "output");
   c.output.file = output.string("file", c.output.file);
@@ -277,6 +354,7 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   if (!(c.widom.histogram_max > c.widom.histogram_min))
     fail("widom.histogram_max", std::to_string(c.widom.histogram_max), "must exceed widom.histogram_min");
   check_range("widom.block_samples", c.widom.block_samples, 1, 1 << 30, "[1, 2^30] samples");
+  validate_insertion(c, has_windows, has_lambdas, has_staged_keys);
   if (c.output.file.empty()) fail("output.file", "\"\"", "a file name");
   check_range("output.sample_interval", c.output.sample_interval, 1, 1 << 30, "[1, 2^30] steps");
   check_range("output.snapshot_interval", c.output.snapshot_interval, 0, 1 << 30,

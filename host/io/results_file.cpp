@@ -236,6 +236,85 @@ void read_spectrum(const Location& file, RunRecord& record) {
   }
 }
 
+void write_staged(const Location& file, const RunRecord& record) {
+  const StagedRecord& s = record.staged;
+  if (s.windows == 0) return;
+  const Location g = file.create_group("staged");
+  const hsize_t L = s.ladders(), K = s.windows, S = s.samples(), R = record.replicas.size();
+  g.set_attribute("windows", std::int64_t(s.windows));
+  g.set_attribute("interval", std::int64_t(s.interval));
+  g.set_attribute("exchange_interval", std::int64_t(s.exchange_interval));
+  g.set_attribute("pilot_steps", s.pilot_steps);
+  g.write("lambdas", s.lambdas, {L, K});
+  if (!s.pilot_lambdas.empty()) g.write("pilot_lambdas", s.pilot_lambdas, {L, K});
+  g.write("members", s.members, {L, K});
+  g.write("replica_of_window", s.replica_of_window, {L, K});
+  g.write("exchange_attempts", s.attempts, {L, K - 1});
+  g.write("exchange_accepts", s.accepts, {L, K - 1});
+  g.write("last_end", s.last_end, {L, K});
+  g.write("round_trips", s.round_trips, {L, K});
+  g.write("step", s.step);
+  g.write("window", s.window, {S, R});
+  g.write("a", s.a, {S, R});
+  g.write("b", s.b, {S, R});
+  g.write("host_curvature", s.host_curvature, {S, R});
+  g.write("tubular_fraction", s.tubular_fraction, {S, R});
+}
+
+void read_staged(const Location& file, RunRecord& record) {
+  if (!file.has("staged")) return;
+  const Location g = file.open_group("staged");
+  StagedRecord& s = record.staged;
+  s.windows = static_cast<int>(g.integer_attribute("windows"));
+  s.interval = static_cast<int>(g.integer_attribute("interval"));
+  s.exchange_interval = static_cast<int>(g.integer_attribute("exchange_interval"));
+  s.pilot_steps = g.integer_attribute("pilot_steps");
+  s.lambdas = g.read<double>("lambdas");
+  if (g.has("pilot_lambdas")) s.pilot_lambdas = g.read<double>("pilot_lambdas");
+  s.members = g.read<int>("members");
+  s.replica_of_window = g.read<int>("replica_of_window");
+  s.attempts = g.read<std::int64_t>("exchange_attempts");
+  s.accepts = g.read<std::int64_t>("exchange_accepts");
+  s.last_end = g.read<int>("last_end");
+  s.round_trips = g.read<std::int64_t>("round_trips");
+  s.step = g.read<std::int64_t>("step");
+  s.window = g.read<int>("window");
+  s.a = g.read<double>("a");
+  s.b = g.read<double>("b");
+  s.host_curvature = g.read<double>("host_curvature");
+  s.tubular_fraction = g.read<double>("tubular_fraction");
+  // Every array against the others: a damaged file is refused, never indexed out of range.
+  const std::size_t R = record.replicas.size(), K = s.windows;
+  auto bad = [&](const std::string& what) {
+    throw std::runtime_error("staged/" + what + " is inconsistent");
+  };
+  if (K < 2 || K > 256 || s.members.size() % K != 0 || s.members.size() != R) bad("windows or members");
+  const std::size_t L = s.members.size() / K, S = s.step.size();
+  if (s.lambdas.size() != L * K || s.replica_of_window.size() != L * K || s.last_end.size() != L * K ||
+      s.round_trips.size() != L * K || s.attempts.size() != L * (K - 1) || s.accepts.size() != L * (K - 1) ||
+      (!s.pilot_lambdas.empty() && s.pilot_lambdas.size() != L * K))
+    bad("ladder arrays");
+  for (int v : s.members)
+    if (v < 0 || static_cast<std::size_t>(v) >= R) bad("members");
+  for (std::size_t l = 0; l < L; ++l) {
+    std::vector<int> seen;
+    for (std::size_t k = 0; k < K; ++k) {
+      const int r = s.replica_of_window[l * K + k];
+      if (std::find(s.members.begin() + l * K, s.members.begin() + (l + 1) * K, r) ==
+              s.members.begin() + (l + 1) * K ||
+          std::find(seen.begin(), seen.end(), r) != seen.end())
+        bad("replica_of_window");
+      seen.push_back(r);
+      if (k > 0 && !(s.lambdas[l * K + k] > s.lambdas[l * K + k - 1])) bad("lambdas");
+    }
+  }
+  if (s.window.size() != S * R || s.a.size() != S * R || s.b.size() != S * R ||
+      s.host_curvature.size() != S * R || s.tubular_fraction.size() != S * R)
+    bad("sample arrays");
+  for (int w : s.window)
+    if (w < 0 || static_cast<std::size_t>(w) >= K) bad("window");
+}
+
 std::string join_lines(const std::vector<std::string>& lines) {
   std::string out;
   for (const auto& l : lines) out += l + "\n";
@@ -337,6 +416,10 @@ void write_results_file(const std::string& path, const RunRecord& record) {
       g.write("box_x", column<double>(rs, [](auto& r) { return r.box_x; }));
       g.write("box_y", column<double>(rs, [](auto& r) { return r.box_y; }));
       g.write("projected_area", column<double>(rs, [](auto& r) { return r.box_x * r.box_y; }));
+      if (record.staged.windows > 0) {
+        g.write("ladder", column<int>(rs, [](auto& r) { return r.ladder; }));
+        g.write("window", column<int>(rs, [](auto& r) { return r.window; }));
+      }
     }
     {
       const Location g = file.create_group("series");
@@ -380,6 +463,7 @@ void write_results_file(const std::string& path, const RunRecord& record) {
     }
     write_widom(file, record);
     write_spectrum(file, record);
+    write_staged(file, record);
     {
       const Location g = file.create_group("snapshots");
       g.write("step", record.snapshot_steps);
@@ -446,6 +530,15 @@ RunRecord read_results_file(const std::string& path) {
       info.box_y = by[r];
       record.replicas.push_back(info);
     }
+    if (g.has("window")) {
+      const auto ladder = g.read<int>("ladder"), window = g.read<int>("window");
+      if (ladder.size() != point.size() || window.size() != point.size())
+        throw std::runtime_error("replicas/ladder, replicas/window: lengths differ from replicas/point");
+      for (std::size_t r = 0; r < point.size(); ++r) {
+        record.replicas[r].ladder = ladder[r];
+        record.replicas[r].window = window[r];
+      }
+    }
   }
   {
     const Location g = file.open_group("series");
@@ -483,6 +576,7 @@ RunRecord read_results_file(const std::string& path) {
   }
   read_widom(file, record);
   read_spectrum(file, record);
+  read_staged(file, record);
   {
     const Location g = file.open_group("snapshots");
     record.snapshot_steps = g.read<std::int64_t>("step");
@@ -550,7 +644,8 @@ std::string describe_results_file(const std::string& path) {
     const ReplicaInfo* first = nullptr;
     std::vector<const WidomRecord*> widom;
     for (std::size_t k = 0; k < r.replicas.size(); ++k) {
-      if (r.replicas[k].point != p) continue;
+      // Staged runs: only the lambda = 0 windows sample the n_P-field ensemble.
+      if (r.replicas[k].point != p || r.replicas[k].window > 0) continue;
       if (!first) first = &r.replicas[k];
       widom.push_back(&r.widom[k]);
       double sum = 0;
@@ -569,7 +664,11 @@ std::string describe_results_file(const std::string& path) {
                   first->parameters.link_length, first->protein_count,
                   areas.empty() ? "-" : std::to_string(mean_of(areas)).substr(0, 6).c_str());
     out << line;
-    const PooledWidom mu = pool_widom(widom, WidomKind::overall);
+    PooledWidom mu = pool_widom(widom, WidomKind::overall);
+    if (r.staged.windows > 0) {  // the lambda = 0 test field's site (docs/analysis.md)
+      const double free_sites = r.chain.vertex_count - first->protein_count;
+      mu.mu += std::log((free_sites - 1) / free_sites);
+    }
     if (mu.insertions == 0 || !std::isfinite(mu.mu)) {
       out << "-\n";
     } else {

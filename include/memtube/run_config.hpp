@@ -61,11 +61,30 @@ struct OutputConfig {
   Real curvature_max = 1.5;
 };
 
+// Staged (alchemical) insertion of a test field (docs/config.md [insertion], docs/sampler.md).
+// "widom": plain Widom insertion only (no test fields); "staged": every replica of a point becomes
+// a ladder of `windows` replicas whose test fields carry the couplings lambda_k, with replica
+// exchange between neighbouring windows; "both": staged, plus plain Widom on the lambda = 0 windows.
+struct InsertionConfig {
+  std::string method = "widom";
+  int windows = 12;              // K; lambda_k = k / (K - 1) unless `lambdas` or a pilot sets them
+  std::vector<Real> lambdas;     // by hand: 0 = lambda_0 < ... < lambda_{K-1} = 1
+  int interval = 10;             // steps between (a, b, H) samples in production
+  int exchange_interval = 10;    // steps between replica-exchange events
+  Real teleports = 5;            // teleport attempts of each test field per step
+  std::int64_t pilot_steps = 0;  // > 0: the first pilot_steps of equilibration re-space the ladder
+  bool staged() const { return method != "widom"; }
+  bool widom() const { return method != "staged"; }
+  // The ladder before any pilot.
+  std::vector<double> initial_lambdas() const;
+};
+
 struct RunConfig {
   MembraneConfig membrane;
   ProteinConfig proteins;
   RunLength run;
   WidomSettings widom;
+  InsertionConfig insertion;
   OutputConfig output;
   std::string source_text;  // the TOML as given, stored in the results file
   std::string source_name;  // file name or "<string>"

@@ -20,6 +20,11 @@ struct ReplicaInfo {
   int protein_count = 0;
   Real excess_area_target = 0;  // 0: point given by link length
   Real box_x = 0, box_y = 0;    // projected area A_p = box_x * box_y
+  // Staged insertion: the row is window `window` of ladder `ladder` (-1: no staged insertion).
+  // Measurements of the row (series, P(H), spectrum, Widom, snapshots) follow the window, i.e.
+  // whichever batch replica holds it; the chain state and replica_id follow the batch replica
+  // that started there.
+  int ladder = -1, window = -1;
 };
 
 // Samples every output.sample_interval steps; per-replica arrays are (samples, R) row-major.
@@ -55,6 +60,27 @@ struct ChainState {
   std::vector<std::int64_t> sample_counts;  // counters at the last time-series sample
 };
 
+// Staged insertion: the window ladders (one per point and replica) and the test-field samples.
+// Per-ladder arrays are (L, K) or (L, K - 1) row-major; samples are (S) and (S, R) with R batch
+// replicas (a batch replica changes window by exchange: `window` says which it held).
+struct StagedRecord {
+  int windows = 0;  // K; 0: no staged insertion in this run
+  int interval = 0, exchange_interval = 0;
+  std::int64_t pilot_steps = 0;
+  std::vector<double> pilot_lambdas;            // (L, K) couplings of the pilot (empty: no pilot)
+  std::vector<double> lambdas;                  // (L, K)
+  std::vector<int> members;                     // (L, K) batch replicas of each ladder
+  std::vector<int> replica_of_window;           // (L, K)
+  std::vector<std::int64_t> attempts, accepts;  // (L, K - 1) since the start of production
+  std::vector<int> last_end;                    // (L, K) per member: last end window visited, -1
+  std::vector<std::int64_t> round_trips;        // (L, K) per member, since the start of production
+  std::vector<std::int64_t> step;               // (S)
+  std::vector<int> window;                      // (S, R)
+  std::vector<double> a, b, host_curvature, tubular_fraction;  // (S, R)
+  int ladders() const { return windows > 0 ? static_cast<int>(members.size()) / windows : 0; }
+  std::size_t samples() const { return step.size(); }
+};
+
 struct RunRecord {
   // Provenance.
   std::string format = "memtube-results";
@@ -87,6 +113,8 @@ struct RunRecord {
 
   std::vector<std::int64_t> snapshot_steps;
   std::vector<std::string> snapshot_files;  // relative to the results file's folder
+
+  StagedRecord staged;
 
   ChainState chain;
 };

@@ -36,4 +36,10 @@ template <class ExecutionSpace>
 void exchange_windows(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch,
                       std::vector<WindowLadder>& ladders, std::uint64_t seed, std::int64_t event);
 
+// Sets every ladder replica's test-field coupling to its window's lambda (after the ladder's
+// couplings changed, e.g. by a pilot) and recomputes the caches.
+template <class ExecutionSpace>
+void apply_window_couplings(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch,
+                            const std::vector<WindowLadder>& ladders);
+
 }  // namespace memtube

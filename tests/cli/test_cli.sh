@@ -29,6 +29,9 @@ check "bad value: message names key, value and range" \
 printf '[run]\nstep = 10\n' > typo.toml
 check "unknown key: exit 2" expect_exit 2 typo.log "$memtube" run typo.toml
 check "unknown key: named" grep -q "unknown key run.step" typo.log
+printf '[insertion]\nmethod = "staged"\nlambdas = [0, 0.6, 0.3, 1]\n' > ladder.toml
+check "bad [insertion] key: exit 2" expect_exit 2 ladder.log "$memtube" run ladder.toml
+check "bad [insertion] key: named" grep -q "insertion.lambdas\[2\]" ladder.log
 check "missing config: exit 2" expect_exit 2 missing.log "$memtube" run nothing.toml
 printf '[run]\nsteps = 10\n' > tiny.toml
 check "output into a missing folder: exit 2" expect_exit 2 nofolder.log "$memtube" run tiny.toml --output /nonexistent/r.h5

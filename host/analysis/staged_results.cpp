@@ -1,0 +1,100 @@
+#include "memtube/staged_results.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+namespace memtube {
+
+namespace {
+
+// The production samples of each batch replica of the given ladders, in time order.
+std::vector<std::vector<StagedSample>> staged_series(const RunRecord& record,
+                                                     const std::vector<int>& ladders) {
+  const StagedRecord& s = record.staged;
+  const std::size_t R = record.replicas.size(), K = s.windows;
+  std::vector<std::vector<StagedSample>> series;
+  for (int l : ladders)
+    for (std::size_t k = 0; k < K; ++k) {
+      const int r = s.members[l * K + k];
+      series.emplace_back();
+      for (std::size_t i = 0; i < s.samples(); ++i) {
+        if (s.step[i] <= record.equilibration_steps) continue;
+        const std::size_t j = i * R + r;
+        series.back().push_back({s.window[j], s.a[j], s.b[j], s.host_curvature[j], s.tubular_fraction[j]});
+      }
+    }
+  return series;
+}
+
+}  // namespace
+
+std::vector<StagedPoint> staged_points(const RunRecord& record) {
+  const StagedRecord& s = record.staged;
+  std::vector<StagedPoint> points;
+  if (s.windows == 0) return points;
+  const int K = s.windows;
+  points.resize(record.point_count);
+  for (int p = 0; p < record.point_count; ++p) points[p].point = p;
+  int n_p = -1;
+  for (const ReplicaInfo& info : record.replicas)
+    if (info.window == 0) {
+      if (info.ladder < 0 || info.ladder >= s.ladders() || info.point < 0 || info.point >= record.point_count)
+        throw std::runtime_error("replicas/ladder or replicas/point out of range");
+      points[info.point].ladders.push_back(info.ladder);
+    }
+  for (StagedPoint& p : points) {
+    if (p.ladders.empty()) continue;
+    const int first = p.ladders.front();
+    p.lambdas.assign(s.lambdas.begin() + first * K, s.lambdas.begin() + (first + 1) * K);
+    for (const ReplicaInfo& info : record.replicas)
+      if (info.point == p.point) n_p = info.protein_count;
+    StagedSettings settings;
+    settings.curvature_cut = record.widom_settings.curvature_cut;
+    p.estimate = staged_insertion_estimate(staged_series(record, p.ladders), p.lambdas,
+                                           record.chain.vertex_count, n_p, settings);
+    p.exchange_acceptance.assign(K - 1, 0.0);
+    for (int l : p.ladders) {
+      for (int k = 0; k + 1 < K; ++k) {
+        const auto tried = s.attempts[l * (K - 1) + k];
+        p.exchange_acceptance[k] +=
+            (tried > 0 ? double(s.accepts[l * (K - 1) + k]) / tried : 0.0) / p.ladders.size();
+      }
+      for (int k = 0; k < K; ++k) p.round_trips += s.round_trips[l * K + k];
+    }
+  }
+  return points;
+}
+
+std::string describe_staged(const RunRecord& record) {
+  if (record.staged.windows == 0) return "";
+  std::ostringstream out;
+  const std::vector<StagedPoint> points = staged_points(record);
+  out << "  staged insertion: " << record.staged.windows << " windows, " << record.staged.ladders()
+      << " ladders; mu from MBAR +- block bootstrap (overlap < 0.03 or < 10 blocks per replica: "
+         "unconverged)\n"
+      << "  point   n_p   mu_ex            mu_p             mu_t             overlap  blocks  round trips\n";
+  for (const StagedPoint& p : points) {
+    if (p.ladders.empty() || p.estimate.samples == 0) continue;
+    const StagedEstimate& e = p.estimate;
+    int n_p = 0;
+    for (const ReplicaInfo& info : record.replicas)
+      if (info.point == p.point) n_p = info.protein_count;
+    auto value = [](double mu, double err) {
+      char text[64];
+      if (!std::isfinite(mu)) return std::string("-");
+      std::snprintf(text, sizeof text, "%.2f +- %.2f", mu, err);
+      return std::string(text);
+    };
+    char line[256];
+    std::snprintf(line, sizeof line, "  %5d  %4d   %-15s  %-15s  %-15s  %7.3f  %6.1f  %11lld%s\n", p.point,
+                  n_p, value(e.mu_ex, e.mu_ex_err).c_str(), value(e.mu_p, e.mu_p_err).c_str(),
+                  value(e.mu_t, e.mu_t_err).c_str(), e.smallest_overlap, e.blocks_per_replica,
+                  static_cast<long long>(p.round_trips), e.converged ? "" : "  UNCONVERGED");
+    out << line;
+  }
+  return out.str();
+}
+
+}  // namespace memtube

@@ -1,0 +1,30 @@
+#pragma once
+// Staged-insertion estimates of every sweep point of a results file: the point's ladders, their
+// production samples pooled, MBAR and the block bootstrap (staged_estimate.hpp), with the exchange
+// statistics. Used by `memtube analyze` and `memtube info`. Pure C++.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "memtube/run_record.hpp"
+#include "memtube/staged_estimate.hpp"
+
+namespace memtube {
+
+struct StagedPoint {
+  int point = 0;
+  std::vector<int> ladders;
+  std::vector<double> lambdas;              // (K), shared by the point's ladders
+  std::vector<double> exchange_acceptance;  // (K - 1), mean over the ladders
+  std::int64_t round_trips = 0;             // summed over the ladders' replicas
+  StagedEstimate estimate;
+};
+
+// One entry per sweep point (in point order); empty when the run has no staged insertion.
+std::vector<StagedPoint> staged_points(const RunRecord& record);
+
+// Lines for `memtube info`: the staged mu of every point with its error and convergence measures
+// ("" without staged insertion).
+std::string describe_staged(const RunRecord& record);
+
+}  // namespace memtube
