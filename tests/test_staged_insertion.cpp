@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "memtube/mbar.hpp"
+#include "memtube/staged_estimate.hpp"
 #include "memtube/staged_insertion.hpp"
 #include "memtube/widom_insertion.hpp"
 #include "memtube/window_exchange.hpp"
@@ -298,6 +299,63 @@ TYPED_TEST(StagedInsertion, LadderIsBitwiseTheSameAsOnSerial) {
   EXPECT_TRUE(here == serial);
   // Exchanges happened, so the comparison covers them.
   EXPECT_GT(here.back() + here[here.size() - 2], 0);
+}
+
+}  // namespace
+}  // namespace memtube
+
+namespace memtube {
+namespace {
+
+// Done-means 1 of the staged-insertion issue: a frozen flat membrane (no membrane moves, test
+// field only) gives through the estimator of `memtube analyze` mu_ex = (pi/2) kappa C0^2 eps^2
+// = 126.67 (kappa 20, C0 0.8, eps^2 6.3; the lattice sum is within 2e-4 of it) with an error
+// below 0.5 kT, and the windows overlap.
+TYPED_TEST(StagedInsertion, FrozenFlatMembraneGivesTheContinuumMu) {
+  const TypeParam exec;
+  const ReplicaSetup flat = testing_support::membrane(30, 30, 1.3, 0, 1, 0.0);
+  const int n = flat.mesh.vertex_count();
+  const std::vector<double> lambdas{0,    0.06, 0.13, 0.2,  0.28, 0.36, 0.44,
+                                    0.52, 0.6,  0.68, 0.76, 0.84, 0.92, 1};
+  const int K = static_cast<int>(lambdas.size());
+  std::vector<ReplicaSetup> replicas;
+  std::vector<WindowLadder> ladders;
+  for (int l = 0; l < 2; ++l) {
+    std::vector<int> members;
+    for (int k = 0; k < K; ++k) {
+      ReplicaSetup w = flat;
+      w.protein_vertices = {(101 * (l * K + k) + 7) % n};
+      w.protein_strengths = {lambdas[k]};
+      w.test_field = 0;
+      w.replica_id = l * K + k;
+      members.push_back(static_cast<int>(replicas.size()));
+      replicas.push_back(w);
+    }
+    ladders.emplace_back(lambdas, members, static_cast<std::uint32_t>(l));
+  }
+  SamplerSettings settings;
+  settings.seed = 126;
+  settings.vertex_moves_per_vertex = 0;
+  settings.link_flips_per_vertex = 0;
+  settings.test_field_teleports = 2;
+  Sampler<TypeParam> sampler(exec, make_replica_batch(exec, replicas), settings);
+  std::vector<std::vector<StagedSample>> series(replicas.size());
+  for (int s = 0; s < 60; ++s) {
+    sampler.run(2);
+    exchange_windows(exec, sampler.batch(), ladders, settings.seed, s);
+    const TestFieldSample t = test_field_sample(exec, sampler.batch());
+    for (const WindowLadder& ladder : ladders)
+      for (int k = 0; k < K; ++k) {
+        const int r = ladder.replica_of_window[k];
+        series[r].push_back({k, t.a[r], t.b[r], t.host_curvature[r], 0.0});
+      }
+  }
+  const StagedEstimate e = staged_insertion_estimate(series, lambdas, n, 0);
+  const double continuum = 3.14159265358979 / 2 * 20 * 0.8 * 0.8 * 6.3;
+  EXPECT_NEAR(e.mu_ex, continuum, 2e-4 * continuum);
+  EXPECT_LT(e.mu_ex_err, 0.5);
+  EXPECT_GT(e.smallest_overlap, 0.03);
+  EXPECT_EQ(e.exclusion, 0.0);
 }
 
 }  // namespace

@@ -91,6 +91,7 @@ struct Point {
   std::vector<TensionFit> fits, planar_fits;  // fits_against_q_max of the whole and planar spectra
   TestAreaTension test_area;                  // frame tension by the test-area method
   Estimate tubes, vertices_per_tube, proteins_per_tube, free_fields;
+  double free_fields_g = std::nan(""), free_fields_ess = std::nan("");  // n_1 over the snapshot frames
   int frames = 0;
   // Staged insertion (docs/analysis.md): MBAR over the windows, pooled over the point's ladders.
   std::vector<int> ladders;
@@ -274,14 +275,18 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   }
   for (Point& p : points) {
     std::vector<double> tubes, vpt, ppt, free_fields, single_tubes;
+    double g_sum = 0, effective = 0;
+    int series = 0;
     for (int r : p.replicas) {
       const auto& frames = per_replica[r];
       if (frames.empty()) continue;
       double t = 0, v = 0, f = 0, n1 = 0;
       int with_tubes = 0;
+      std::vector<double> n1_series;
       for (const auto& c : frames) {
         t += c.tubes;
         n1 += c.proteins_outside;
+        n1_series.push_back(c.proteins_outside);
         if (c.tubes > 0) {
           v += c.vertices_per_tube;
           f += c.proteins_per_tube;
@@ -293,6 +298,10 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       vpt.push_back(with_tubes ? v / with_tubes : 0.0);
       ppt.push_back(with_tubes ? f / with_tubes : 0.0);
       p.frames += static_cast<int>(frames.size());
+      const double g = statistical_inefficiency(n1_series);
+      g_sum += g;
+      effective += n1_series.size() / g;
+      ++series;
       if (p.replicas.size() == 1)
         for (const auto& c : frames) single_tubes.push_back(c.tubes);
     }
@@ -300,6 +309,10 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     p.vertices_per_tube = over_replicas(vpt, std::nan(""));
     p.proteins_per_tube = over_replicas(ppt, std::nan(""));
     p.free_fields = over_replicas(free_fields, std::nan(""));
+    if (series > 0) {
+      p.free_fields_g = g_sum / series;
+      p.free_fields_ess = effective;
+    }
   }
 
   // Tables.
@@ -568,12 +581,12 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   }
   {
     Csv tubes(out / "tubes.csv", {"point", "n_p", "n_tubes", "n_tubes_err", "n_vpt", "n_vpt_err", "n_ppt",
-                                  "n_ppt_err", "n_1", "n_1_err", "frames"});
+                                  "n_ppt_err", "n_1", "n_1_err", "frames", "n_1_g", "n_1_ess"});
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Point& p = points[i];
       tubes << int(i) << p.info->protein_count << p.tubes.mean << p.tubes.error << p.vertices_per_tube.mean
             << p.vertices_per_tube.error << p.proteins_per_tube.mean << p.proteins_per_tube.error
-            << p.free_fields.mean << p.free_fields.error << p.frames;
+            << p.free_fields.mean << p.free_fields.error << p.frames << p.free_fields_g << p.free_fields_ess;
     }
     report.files.push_back(tubes.path());
   }
