@@ -385,6 +385,15 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   const auto windows = read_csv(dir.file("tables/staged_windows.csv"));
   ASSERT_EQ(windows.size(), 4u);
   EXPECT_NEAR(std::stod(windows[3][3]), mu - std::stod(staged[1][15]), 1e-6 * mu);  // f_{K-1} + exclusion
+  // The whole overlap matrix, rows summing to 1; the half-run estimates next to the whole.
+  const auto overlap = read_csv(dir.file("tables/staged_overlap.csv"));
+  ASSERT_EQ(overlap.size(), 10u);
+  for (int row = 0; row < 3; ++row) {
+    double sum = 0;
+    for (int k = 0; k < 3; ++k) sum += std::stod(overlap[1 + 3 * row + k][3]);
+    EXPECT_NEAR(sum, 1.0, 1e-9);
+  }
+  EXPECT_TRUE(std::isfinite(std::stod(staged[1][26])) && std::isfinite(std::stod(staged[1][27])));
   // The other analyses see only the lambda = 0 windows: two replicas per point.
   const auto observables = read_csv(dir.file("tables/observables.csv"));
   EXPECT_EQ(observables[1][10], "2");

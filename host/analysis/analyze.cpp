@@ -98,6 +98,7 @@ struct Point {
   StagedEstimate staged;
   std::vector<double> lambdas, exchange_acceptance;  // (K), (K - 1) mean over ladders
   std::int64_t round_trips = 0;
+  double mu_ex_first_half = std::nan(""), mu_ex_second_half = std::nan("");
   bool has_staged() const { return !ladders.empty(); }
   // The chemical potentials the transition rests on: staged where the run has them.
   ChemicalPotentialPoint chemical_potentials() const {
@@ -169,6 +170,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     p.lambdas = std::move(staged.lambdas);
     p.exchange_acceptance = std::move(staged.exchange_acceptance);
     p.round_trips = staged.round_trips;
+    p.mu_ex_first_half = staged.mu_ex_first_half;
+    p.mu_ex_second_half = staged.mu_ex_second_half;
     p.staged = std::move(staged.estimate);
   }
 
@@ -383,9 +386,12 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                                  "min_exchange_acceptance",
                                  "widom_mu_ex",
                                  "widom_mu_ex_err",
-                                 "widom_ess"});
+                                 "widom_ess",
+                                 "mu_ex_first_half",
+                                 "mu_ex_second_half"});
     Csv windows(out / "staged_windows.csv",
                 {"point", "window", "lambda", "free_energy", "overlap_next", "exchange_acceptance_next"});
+    Csv overlaps(out / "staged_overlap.csv", {"point", "i", "j", "overlap"});
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Point& p = points[i];
       if (!p.has_staged()) continue;
@@ -398,7 +404,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
           << e.mu_t << e.mu_t_err << e.exclusion << e.smallest_overlap << int(e.converged) << e.block_length
           << e.blocks_per_replica << e.samples << static_cast<double>(p.round_trips) << min_acceptance
           << (p.mu[0].insertions > 0 ? p.mu[0].mu : std::nan("")) << p.mu[0].error()
-          << p.mu[0].effective_sample_size;
+          << p.mu[0].effective_sample_size << p.mu_ex_first_half << p.mu_ex_second_half;
       const int K = static_cast<int>(p.lambdas.size());
       for (int k = 0; k < K; ++k) {
         const bool last = k + 1 == K;
@@ -407,9 +413,13 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                 << (!last && e.overlap.rows() == K ? e.overlap(k, k + 1) : std::nan(""))
                 << (!last ? p.exchange_acceptance[k] : std::nan(""));
       }
+      if (e.overlap.rows() == K)
+        for (int a = 0; a < K; ++a)
+          for (int b = 0; b < K; ++b) overlaps << int(i) << a << b << e.overlap(a, b);
     }
     report.files.push_back(csv.path());
     report.files.push_back(windows.path());
+    report.files.push_back(overlaps.path());
   }
   {
     // Production means of the time series per replica, then over replicas.

@@ -1,5 +1,6 @@
 #include "memtube/staged_results.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -52,8 +53,24 @@ std::vector<StagedPoint> staged_points(const RunRecord& record) {
       if (info.point == p.point) n_p = info.protein_count;
     StagedSettings settings;
     settings.curvature_cut = record.widom_settings.curvature_cut;
-    p.estimate = staged_insertion_estimate(staged_series(record, p.ladders), p.lambdas,
-                                           record.chain.vertex_count, n_p, settings);
+    const auto series = staged_series(record, p.ladders);
+    p.estimate = staged_insertion_estimate(series, p.lambdas, record.chain.vertex_count, n_p, settings);
+    StagedSettings point_only = settings;
+    point_only.bootstrap_samples = 0;
+    std::size_t shortest = series.empty() ? 0 : series.front().size();
+    for (const auto& one : series) shortest = std::min(shortest, one.size());
+    p.mu_ex_first_half = p.mu_ex_second_half = std::nan("");
+    for (int half = 0; half < 2 && shortest >= 4; ++half) {
+      std::vector<std::vector<StagedSample>> part;
+      for (const auto& one : series) {
+        const std::size_t middle = one.size() / 2;
+        part.emplace_back(half == 0 ? one.begin() : one.begin() + middle,
+                          half == 0 ? one.begin() + middle : one.end());
+      }
+      const double mu =
+          staged_insertion_estimate(part, p.lambdas, record.chain.vertex_count, n_p, point_only).mu_ex;
+      (half == 0 ? p.mu_ex_first_half : p.mu_ex_second_half) = mu;
+    }
     p.exchange_acceptance.assign(K - 1, 0.0);
     for (int l : p.ladders) {
       for (int k = 0; k + 1 < K; ++k) {

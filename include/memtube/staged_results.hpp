@@ -18,6 +18,9 @@ struct StagedPoint {
   std::vector<double> exchange_acceptance;  // (K - 1), mean over the ladders
   std::int64_t round_trips = 0;             // summed over the ladders' replicas
   StagedEstimate estimate;
+  // Forward/backward check: mu_ex from the first and from the second half of production alone
+  // (no bootstrap). Halves that differ by much more than the error mean a drifting estimate.
+  double mu_ex_first_half = 0, mu_ex_second_half = 0;
 };
 
 // One entry per sweep point (in point order); empty when the run has no staged insertion.
