@@ -4,7 +4,7 @@
 Usage: tools/plot_results.py TABLE_DIR [--out DIR]
 
 Writes PNG and PDF files: curvature_hist (P(H) per point), mu_vs_np (mu_ex, mu_p, mu_t against
-n_P per parameter set, n_P^crit marked), spectra (A_p <|h_q|^2> q^4 kappa... with both fits),
+n_P per parameter set, n_P^crit marked; Widom and, where staged.csv exists, staged values), spectra (A_p <|h_q|^2> q^4 kappa... with both fits),
 tubes (tube statistics against n_P) and micelle (n_1 against n_P with the model fit).
 Needs numpy and matplotlib (Debian: python3-numpy, python3-matplotlib).
 """
@@ -84,17 +84,30 @@ def plot_curvature(tables, mu, out):
     save(fig, out, "curvature_hist")
 
 
-def plot_mu(mu, transition, out):
+def plot_mu(mu, transition, out, staged=None):
+    """Widom values (open symbols when a staged run also has staged values, filled otherwise) and
+    staged values (filled, from staged.csv) against n_P; unconverged staged points are marked x."""
     groups = groups_of(mu)
     fig, axes = plt.subplots(1, len(groups), figsize=(4 * len(groups), 3.2), squeeze=False)
     for ax, (key, members) in zip(axes[0], groups.items()):
         members = sorted(members, key=lambda i: mu["n_p"][i])
         n = mu["n_p"][members]
+        rows = [list(staged["point"]).index(mu["point"][i]) for i in members if mu["point"][i] in list(staged["point"])] if staged else []
         for name, colour, label in (("mu_ex", "k", "mu_ex"), ("mu_p", "C0", "mu_p"), ("mu_t", "C3", "mu_t")):
             y = mu[name][members].astype(float)
             e = np.nan_to_num(mu[name + "_err"][members].astype(float))
             finite = np.isfinite(y)
-            ax.errorbar(n[finite], y[finite], yerr=e[finite], marker="o", ms=3, color=colour, label=label, capsize=2)
+            ax.errorbar(n[finite], y[finite], yerr=e[finite], marker="o", ms=3, color=colour,
+                        label=label + (" Widom" if rows else ""), capsize=2, mfc="none" if rows else colour,
+                        ls=":" if rows else "-")
+            if rows:
+                sn = staged["n_p"][rows].astype(float)
+                sy = staged[name][rows].astype(float)
+                se = np.nan_to_num(staged[name + "_err"][rows].astype(float))
+                ok = np.isfinite(sy)
+                ax.errorbar(sn[ok], sy[ok], yerr=se[ok], marker="s", ms=3, color=colour, label=label + " staged", capsize=2)
+                bad = ok & (staged["converged"][rows].astype(float) < 1)
+                ax.plot(sn[bad], sy[bad], "x", color="grey", ms=7)
         for j in range(len(transition["kappa"])):
             same = (transition["kappa"][j], transition["c0"][j], transition["epsilon2"][j], transition["link_length"][j])
             if np.allclose(same, key) and transition["n_p_crit"][j] >= 0:
@@ -216,7 +229,9 @@ def main():
     tables = {name: read_table(args.tables, name + ".csv") for name in names}
     mu = tables["mu_ex"]
     plot_curvature(tables, mu, out)
-    plot_mu(mu, tables["transition"], out)
+    staged_path = os.path.join(args.tables, "staged.csv")
+    staged = read_table(args.tables, "staged.csv") if os.path.exists(staged_path) else None
+    plot_mu(mu, tables["transition"], out, staged)
     plot_spectra(tables, mu, out)
     plot_tubes(tables, mu, out)
 
