@@ -58,7 +58,7 @@ void run_sweeps(benchmark::State& state, int proteins, double field_cutoff) {
   state.counters["bytes_per_replica"] = static_cast<double>(sampler.memory_bytes()) / replicas;
 }
 
-// Exact field sums (the default) and the r_c = 4.3 eps cutoff METHOD.md allows.
+// Exact field sums (the default) and the r_c = 4.3 eps cutoff docs/method.md allows.
 void Sweep(benchmark::State& state) { run_sweeps(state, 14, 0.0); }
 void SweepCutoff(benchmark::State& state) { run_sweeps(state, 14, 4.3 * std::sqrt(6.3)); }
 void SweepNoProteins(benchmark::State& state) { run_sweeps(state, 0, 0.0); }

@@ -1,5 +1,5 @@
 #pragma once
-// Discrete Canham-Helfrich energy of one vertex (METHOD.md section 3):
+// Discrete Canham-Helfrich energy of one vertex (docs/method.md section 3):
 // E_v = { (kappa/2) (C1 + C2 - H0_v)^2 + sigma_bare } A_v.
 #include <Kokkos_Macros.hpp>
 #include "memtube/types.hpp"

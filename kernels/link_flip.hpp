@@ -1,5 +1,5 @@
 #pragma once
-// Link flip (METHOD.md section 4): the edge a-b shared by triangles (a, b, c) and (a, d, b) is
+// Link flip (docs/method.md section 4): the edge a-b shared by triangles (a, b, c) and (a, d, b) is
 // replaced by c-d; rings stay counter-clockwise: ring(a) loses b, ring(b) loses a, ring(c) gains d
 // between a and b, ring(d) gains c between b and a. Only a, b, c, d change geometry.
 #include "local_geometry.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// Spontaneous-curvature field of the proteins (METHOD.md section 3): each protein carries a
+// Spontaneous-curvature field of the proteins (docs/method.md section 3): each protein carries a
 // Gaussian field C0 exp(-d^2 / (2 eps^2)) centred on the vertex that hosts it, with d the 3D
 // distance under the minimum image in x and y.
 #include "periodic_box.hpp"

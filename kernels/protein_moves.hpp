@@ -1,5 +1,5 @@
 #pragma once
-// Moves that change the protein field (METHOD.md section 4), run serially per replica:
+// Moves that change the protein field (docs/method.md section 4), run serially per replica:
 // displacements of field-hosting vertices (the field moves with its host) and Kawasaki exchanges
 // of a field across a link. Only vertices within the field's reach of the host can change, so a
 // move visits the field columns near the host (all vertices for exact sums). The cached

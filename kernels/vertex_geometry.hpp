@@ -1,6 +1,6 @@
 #pragma once
 // Discrete geometry at one vertex from its ccw 1-ring: area, normal and principal curvatures by
-// the shape-operator method (Ramakrishnan et al., PRE 81, 041922 (2010); METHOD.md section 2).
+// the shape-operator method (Ramakrishnan et al., PRE 81, 041922 (2010); docs/method.md section 2).
 // Works on the ring vectors R_k = r_{n_k} - r_v (already minimum-imaged), so a move kernel can
 // evaluate a trial position without writing it anywhere.
 #include "vec3.hpp"

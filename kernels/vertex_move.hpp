@@ -1,5 +1,5 @@
 #pragma once
-// Displacement of one vertex (METHOD.md section 4): hard constraints, then the trial geometry of
+// Displacement of one vertex (docs/method.md section 4): hard constraints, then the trial geometry of
 // the vertex and its ring (the complete set whose curvature changes).
 #include "bead_grid.hpp"
 #include "local_geometry.hpp"

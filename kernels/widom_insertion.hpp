@@ -1,5 +1,5 @@
 #pragma once
-// Widom test-field insertion (METHOD.md section 5): the energy cost of adding one field centred
+// Widom test-field insertion (docs/method.md section 5): the energy cost of adding one field centred
 // on vertex s to the frozen state, dH(s) = sum_v (kappa/2) A_v (h_v^2 - 2 h_v m_v) with
 // h_v = C0 exp(-d(r_v, r_s)^2 / (2 eps^2)) (same cutoff as the sampler) and m_v = C1 + C2 - H0_v.
 // Read-only: one team per replica, team threads over the insertion sites.

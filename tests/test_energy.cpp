@@ -1,4 +1,4 @@
-// Helfrich energy with protein fields (METHOD.md section 3 exact values).
+// Helfrich energy with protein fields (docs/method.md section 3 exact values).
 #include <cmath>
 
 #include "geometry_fixture.hpp"
@@ -68,7 +68,7 @@ TYPED_TEST(FieldEnergy, CutoffTruncatesTheField) {
   const Mesh mesh = flat_lattice(1.3);
   const HostGeometry a = testing_support::geometry_of<TypeParam>(mesh, exact, {465});
   const HostGeometry b = testing_support::geometry_of<TypeParam>(mesh, truncated, {465});
-  EXPECT_NEAR(b.total_energy[0] / a.total_energy[0], 1.0, 1e-4);  // METHOD.md: r_c = 4.3 eps
+  EXPECT_NEAR(b.total_energy[0] / a.total_energy[0], 1.0, 1e-4);  // docs/method.md: r_c = 4.3 eps
   int zeroed = 0;
   for (int v = 0; v < a.vertex_count; ++v) zeroed += (b.spontaneous_curvature[v] == 0.0);
   EXPECT_GT(zeroed, 0);

@@ -1,5 +1,5 @@
 // Shape-operator curvature on periodic and open-axis meshes: flat lattice, sinusoid, dome,
-// saddle, cylinder (METHOD.md section 2 signs and values).
+// saddle, cylinder (docs/method.md section 2 signs and values).
 #include <algorithm>
 #include <cmath>
 

@@ -1,4 +1,4 @@
-// Shape-operator curvature on a closed icosphere (METHOD.md section 2 reference values).
+// Shape-operator curvature on a closed icosphere (docs/method.md section 2 reference values).
 #include <cmath>
 #include <numeric>
 
@@ -39,7 +39,7 @@ Mesh relaxed_icosphere(Real radius, int subdivisions, int sweeps) {
   return mesh;
 }
 
-// The shape operator with the barycentric vertex area (METHOD.md) is exact only for six-fold
+// The shape operator with the barycentric vertex area (docs/method.md) is exact only for six-fold
 // fans: a regular d-fan on a sphere gives C = 3 / (4 cos^2(pi/d)) / R (docs/geometry.md), so the
 // 12 five-fold vertices of an icosphere read 14.6% high. Those and their rings are checked
 // against that law; every other vertex against 1/R.

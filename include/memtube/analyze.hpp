@@ -9,7 +9,7 @@ namespace memtube {
 struct AnalyzeOptions {
   std::string out_dir = ".";
   double spectrum_bin_width = 0.02;  // |q| bins of spectrum.csv (1/a0)
-  double fit_q_max = 0.7;            // largest |q| of the kappa, sigma fits (METHOD.md section 6)
+  double fit_q_max = 0.7;            // largest |q| of the kappa, sigma fits (docs/method.md section 6)
   double tube_cut = 0.5;             // H threshold of tubule vertices (1/a0)
   int tube_min_size = 3;             // vertices of the smallest tubule
 };

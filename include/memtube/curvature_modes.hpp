@@ -1,6 +1,6 @@
 #pragma once
 // Modes of a mean-curvature distribution P(H): is it bimodal (a planar and a tubular
-// population), and where is the cut between the modes (METHOD.md section 7). Pure C++.
+// population), and where is the cut between the modes (docs/method.md section 7). Pure C++.
 #include <vector>
 
 namespace memtube {

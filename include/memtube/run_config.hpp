@@ -34,7 +34,7 @@ struct ProteinConfig {
   std::vector<int> count{0};
   Real cutoff = 0.0;         // field range r_c in a0 (0: exact sums over all fields)
   bool cutoff_auto = false;  // cutoff = "auto": r_c = 4.3 sqrt(epsilon2) at each sweep point
-  // r_c of a sweep point (METHOD.md: 4.3 eps keeps the field to a relative 1e-4).
+  // r_c of a sweep point (docs/method.md: 4.3 eps keeps the field to a relative 1e-4).
   Real cutoff_for(Real epsilon2) const;
 };
 

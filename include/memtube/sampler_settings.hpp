@@ -1,5 +1,5 @@
 #pragma once
-// How the Markov chain moves (METHOD.md section 4). Pure C++: read from configs, written to outputs.
+// How the Markov chain moves (docs/method.md section 4). Pure C++: read from configs, written to outputs.
 #include <cstdint>
 
 #include "memtube/types.hpp"

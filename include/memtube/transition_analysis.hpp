@@ -1,6 +1,6 @@
 #pragma once
 // The tubulation transition from Widom chemical potentials along n_P at fixed (kappa, C0,
-// epsilon^2, A/A_p) (METHOD.md sections 5 and 8). Pure C++.
+// epsilon^2, A/A_p) (docs/method.md sections 5 and 8). Pure C++.
 #include <limits>
 #include <vector>
 

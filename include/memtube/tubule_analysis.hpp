@@ -1,5 +1,5 @@
 #pragma once
-// Tubules and the micelle model (METHOD.md section 7): clusters of vertices with H >= cut that
+// Tubules and the micelle model (docs/method.md section 7): clusters of vertices with H >= cut that
 // are connected through mesh edges (periodic wrap comes with the topology), the proteins inside
 // and outside them, and the fit of zeta and n_P* to n_1(n_P). Pure C++.
 #include <vector>

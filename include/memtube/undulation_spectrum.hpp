@@ -1,5 +1,5 @@
 #pragma once
-// Undulation spectrum of a planar membrane by direct Fourier sums (METHOD.md section 6, option b):
+// Undulation spectrum of a planar membrane by direct Fourier sums (docs/method.md section 6):
 // h_q = (1/A_p) sum_v a_v h_v exp(-i q . r_v), a_v the projected area share of vertex v
 // (sums to A_p), h_v = z_v - mean z, q = 2 pi (n/Lx, m/Ly) != 0 on a half plane.
 // The same operator on H0 gives h0_q. Pure C++.

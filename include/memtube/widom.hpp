@@ -1,5 +1,5 @@
 #pragma once
-// Widom insertion of protein fields (METHOD.md section 5): accumulation of the weights
+// Widom insertion of protein fields (docs/method.md section 5): accumulation of the weights
 // w = exp(-dH) in log-sum-exp form, overall and split by the mean curvature at the insertion site
 // (planar H < cut, tubular H >= cut), with effective sample sizes. Pure C++.
 #include <cstdint>
