@@ -92,7 +92,7 @@ memtube_kokkos_target(memtube_core)
 
 # Command line: pure C++, reaches Kokkos only through memtube/runtime.hpp.
 find_package(CLI11 CONFIG REQUIRED)
-add_library(memtube_cli STATIC host/cli/cli.cpp)
+add_library(memtube_cli STATIC host/cli/cli.cpp host/cli/output_guard.cpp)
 target_include_directories(memtube_cli PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(memtube_cli PUBLIC memtube_analysis PRIVATE memtube_core CLI11::CLI11)
 target_compile_definitions(memtube_cli PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")

@@ -354,8 +354,6 @@ void Run::observe(std::int64_t step) {
   auto& before = record_.chain.sample_counts;
   const std::vector<Real> deltas = sampler_->vertex_steps();
   auto& s = record_.series;
-  s.step.push_back(step);
-  s.production.push_back(production(step) ? 1 : 0);
   const bool in_production = production(step);
   auto ratio = [&](int r, MoveCounter attempts) {  // r: batch replica
     const std::size_t base = static_cast<std::size_t>(r) * move_counter_count;
@@ -367,13 +365,17 @@ void Run::observe(std::int64_t step) {
   const std::vector<double> test_area = record_.test_area_epsilon > 0
                                             ? sampler_->test_area_energies(record_.test_area_epsilon)
                                             : std::vector<double>{};
+  // Every replica is checked before anything is recorded, so a failure leaves whole samples.
+  for (int r = 0; r < R; ++r)
+    if (!std::isfinite(g.total_energy[r]))
+      throw RunFailure("replica " + std::to_string(r) + ": energy is not finite at step " +
+                       std::to_string(step));
+  s.step.push_back(step);
+  s.production.push_back(production(step) ? 1 : 0);
   // Row `row` of the results follows its window; `r` is the batch replica holding it now.
   for (int row = 0; row < R; ++row) {
     const int r = holder(row);
     const Real energy = g.total_energy[r];
-    if (!std::isfinite(energy))
-      throw RunFailure("replica " + std::to_string(r) + ": energy is not finite at step " +
-                       std::to_string(step));
     Real area = 0;
     for (int v = 0; v < N; ++v) area += g.vertex_area[r * N + v];
     const ReplicaInfo& info = record_.replicas[row];
@@ -601,7 +603,11 @@ RunSummary Run::execute() {
       throw ConfigError("output file " + path_ + ": the folder " + folder.string() + " is not writable");
   }
   if (options_.resume) {
-    record_ = read_results_file(path_);
+    try {
+      record_ = read_results_file(path_);
+    } catch (const std::exception& error) {
+      throw ConfigError(std::string("--resume: cannot read the results file: ") + error.what());
+    }
     if (record_.config_text != config_.source_text) {
       throw ConfigError("--resume: the config differs from the one stored in " + path_ +
                         " (resume with the same config file)");
@@ -741,10 +747,18 @@ RunSummary Run::execute() {
 
 }  // namespace
 
+// A stop requested before the run starts (a signal during setup) is honoured at its first step
+// boundary; the request is cleared once the run returns.
 RunSummary run_simulation(const RunConfig& config, const RunOptions& options) {
-  stop_requested = 0;
   Run run(config, options);
-  return run.execute();
+  try {
+    const RunSummary summary = run.execute();
+    stop_requested = 0;
+    return summary;
+  } catch (...) {
+    stop_requested = 0;
+    throw;
+  }
 }
 
 void request_stop() noexcept { stop_requested = 1; }

@@ -10,7 +10,10 @@ out_dir="${MEMTUBE_DEMO_DIR:-$repo_root/results/demo}"
 mkdir -p "$out_dir"
 memtube="$repo_root/build/openmp/memtube"
 export OMP_PROC_BIND=false
-"$memtube" run "$repo_root/configs/demo.toml" --output "$out_dir/demo_results.h5" "$@"
+# The demo replaces its earlier results (--force) unless asked to --resume them.
+replace=(--force)
+for arg in "$@"; do [[ $arg == --resume ]] && replace=(); done
+"$memtube" run "$repo_root/configs/demo.toml" --output "$out_dir/demo_results.h5" "${replace[@]}" "$@"
 "$memtube" info "$out_dir/demo_results.h5"
 "$memtube" analyze "$out_dir/demo_results.h5" --out "$out_dir/tables"
 /usr/bin/python3 "$repo_root/tools/plot_results.py" "$out_dir/tables" --out "$out_dir/plots"

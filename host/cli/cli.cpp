@@ -1,11 +1,16 @@
 #include "cli.hpp"
 
+#include "output_guard.hpp"
+
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <csignal>
 #include <exception>
 #include <iostream>
+#include <memory>
+#include <thread>
 
 #include "memtube/analyze.hpp"
 #include "memtube/results_file.hpp"
@@ -26,11 +31,27 @@ constexpr int kExitInterrupted = 3;  // stopped by SIGINT/SIGTERM after writing 
 
 extern "C" void on_stop_signal(int) { request_stop(); }
 
-int run_command(const std::string& config_path, const std::string& output, bool resume, int threads) {
+// More host threads than this is a typo, not a machine (Kokkos would abort inside its setup).
+int thread_limit() { return 4 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+int run_command(const std::string& config_path, const std::string& output, bool resume, bool force,
+                int threads) {
   RunConfig config;
+  std::unique_ptr<OutputLock> lock;
   try {
+    require_regular_file(config_path, "config file");
     config = load_run_config(config_path);
+    if (threads > thread_limit())
+      throw PathError("--threads " + std::to_string(threads) + ": more than 4 x the " +
+                      std::to_string(std::thread::hardware_concurrency()) +
+                      " hardware threads of this machine");
+    const std::string out = output.empty() ? config.output.file : output;
+    check_output_path(out, config_path, resume, force);
+    lock = std::make_unique<OutputLock>(out);
   } catch (const ConfigError& error) {
+    std::cerr << "memtube run: " << error.what() << "\n";
+    return kExitBadInput;
+  } catch (const PathError& error) {
     std::cerr << "memtube run: " << error.what() << "\n";
     return kExitBadInput;
   }
@@ -71,11 +92,12 @@ int cli_main(int argc, char** argv) {
 
   auto* run = app.add_subcommand("run", "Run the sweep a TOML config describes (docs/config.md)");
   std::string config_path, output;
-  bool resume = false;
+  bool resume = false, force = false;
   int run_threads = 0;
   run->add_option("CONFIG", config_path, "TOML run config")->required();
   run->add_option("--output,-o", output, "Results file (default: the config's output.file)");
   run->add_flag("--resume", resume, "Continue the run from the checkpoint in the results file");
+  run->add_flag("--force", force, "Replace an existing results file (a fresh run; refused without it)");
   run->add_option("--threads", run_threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
       ->check(CLI::NonNegativeNumber);
 
@@ -117,7 +139,7 @@ int cli_main(int argc, char** argv) {
     std::cout << version_string() << "\n";
     return kExitSuccess;
   }
-  if (*run) return run_command(config_path, output, resume, run_threads);
+  if (*run) return run_command(config_path, output, resume, force, run_threads);
   if (*analyze) {
     try {
       const AnalyzeReport report = analyze_results(analyze_path, analyze_options);

@@ -325,6 +325,22 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   check_each("membrane.kappa", c.membrane.kappa, 1e-6, 1e6, "(0, 1e6] kT");
   check_each("membrane.sigma_bare", c.membrane.sigma_bare, -1e3, 1e3, "[-1000, 1000] kT/a0^2");
   check_range("membrane.initial_noise", c.membrane.initial_noise, 0.0, 0.2, "[0, 0.2] a0");
+  // The starting heights differ by up to 2 noise between neighbours: bonds of l^2 + (2 noise)^2.
+  {
+    const bool by_area = !c.membrane.excess_area.empty();
+    const auto& given = by_area ? c.membrane.excess_area : c.membrane.link_length;
+    for (std::size_t i = 0; i < given.size(); ++i) {
+      const Real l = by_area ? link_length_for_excess_area(given[i]) : given[i];
+      const Real reach = l * l + 4 * c.membrane.initial_noise * c.membrane.initial_noise;
+      if (reach >= 3)
+        fail(std::string(by_area ? "membrane.excess_area" : "membrane.link_length") +
+                 (given.size() > 1 ? "[" + std::to_string(i) + "]" : ""),
+             text_of(given[i]),
+             "with membrane.initial_noise = " + text_of(c.membrane.initial_noise) +
+                 " the starting bonds reach l^2 + (2 noise)^2 = " + text_of(reach) +
+                 " >= 3 (the tether limit); lower the link length or the noise");
+    }
+  }
   check_each("proteins.c0", c.proteins.c0, -10.0, 10.0, "[-10, 10] 1/a0");
   check_each("proteins.epsilon2", c.proteins.epsilon2, 1e-3, 1e3, "(0, 1000] a0^2");
   const int vertices = c.membrane.nx * c.membrane.ny;

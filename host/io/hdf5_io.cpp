@@ -40,6 +40,8 @@ Location Location::create_file(const std::string& path) {
 Location Location::open_file(const std::string& path) {
   silence_hdf5();
   if (!std::filesystem::exists(path)) throw std::runtime_error("no such file: " + path);
+  // A FIFO or device would block or stream forever; a directory is not a file.
+  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + " is not a regular file");
   if (H5Fis_hdf5(path.c_str()) <= 0) throw std::runtime_error(path + " is not an HDF5 file");
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (id < 0) throw std::runtime_error("cannot open HDF5 file " + path);

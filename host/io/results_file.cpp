@@ -603,6 +603,15 @@ RunRecord read_results_file(const std::string& path) {
   return record;
 }
 
+bool is_results_file(const std::string& path) {
+  try {
+    const Location file = Location::open_file(path);
+    return file.string_attribute("format") == "memtube-results";
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 std::string describe_results_file(const std::string& path) {
   const RunRecord r = read_results_file(path);
   std::ostringstream out;

@@ -14,6 +14,10 @@ void write_results_file(const std::string& path, const RunRecord& record);
 // Reads a file written by write_results_file; throws std::runtime_error naming what is missing.
 RunRecord read_results_file(const std::string& path);
 
+// True when `path` is a regular HDF5 file with the memtube results format attribute (reads only
+// the root attributes).
+bool is_results_file(const std::string& path);
+
 // Human-readable summary for `memtube info FILE`: provenance, status, sweep points, progress,
 // Widom estimates per point.
 std::string describe_results_file(const std::string& path);

@@ -108,6 +108,36 @@ for t in mu_ex observables transition micelle spectrum tension tubes curvature_h
   check "analyze wrote $t.csv with rows" bash -c "[[ \$(wc -l < tables/$t.csv) -ge 2 ]]"
 done
 check "analyze on a missing file: exit 2" expect_exit 2 analyze_bad.log "$memtube" analyze none.h5
+
+# Hostile paths: refused up front with exit 2 and one line, nothing overwritten.
+check "output = the config: exit 2" expect_exit 2 self.log "$memtube" run tiny.toml --output tiny.toml
+check "output = the config: explained, config kept" bash -c "grep -q 'is the config file itself' self.log && grep -q steps tiny.toml"
+mkdir -p a_folder
+check "output is a directory: exit 2" expect_exit 2 dir.log "$memtube" run tiny.toml --output a_folder
+check "output is a directory: explained" grep -q "is a directory" dir.log
+ln -sf short.h5 link.h5
+check "output is a symlink: exit 2" expect_exit 2 link.log "$memtube" run tiny.toml --output link.h5
+echo "not hdf5" > notes.txt
+check "output is another file: exit 2" expect_exit 2 foreign.log "$memtube" run tiny.toml --output notes.txt
+check "output is another file: explained, kept" bash -c "grep -q 'not hdf5' notes.txt && grep -q 'not a memtube results file' foreign.log"
+check "existing results without --force: exit 2" expect_exit 2 again.log "$memtube" run short.toml
+check "existing results without --force: explained" grep -q "replace it with --force" again.log
+check "config is a directory: exit 2" expect_exit 2 cfgdir.log "$memtube" run .
+check "config is a directory: explained" grep -q "is a directory" cfgdir.log
+mkfifo results.fifo
+check "info on a FIFO: exit 2, no hang" expect_exit 2 fifo.log timeout 20 "$memtube" info results.fifo
+check "--threads 600: exit 2" expect_exit 2 threads.log "$memtube" run tiny.toml --output t.h5 --threads 600
+printf '[membrane]\nlink_length = 1.725\ninitial_noise = 0.1\n' > tether.toml
+check "link length with noise beyond the tether: exit 2" expect_exit 2 tether.log "$memtube" run tether.toml
+check "link length with noise: one line naming both keys" bash -c "[[ \$(wc -l < tether.log) -eq 1 ]] && grep -q 'membrane.initial_noise' tether.log"
+printf '[membrane]\nnx = 12\nny = 12\n[run]\nsteps = 400000\nreplicas = 1\n[output]\nfile = "locked.h5"\ncheckpoint_interval = 500\n' > locked.toml
+"$memtube" run locked.toml --threads 1 >locked.log 2>&1 &
+holder=$!
+sleep 2
+check "a second run on a locked output: exit 2" expect_exit 2 second.log "$memtube" run locked.toml --force --threads 1
+check "a second run on a locked output: names the holder" grep -q "pid $holder" second.log
+kill -TERM $holder
+wait $holder 2>/dev/null
 if /usr/bin/python3 -c "import matplotlib, numpy" 2>/dev/null; then
   check "plots from the tables" /usr/bin/python3 "$source_dir/tools/plot_results.py" tables --out plots
   for p in curvature_hist mu_vs_np spectra tubes micelle; do
