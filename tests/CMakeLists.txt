@@ -71,3 +71,10 @@ add_test(NAME pymbar.references
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/data/make_pymbar_references.py --check
                  ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set_tests_properties(pymbar.references PROPERTIES LABELS unit TIMEOUT 120)
+
+# Damaged results files (tests/fuzz): every dataset deleted or reshaped, flipped bytes,
+# truncations; info, analyze and resume answer exit 2 with one line or the undamaged result.
+add_test(NAME fuzz.results_files
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_results.py $<TARGET_FILE:memtube>
+                 ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work)
+set_tests_properties(fuzz.results_files PROPERTIES LABELS unit TIMEOUT 180)

@@ -3,7 +3,9 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -28,13 +30,69 @@ void fsync_path(const std::string& path) {
   ::close(fd);
 }
 
+// FNV-1a of a text: stored next to every string dataset (strings are not chunked, so the
+// Fletcher-32 filter cannot guard them).
+std::uint64_t text_hash(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+// RAII for property lists and other plain hid_t handles.
+struct Handle {
+  hid_t id;
+  herr_t (*close)(hid_t);
+  ~Handle() {
+    if (id >= 0) close(id);
+  }
+};
+
+constexpr std::size_t kChunkBytes = std::size_t(1) << 20;
+
 }  // namespace
 
 Location Location::create_file(const std::string& path) {
   silence_hdf5();
-  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  // The 1.8 file format and later checksum the superblock and every object header (hence every
+  // attribute): a flipped metadata byte makes the file unreadable, never silently different.
+  const Handle access{H5Pcreate(H5P_FILE_ACCESS), H5Pclose};
+  if (access.id < 0 || H5Pset_libver_bounds(access.id, H5F_LIBVER_V18, H5F_LIBVER_LATEST) < 0)
+    throw std::runtime_error("cannot set the HDF5 file format for " + path);
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.id);
   if (id < 0) throw std::runtime_error("cannot create HDF5 file " + path);
   return Location(id, path, true);
+}
+
+void Location::write_raw(const std::string& name, const std::vector<hsize_t>& dims, hid_t type,
+                         const void* data) const {
+  hsize_t total = 1;
+  for (hsize_t d : dims) total *= d;
+  if (total == 0 || dims.empty()) {
+    check(H5LTmake_dataset(id_, name.c_str(), static_cast<int>(dims.size()), dims.data(), type, data), name,
+          "cannot write dataset");
+    return;
+  }
+  // Chunks of at most ~1 MiB: whole trailing dimensions, as many leading rows as fit.
+  std::vector<hsize_t> chunk = dims;
+  const std::size_t element = H5Tget_size(type);
+  hsize_t row = element;
+  for (std::size_t i = 1; i < dims.size(); ++i) row *= dims[i];
+  chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(dims[0], kChunkBytes / std::max<hsize_t>(row, 1)));
+  if (dims.size() > 1 && row > kChunkBytes)
+    for (std::size_t i = 1; i < dims.size(); ++i) chunk[i] = std::min<hsize_t>(dims[i], 1024);
+  const Handle space{H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose};
+  const Handle create{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
+  if (space.id < 0 || create.id < 0 ||
+      H5Pset_chunk(create.id, static_cast<int>(chunk.size()), chunk.data()) < 0 ||
+      H5Pset_fletcher32(create.id) < 0)
+    fail(name, "cannot set up the dataset");
+  const Handle dataset{H5Dcreate2(id_, name.c_str(), type, space.id, H5P_DEFAULT, create.id, H5P_DEFAULT),
+                       H5Dclose};
+  if (dataset.id < 0) fail(name, "cannot create dataset");
+  check(H5Dwrite(dataset.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name, "cannot write dataset");
 }
 
 Location Location::open_file(const std::string& path) {
@@ -66,6 +124,8 @@ bool Location::has(const std::string& name) const { return H5Lexists(id_, name.c
 void Location::write_string(const std::string& name, const std::string& text) const {
   // The lite API stores NUL-terminated strings; an empty text becomes a one-byte string.
   check(H5LTmake_dataset_string(id_, name.c_str(), text.c_str()), name, "cannot write string");
+  const long long hash = static_cast<long long>(text_hash(text));
+  check(H5LTset_attribute_long_long(id_, name.c_str(), "fnv1a64", &hash, 1), name, "cannot write checksum");
 }
 
 std::vector<hsize_t> Location::dims(const std::string& name) const {
@@ -82,14 +142,39 @@ std::vector<hsize_t> Location::dims(const std::string& name) const {
 
 std::string Location::read_string(const std::string& name) const {
   if (!has(name)) fail(name, "missing dataset");
-  hsize_t dims_unused[1] = {0};
+  int rank = -1;
+  check(H5LTget_dataset_ndims(id_, name.c_str(), &rank), name, "cannot read rank");
+  if (rank != 0) fail(name, "not a string (rank " + std::to_string(rank) + ")");
   H5T_class_t type_class;
   std::size_t type_size = 0;
-  check(H5LTget_dataset_info(id_, name.c_str(), dims_unused, &type_class, &type_size), name, "cannot read");
-  if (type_class != H5T_STRING) fail(name, "not a string");
-  std::string text(type_size, '\0');
+  check(H5LTget_dataset_info(id_, name.c_str(), nullptr, &type_class, &type_size), name, "cannot read");
+  if (type_class != H5T_STRING || type_size == 0 || type_size > (std::size_t(1) << 30))
+    fail(name, "not a string");
+  {
+    // A variable-length string would make the lite reader write a pointer: refuse it.
+    const Handle dataset{H5Dopen2(id_, name.c_str(), H5P_DEFAULT), H5Dclose};
+    const Handle type{dataset.id >= 0 ? H5Dget_type(dataset.id) : -1, H5Tclose};
+    if (type.id < 0 || H5Tis_variable_str(type.id) != 0) fail(name, "not a fixed-length string");
+  }
+  std::string text(type_size + 1, '\0');
   check(H5LTread_dataset_string(id_, name.c_str(), text.data()), name, "cannot read string");
   text.resize(std::strlen(text.c_str()));
+  if (H5LTfind_attribute(Handle{H5Dopen2(id_, name.c_str(), H5P_DEFAULT), H5Dclose}.id, "fnv1a64") > 0) {
+    long long hash = 0;
+    int attribute_rank = -1;
+    check(H5LTget_attribute_ndims(id_, name.c_str(), "fnv1a64", &attribute_rank), name,
+          "cannot read checksum");
+    hsize_t one[1] = {0};
+    H5T_class_t hash_class;
+    std::size_t hash_size = 0;
+    if (attribute_rank > 1) fail(name, "damaged checksum");
+    check(H5LTget_attribute_info(id_, name.c_str(), "fnv1a64", one, &hash_class, &hash_size), name,
+          "cannot read checksum");
+    if ((attribute_rank == 1 && one[0] != 1) || hash_class != H5T_INTEGER) fail(name, "damaged checksum");
+    check(H5LTget_attribute_long_long(id_, name.c_str(), "fnv1a64", &hash), name, "cannot read checksum");
+    if (static_cast<std::uint64_t>(hash) != text_hash(text))
+      fail(name, "checksum mismatch: the text is damaged");
+  }
   return text;
 }
 
@@ -106,12 +191,31 @@ void Location::set_attribute(const std::string& name, std::int64_t value) const 
   check(H5LTset_attribute_long_long(id_, ".", name.c_str(), &v, 1), name, "cannot write attribute");
 }
 
-std::string Location::string_attribute(const std::string& name) const {
-  hsize_t dims_unused = 0;
+void Location::require_single_attribute(const std::string& name) const {
+  int rank = -1;
+  check(H5LTget_attribute_ndims(id_, ".", name.c_str(), &rank), name, "missing attribute");
+  if (rank > 1) fail(name, "not a single value (rank " + std::to_string(rank) + ")");
+  hsize_t count[1] = {1};
   H5T_class_t type_class;
   std::size_t type_size = 0;
-  check(H5LTget_attribute_info(id_, ".", name.c_str(), &dims_unused, &type_class, &type_size), name,
+  check(H5LTget_attribute_info(id_, ".", name.c_str(), count, &type_class, &type_size), name,
         "missing attribute");
+  if (rank == 1 && count[0] != 1) fail(name, "not a single value");
+}
+
+std::string Location::string_attribute(const std::string& name) const {
+  require_single_attribute(name);
+  hsize_t dims_unused[1] = {1};
+  H5T_class_t type_class;
+  std::size_t type_size = 0;
+  check(H5LTget_attribute_info(id_, ".", name.c_str(), dims_unused, &type_class, &type_size), name,
+        "missing attribute");
+  if (type_class != H5T_STRING || type_size > (std::size_t(1) << 20)) fail(name, "not a string attribute");
+  {
+    const Handle attribute{H5Aopen(id_, name.c_str(), H5P_DEFAULT), H5Aclose};
+    const Handle type{attribute.id >= 0 ? H5Aget_type(attribute.id) : -1, H5Tclose};
+    if (type.id < 0 || H5Tis_variable_str(type.id) != 0) fail(name, "not a fixed-length string attribute");
+  }
   std::string text(type_size + 1, '\0');
   check(H5LTget_attribute_string(id_, ".", name.c_str(), text.data()), name, "cannot read attribute");
   text.resize(std::strlen(text.c_str()));
@@ -119,12 +223,14 @@ std::string Location::string_attribute(const std::string& name) const {
 }
 
 double Location::real_attribute(const std::string& name) const {
+  require_single_attribute(name);
   double v = 0;
   check(H5LTget_attribute_double(id_, ".", name.c_str(), &v), name, "missing attribute");
   return v;
 }
 
 std::int64_t Location::integer_attribute(const std::string& name) const {
+  require_single_attribute(name);
   long long v = 0;
   check(H5LTget_attribute_long_long(id_, ".", name.c_str(), &v), name, "missing attribute");
   return v;

@@ -56,9 +56,7 @@ class Location {
     hsize_t total = 1;
     for (hsize_t d : dims) total *= d;
     if (total != data.size()) fail(name, "size does not match its dimensions");
-    check(H5LTmake_dataset(id_, name.c_str(), static_cast<int>(dims.size()), dims.data(), native_type<T>(),
-                           data.empty() ? nullptr : data.data()),
-          name, "cannot write dataset");
+    write_raw(name, dims, native_type<T>(), data.empty() ? nullptr : data.data());
   }
   template <class T>
   void write(const std::string& name, const std::vector<T>& data) const {
@@ -89,6 +87,13 @@ class Location {
   const std::string& path() const { return path_; }
 
  private:
+  // Numbers are stored chunked with the Fletcher-32 checksum filter, so a damaged data block fails
+  // to read instead of giving other numbers; empty datasets have no data to protect.
+  void write_raw(const std::string& name, const std::vector<hsize_t>& dims, hid_t type,
+                 const void* data) const;
+  // Rank and element count of an attribute of this location; fails unless it holds one value.
+  void require_single_attribute(const std::string& name) const;
+
   [[noreturn]] void fail(const std::string& name, const std::string& what) const {
     throw std::runtime_error(path_ + "/" + name + ": " + what);
   }

@@ -19,6 +19,21 @@ namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
+// A damaged or inconsistent results file: refused with the dataset and what is wrong, before any
+// array is indexed.
+void require(bool ok, const std::string& dataset, const std::string& what) {
+  if (!ok) throw std::runtime_error("damaged results file: " + dataset + ": " + what);
+}
+
+std::string count_text(std::size_t n) { return std::to_string(n); }
+
+template <class T>
+bool all_finite(const std::vector<T>& v) {
+  for (const T& x : v)
+    if (!std::isfinite(static_cast<double>(x))) return false;
+  return true;
+}
+
 const WidomEstimate& estimate_of(const WidomAccumulator& a, int slot) {
   if (slot == 0) return a.overall;
   if (slot == 1) return a.planar;
@@ -160,7 +175,24 @@ void read_widom(const Location& file, RunRecord& record) {
   const RawEstimates current = RawEstimates::read(g.open_group("current_block"));
   const Location blocks_group = g.open_group("blocks");
   const RawEstimates blocks = RawEstimates::read(blocks_group);
-  const std::size_t block_count = blocks_group.dims("insertions")[0];
+  const auto block_dims = blocks_group.dims("insertions");
+  require(edges.size() >= 2 && edges.size() <= 100001 && all_finite(edges) && edges.back() > edges.front(),
+          "widom/curvature_edges", count_text(edges.size()) + " edges");
+  require(s.block_samples >= 1 && s.interval >= 1 && s.insertions >= 0 && record.widom_samples >= 0 &&
+              std::isfinite(s.curvature_cut),
+          "widom", "attributes out of range");
+  auto sized = [&](const RawEstimates& e, std::size_t n, const std::string& name) {
+    require(e.log_max.size() == n && e.scaled_sum.size() == n && e.squared_log_max.size() == n &&
+                e.squared_scaled_sum.size() == n && e.insertions.size() == n,
+            "widom/" + name, "expected " + count_text(n) + " entries per array");
+    for (auto k : e.insertions) require(k >= 0, "widom/" + name + "/insertions", "negative count");
+  };
+  sized(total, R * slots, "accumulators");
+  sized(current, R * 3, "current_block");
+  require(block_dims.size() == 3 || (block_dims.size() == 1 && block_dims[0] == 0), "widom/blocks",
+          "expected (blocks, replicas, 3)");
+  const std::size_t block_count = block_dims.size() == 3 ? block_dims[0] : 0;
+  sized(blocks, block_count * R * 3, "blocks");
   record.widom.assign(R, WidomRecord{WidomAccumulator(s), {}, WidomAccumulator(s)});
   for (std::size_t r = 0; r < R; ++r) {
     auto& w = record.widom[r];
@@ -222,6 +254,21 @@ void read_spectrum(const Location& file, RunRecord& record) {
   const auto qx = g.read<double>("qx"), qy = g.read<double>("qy"), q = g.read<double>("q");
   const auto hh = g.read<double>("hh_sum"), h_h0 = g.read<double>("h_h0_sum"),
              h0h0 = g.read<double>("h0h0_sum");
+  const std::size_t K = q.size(), R = record.replicas.size();
+  require(offsets.size() == R + 1, "spectrum/offsets",
+          count_text(offsets.size()) + " entries for " + count_text(R) + " replicas");
+  require(frames.size() == R, "spectrum/frames",
+          count_text(frames.size()) + " entries for " + count_text(R) + " replicas");
+  require(n.size() == K && m.size() == K && qx.size() == K && qy.size() == K && hh.size() == K &&
+              h_h0.size() == K && h0h0.size() == K,
+          "spectrum", "mode arrays of different lengths");
+  require(offsets.front() == 0 && offsets.back() == static_cast<std::int64_t>(K), "spectrum/offsets",
+          "must run from 0 to the mode count " + count_text(K));
+  for (std::size_t r = 0; r + 1 < offsets.size(); ++r)
+    require(offsets[r] <= offsets[r + 1], "spectrum/offsets", "not increasing");
+  for (auto f : frames) require(f >= 0, "spectrum/frames", "negative frame count");
+  require(std::isfinite(record.spectrum_q_max) && record.spectrum_q_max >= 0, "spectrum",
+          "q_max out of range");
   record.spectrum.clear();
   for (std::size_t r = 0; r + 1 < offsets.size(); ++r) {
     SpectrumAccumulator s;
@@ -294,8 +341,11 @@ void read_staged(const Location& file, RunRecord& record) {
       s.round_trips.size() != L * K || s.attempts.size() != L * (K - 1) || s.accepts.size() != L * (K - 1) ||
       (!s.pilot_lambdas.empty() && s.pilot_lambdas.size() != L * K))
     bad("ladder arrays");
-  for (int v : s.members)
-    if (v < 0 || static_cast<std::size_t>(v) >= R) bad("members");
+  // Rows are laid out ladder by ladder: row = ladder x K + window, and row r starts as batch replica r.
+  for (std::size_t r = 0; r < R; ++r)
+    if (record.replicas[r].ladder != static_cast<int>(r / K) ||
+        record.replicas[r].window != static_cast<int>(r % K) || s.members[r] != static_cast<int>(r))
+      bad("members or replicas/ladder, replicas/window");
   for (std::size_t l = 0; l < L; ++l) {
     std::vector<int> seen;
     for (std::size_t k = 0; k < K; ++k) {
@@ -518,6 +568,27 @@ RunRecord read_results_file(const std::string& path) {
                cutoff = g.read<double>("field_cutoff"), link = g.read<double>("link_length"),
                target = g.read<double>("excess_area_target"), bx = g.read<double>("box_x"),
                by = g.read<double>("box_y");
+    const std::size_t R = point.size();
+    require(R >= 1, "replicas/point", "no replicas");
+    for (std::size_t size : {in_point.size(), n_p.size(), id.size(), kappa.size(), sigma.size(), c0.size(),
+                             eps2.size(), cutoff.size(), link.size(), target.size(), bx.size(), by.size()})
+      require(size == R, "replicas",
+              "arrays of different lengths (" + count_text(size) + " and " + count_text(R) + ")");
+    require(record.point_count >= 1, "point_count", "no sweep point");
+    std::vector<char> seen(record.point_count, 0);
+    for (std::size_t r = 0; r < R; ++r) {
+      require(point[r] >= 0 && point[r] < record.point_count, "replicas/point",
+              "replica " + count_text(r) + " names point " + std::to_string(point[r]) + " of " +
+                  std::to_string(record.point_count));
+      seen[point[r]] = 1;
+      require(n_p[r] >= 0, "replicas/n_p", "negative");
+      require(bx[r] > 0 && by[r] > 0 && std::isfinite(bx[r]) && std::isfinite(by[r]), "replicas/box_x, box_y",
+              "not a positive box");
+    }
+    for (int p = 0; p < record.point_count; ++p)
+      require(
+          seen[p], "point_count",
+          std::to_string(record.point_count) + " points, but point " + std::to_string(p) + " has no replica");
     for (std::size_t r = 0; r < point.size(); ++r) {
       ReplicaInfo info;
       info.point = point[r];
@@ -552,7 +623,21 @@ RunRecord read_results_file(const std::string& path) {
     s.flip_acceptance = g.read<double>("flip_acceptance");
     s.exchange_acceptance = g.read<double>("exchange_acceptance");
     s.vertex_step = g.read<double>("vertex_step");
-    if (g.has("test_area_plus")) {
+    const std::size_t S = s.step.size(), R = record.replicas.size();
+    require(s.production.size() == S, "series/production",
+            count_text(s.production.size()) + " for " + count_text(S) + " samples");
+    for (const auto* column : {&s.energy, &s.area, &s.excess_area, &s.vertex_acceptance, &s.flip_acceptance,
+                               &s.exchange_acceptance, &s.vertex_step})
+      require(column->size() == S * R, "series",
+              "a (samples, replicas) array holds " + count_text(column->size()) + " values, not " +
+                  count_text(S * R));
+    for (std::size_t i = 0; i < S; ++i) {
+      require(s.step[i] >= 0 && s.step[i] <= record.total_steps && (i == 0 || s.step[i] > s.step[i - 1]),
+              "series/step", "steps must increase within [0, total_steps]");
+      require(s.production[i] == (s.step[i] > record.equilibration_steps ? 1 : 0), "series/production",
+              "disagrees with the steps and equilibration_steps");
+    }
+    if (g.has("test_area_plus") || g.has("test_area_minus") || H5Aexists(g.id(), "test_area_epsilon") > 0) {
       record.test_area_epsilon = g.real_attribute("test_area_epsilon");
       s.test_area_plus = g.read<double>("test_area_plus");
       s.test_area_minus = g.read<double>("test_area_minus");
@@ -573,14 +658,38 @@ RunRecord read_results_file(const std::string& path) {
     record.curvature_max = edges.back();
     record.curvature_counts = g.read<std::int64_t>("counts");
     record.curvature_outside = g.read<std::int64_t>("outside");
+    const std::size_t R = record.replicas.size();
+    require(edges.size() >= 2 && all_finite(edges) && record.curvature_max > record.curvature_min,
+            "curvature_histogram/edges", "fewer than two increasing edges");
+    require(record.curvature_counts.size() == R * record.curvature_bins, "curvature_histogram/counts",
+            count_text(record.curvature_counts.size()) + " values for " + count_text(R) + " replicas x " +
+                std::to_string(record.curvature_bins) + " bins");
+    require(record.curvature_outside.size() == 2 * R, "curvature_histogram/outside", "not (replicas, 2)");
+    for (auto c : record.curvature_counts) require(c >= 0, "curvature_histogram/counts", "negative count");
+    for (auto c : record.curvature_outside) require(c >= 0, "curvature_histogram/outside", "negative count");
   }
   read_widom(file, record);
   read_spectrum(file, record);
   read_staged(file, record);
+  if (record.staged.windows == 0)
+    for (const ReplicaInfo& info : record.replicas)
+      require(info.window < 0 && info.ladder < 0, "staged", "missing, while replicas/window names windows");
   {
     const Location g = file.open_group("snapshots");
     record.snapshot_steps = g.read<std::int64_t>("step");
     record.snapshot_files = split_lines(g.read_string("files"));
+    require(record.snapshot_files.size() == record.snapshot_steps.size(), "snapshots/files",
+            count_text(record.snapshot_files.size()) + " files for " +
+                count_text(record.snapshot_steps.size()) + " steps");
+    for (std::size_t i = 0; i < record.snapshot_steps.size(); ++i) {
+      require(record.snapshot_steps[i] >= 0 && record.snapshot_steps[i] <= record.total_steps &&
+                  (i == 0 || record.snapshot_steps[i] > record.snapshot_steps[i - 1]),
+              "snapshots/step", "steps must increase within [0, total_steps]");
+      const std::string& f = record.snapshot_files[i];
+      // Relative names inside the results folder only: never a path elsewhere on the machine.
+      require(!f.empty() && f.front() != '/' && f.find("..") == std::string::npos, "snapshots/files",
+              "\"" + f + "\" is not a snapshot name next to the results file");
+    }
   }
   {
     const Location g = file.open_group("checkpoint");
@@ -599,7 +708,39 @@ RunRecord read_results_file(const std::string& path) {
     c.move_counts = g.read<std::int64_t>("move_counts");
     c.window_counts = g.read<std::int64_t>("window_counts");
     c.sample_counts = g.read<std::int64_t>("sample_counts");
+    const std::size_t R = c.replica_count, N = c.vertex_count, P = c.max_proteins,
+                      C = record.move_counter_names.size();
+    require(R == record.replicas.size(), "checkpoint/positions",
+            count_text(R) + " replicas, the replica table has " + count_text(record.replicas.size()));
+    require(dims.size() == 3 && dims[2] == 3 && N >= 3, "checkpoint/positions",
+            "not (replicas, vertices, 3)");
+    require(c.positions.size() == R * N * 3 && all_finite(c.positions), "checkpoint/positions",
+            "wrong size or not finite");
+    require(c.neighbors.size() == R * N * kMaxDegree, "checkpoint/neighbors", "not (replicas, vertices, 10)");
+    for (int v : c.neighbors)
+      require(v >= -1 && v < static_cast<int>(N), "checkpoint/neighbors", "vertex index out of range");
+    require(c.protein_vertex.size() == R * P && c.protein_count.size() == R, "checkpoint/protein_vertex",
+            "not (replicas, fields)");
+    for (int v : c.protein_vertex)
+      require(v >= -1 && v < static_cast<int>(N), "checkpoint/protein_vertex", "vertex index out of range");
+    for (std::size_t r = 0; r < R; ++r) {
+      require(c.protein_count[r] >= 0 && c.protein_count[r] <= static_cast<int>(P),
+              "checkpoint/protein_count", "out of range");
+      for (int k = 0; k < c.protein_count[r]; ++k)
+        require(c.protein_vertex[r * P + k] >= 0, "checkpoint/protein_vertex",
+                "a counted field has no vertex");
+    }
+    require(c.vertex_step.size() == R, "checkpoint/vertex_step", "not one per replica");
+    for (double d : c.vertex_step) require(d > 0 && d <= 1, "checkpoint/vertex_step", "out of range");
+    require(C >= 1, "checkpoint/move_counter_names", "no counters");
+    require(
+        c.move_counts.size() == R * C && c.window_counts.size() == R * C && c.sample_counts.size() == R * C,
+        "checkpoint/move_counts", "not (replicas, counters)");
+    require(c.step >= 0 && c.step <= record.total_steps, "checkpoint", "step outside [0, total_steps]");
   }
+  require(record.total_steps >= 1 && record.equilibration_steps >= 0 &&
+              record.equilibration_steps < record.total_steps,
+          "total_steps, equilibration_steps", "out of range");
   return record;
 }
 
