@@ -52,18 +52,81 @@ struct Handle {
 
 constexpr std::size_t kChunkBytes = std::size_t(1) << 20;
 
+// Bob Jenkins' lookup3 hashlittle, the checksum of HDF5's version-2 superblock.
+std::uint32_t lookup3(const unsigned char* k, std::size_t length) {
+  auto rot = [](std::uint32_t x, int r) { return (x << r) | (x >> (32 - r)); };
+  auto word = [](const unsigned char* p) {
+    return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 |
+           std::uint32_t(p[3]) << 24;
+  };
+  std::uint32_t a, b, c;
+  a = b = c = 0xdeadbeef + static_cast<std::uint32_t>(length);
+  while (length > 12) {
+    a += word(k);
+    b += word(k + 4);
+    c += word(k + 8);
+    a -= c, a ^= rot(c, 4), c += b;
+    b -= a, b ^= rot(a, 6), a += c;
+    c -= b, c ^= rot(b, 8), b += a;
+    a -= c, a ^= rot(c, 16), c += b;
+    b -= a, b ^= rot(a, 19), a += c;
+    c -= b, c ^= rot(b, 4), b += a;
+    length -= 12;
+    k += 12;
+  }
+  if (length == 0) return c;
+  unsigned char tail[12] = {};
+  std::memcpy(tail, k, length);
+  a += word(tail);
+  b += word(tail + 4);
+  c += word(tail + 8);
+  c ^= b, c -= rot(b, 14);
+  a ^= c, a -= rot(c, 11);
+  b ^= a, b -= rot(a, 25);
+  c ^= b, c -= rot(b, 16);
+  a ^= c, a -= rot(c, 4);
+  b ^= a, b -= rot(a, 14);
+  c ^= b, c -= rot(b, 24);
+  return c;
+}
+
+// HDF5 1.10 hands out the image of a file open for writing with the superblock's "open" flag
+// cleared but the checksum of the flagged superblock, so the image fails its own check when
+// opened. The checksum is recomputed here for the cleared flags.
+void fix_superblock_checksum(std::vector<unsigned char>& image) {
+  if (image.size() < 12 || (image[8] != 2 && image[8] != 3)) return;
+  const std::size_t length = 12 + 4 * std::size_t(image[9]);  // signature .. root address
+  if (image.size() < length + 4) return;
+  const std::uint32_t sum = lookup3(image.data(), length);
+  for (int i = 0; i < 4; ++i) image[length + i] = static_cast<unsigned char>(sum >> (8 * i));
+}
+
 }  // namespace
 
-Location Location::create_file(const std::string& path) {
+Location Location::create_in_memory(const std::string& name) {
   silence_hdf5();
   // The 1.8 file format and later checksum the superblock and every object header (hence every
   // attribute): a flipped metadata byte makes the file unreadable, never silently different.
   const Handle access{H5Pcreate(H5P_FILE_ACCESS), H5Pclose};
-  if (access.id < 0 || H5Pset_libver_bounds(access.id, H5F_LIBVER_V18, H5F_LIBVER_LATEST) < 0)
-    throw std::runtime_error("cannot set the HDF5 file format for " + path);
-  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.id);
-  if (id < 0) throw std::runtime_error("cannot create HDF5 file " + path);
-  return Location(id, path, true);
+  if (access.id < 0 || H5Pset_libver_bounds(access.id, H5F_LIBVER_V18, H5F_LIBVER_V18) < 0 ||
+      H5Pset_fapl_core(access.id, std::size_t(1) << 20, 0) < 0)
+    throw std::runtime_error("cannot set up the HDF5 file for " + name);
+  // A name no file on disk has (the core driver never touches it without a backing store).
+  const std::string memory_name = name + ".in-memory";
+  const hid_t id = H5Fcreate(memory_name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.id);
+  if (id < 0) throw std::runtime_error("cannot create the HDF5 file for " + name + " in memory");
+  return Location(id, name, true);
+}
+
+std::vector<unsigned char> Location::image() const {
+  if (H5Fflush(id_, H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error(path_ + ": cannot flush the file image");
+  const ssize_t size = H5Fget_file_image(id_, nullptr, 0);
+  if (size <= 0) throw std::runtime_error(path_ + ": cannot size the file image");
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
+  if (H5Fget_file_image(id_, bytes.data(), bytes.size()) != size)
+    throw std::runtime_error(path_ + ": cannot copy the file image");
+  fix_superblock_checksum(bytes);
+  return bytes;
 }
 
 void Location::write_raw(const std::string& name, const std::vector<hsize_t>& dims, hid_t type,
@@ -234,6 +297,31 @@ std::int64_t Location::integer_attribute(const std::string& name) const {
   long long v = 0;
   check(H5LTget_attribute_long_long(id_, ".", name.c_str(), &v), name, "missing attribute");
   return v;
+}
+
+void write_bytes_atomically(const std::string& path, const std::vector<unsigned char>& bytes) {
+  const std::string temporary = path + ".tmp";
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write " + temporary + ": " + std::strerror(errno));
+  std::size_t written = 0;
+  int error = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      error = n < 0 ? errno : ENOSPC;
+      break;
+    }
+    written += static_cast<std::size_t>(n);
+  }
+  if (error == 0 && ::fsync(fd) != 0) error = errno;
+  if (::close(fd) != 0 && error == 0) error = errno;
+  if (error != 0) {
+    ::unlink(temporary.c_str());  // a partial file would keep the disk full
+    throw std::runtime_error("cannot write " + path + " (" + std::to_string(bytes.size()) +
+                             " bytes): " + std::strerror(error));
+  }
+  sync_and_rename(temporary, path);
 }
 
 void sync_and_rename(const std::string& temporary, const std::string& path) {

@@ -45,7 +45,12 @@ class Location {
     if (id_ >= 0) is_file_ ? H5Fclose(id_) : H5Gclose(id_);
   }
 
-  static Location create_file(const std::string& path);
+  // An HDF5 file built in memory (core driver, no backing store): write_atomically puts its image
+  // on disk with plain POSIX calls, so disk errors come back with their errno and HDF5 never holds
+  // a half-written file.
+  static Location create_in_memory(const std::string& name);
+  // The bytes of a file built in memory (flushed first).
+  std::vector<unsigned char> image() const;
   static Location open_file(const std::string& path);  // read-only
   Location create_group(const std::string& name) const;
   Location open_group(const std::string& name) const;
@@ -106,20 +111,23 @@ class Location {
   bool is_file_;
 };
 
-// Writes through `write` into path + ".tmp", flushes it to disk and renames it over `path`, so a
-// crash at any moment leaves either the old or the new complete file.
+// Writes through `write` into an in-memory file, puts its image into path + ".tmp", flushes that
+// to disk and renames it over `path`, so a crash at any moment leaves either the old or the new
+// complete file. A failed write removes the ".tmp" and says why ("No space left on device", ...).
 template <class Writer>
 void write_atomically(const std::string& path, Writer&& write);
+void write_bytes_atomically(const std::string& path, const std::vector<unsigned char>& bytes);
 void sync_and_rename(const std::string& temporary, const std::string& path);
 
 template <class Writer>
 void write_atomically(const std::string& path, Writer&& write) {
-  const std::string temporary = path + ".tmp";
+  std::vector<unsigned char> bytes;
   {
-    Location file = Location::create_file(temporary);
+    Location file = Location::create_in_memory(path);
     write(file);
+    bytes = file.image();
   }
-  sync_and_rename(temporary, path);
+  write_bytes_atomically(path, bytes);
 }
 
 }  // namespace memtube::hdf5

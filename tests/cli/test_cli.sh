@@ -109,6 +109,19 @@ for t in mu_ex observables transition micelle spectrum tension tubes curvature_h
 done
 check "analyze on a missing file: exit 2" expect_exit 2 analyze_bad.log "$memtube" analyze none.h5
 
+# A full disk (a 300 kB tmpfs, where the machine lets us mount one): exit 1 with "No space left
+# on device", no signal, no stale .tmp left to keep the disk full.
+mkdir -p small_disk
+if mount -t tmpfs -o size=300k tmpfs small_disk 2>/dev/null; then
+  printf '[membrane]\nnx = 20\nny = 20\n[run]\nsteps = 400\nreplicas = 4\n[output]\nsample_interval = 10\ncheckpoint_interval = 100\n' > full.toml
+  check "full disk: exit 1" expect_exit 1 full.log "$memtube" run full.toml --output small_disk/r.h5 --threads 1
+  check "full disk: says so" grep -q "No space left on device" full.log
+  check "full disk: no stale .tmp" test ! -e small_disk/r.h5.tmp
+  umount small_disk
+else
+  echo "  (full-disk check skipped: no tmpfs mount on this machine)"
+fi
+
 # Hostile paths: refused up front with exit 2 and one line, nothing overwritten.
 check "output = the config: exit 2" expect_exit 2 self.log "$memtube" run tiny.toml --output tiny.toml
 check "output = the config: explained, config kept" bash -c "grep -q 'is the config file itself' self.log && grep -q steps tiny.toml"
