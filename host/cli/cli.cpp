@@ -45,6 +45,7 @@ int run_command(const std::string& config_path, const std::string& output, bool 
       throw PathError("--threads " + std::to_string(threads) + ": more than 4 x the " +
                       std::to_string(std::thread::hardware_concurrency()) +
                       " hardware threads of this machine");
+    check_host_memory(config, static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * ::sysconf(_SC_PAGESIZE));
     const std::string out = output.empty() ? config.output.file : output;
     check_output_path(out, config_path, resume, force);
     lock = std::make_unique<OutputLock>(out);

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iomanip>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -443,6 +445,37 @@ Real link_length_for_excess_area(Real excess_area) {
 
 std::int64_t equilibration_steps(const RunConfig& config) {
   return static_cast<std::int64_t>(std::llround(config.run.equilibration_fraction * config.run.steps));
+}
+
+std::int64_t batch_replica_count(const RunConfig& c) {
+  const std::size_t lengths =
+      c.membrane.excess_area.empty() ? c.membrane.link_length.size() : c.membrane.excess_area.size();
+  double points = double(c.membrane.kappa.size()) * c.membrane.sigma_bare.size() * lengths *
+                  c.proteins.c0.size() * c.proteins.epsilon2.size() * c.proteins.count.size();
+  const double total = points * c.run.replicas * (c.insertion.staged() ? c.insertion.windows : 1);
+  return total > 9e18 ? std::numeric_limits<std::int64_t>::max() : static_cast<std::int64_t>(total);
+}
+
+double estimated_host_memory(const RunConfig& c) {
+  const double R = static_cast<double>(batch_replica_count(c));
+  const double N = double(c.membrane.nx) * c.membrane.ny;
+  const double samples = double(c.run.steps) / c.output.sample_interval;
+  const double staged_samples =
+      c.insertion.staged() ? double(c.run.steps - equilibration_steps(c)) / c.insertion.interval : 0.0;
+  return R * (1500.0 * N + samples * 12 * 8 + staged_samples * 6 * 8 + c.output.curvature_bins * 8 +
+              (3.0 + c.widom.histogram_bins) * 40) +
+         (64 << 20);
+}
+
+void check_host_memory(const RunConfig& c, double available_bytes) {
+  const double need = estimated_host_memory(c);
+  if (need <= 0.8 * available_bytes) return;
+  std::ostringstream m;
+  m << std::setprecision(3) << "the run needs about " << need / (1 << 30) << " GiB of host memory ("
+    << batch_replica_count(c) << " replicas x " << c.membrane.nx * c.membrane.ny << " vertices, "
+    << c.run.steps / c.output.sample_interval << " samples), more than 80 % of the "
+    << available_bytes / (1 << 30) << " GiB this machine has; split the sweep or sample less often";
+  throw ConfigError(m.str());
 }
 
 }  // namespace memtube

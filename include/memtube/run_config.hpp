@@ -112,4 +112,13 @@ Real link_length_for_excess_area(Real excess_area);
 
 std::int64_t equilibration_steps(const RunConfig& config);
 
+// Replicas in the batch (sweep points x replicas x staged windows), without building the sweep.
+std::int64_t batch_replica_count(const RunConfig& config);
+// Host memory the run will hold (bytes, an upper estimate from measured runs: ~1.5 kB per
+// replica-vertex for meshes, caches and the checkpoint copy, plus the time series, staged samples
+// and histograms as they grow to the end of the run).
+double estimated_host_memory(const RunConfig& config);
+// Throws ConfigError with the estimate when the run cannot fit in `available_bytes` (80 % of it).
+void check_host_memory(const RunConfig& config, double available_bytes);
+
 }  // namespace memtube

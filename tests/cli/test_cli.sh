@@ -139,6 +139,9 @@ check "config is a directory: exit 2" expect_exit 2 cfgdir.log "$memtube" run .
 check "config is a directory: explained" grep -q "is a directory" cfgdir.log
 mkfifo results.fifo
 check "info on a FIFO: exit 2, no hang" expect_exit 2 fifo.log timeout 20 "$memtube" info results.fifo
+printf '[membrane]\nnx = 4096\nny = 4096\n[run]\nreplicas = 64\n' > huge.toml
+check "a run beyond the machine's memory: exit 2 at once" expect_exit 2 huge.log timeout 20 "$memtube" run huge.toml --output huge.h5
+check "a run beyond the machine's memory: the estimate" grep -q "GiB of host memory" huge.log
 check "--threads 600: exit 2" expect_exit 2 threads.log "$memtube" run tiny.toml --output t.h5 --threads 600
 printf '[membrane]\nlink_length = 1.725\ninitial_noise = 0.1\n' > tether.toml
 check "link length with noise beyond the tether: exit 2" expect_exit 2 tether.log "$memtube" run tether.toml
