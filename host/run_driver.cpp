@@ -608,10 +608,32 @@ RunSummary Run::execute() {
     } catch (const std::exception& error) {
       throw ConfigError(std::string("--resume: cannot read the results file: ") + error.what());
     }
-    if (record_.config_text != config_.source_text) {
-      throw ConfigError("--resume: the config differs from the one stored in " + path_ +
-                        " (resume with the same config file)");
+    // Only the run length may change between a run and its continuation.
+    const std::vector<std::string> differing =
+        differing_config_keys(record_.config_text, config_.source_text);
+    std::string others;
+    for (const std::string& key : differing)
+      if (key != "run.steps") others += (others.empty() ? "" : ", ") + key;
+    if (!others.empty())
+      throw ConfigError("--resume: the config differs from the one stored in " + path_ + " in " + others +
+                        " (only run.steps may change, to extend the run)");
+    std::int64_t total = record_.total_steps;
+    const bool steps_changed = !differing.empty();
+    if (steps_changed && options_.extend_steps > 0)
+      throw ConfigError("--extend: give the new length by --extend or by run.steps, not both");
+    if (steps_changed) total = config_.run.steps;
+    if (options_.extend_steps > 0) total += options_.extend_steps;
+    if (total < record_.chain.step)
+      throw ConfigError("--resume: run.steps = " + std::to_string(total) + " is below the checkpoint step " +
+                        std::to_string(record_.chain.step));
+    if (total != record_.total_steps) {
+      log("extending " + path_ + " from " + std::to_string(record_.total_steps) + " to " +
+          std::to_string(total) + " steps (equilibration stays " +
+          std::to_string(record_.equilibration_steps) + " steps)");
+      record_.total_steps = total;
+      if (record_.status == "completed" && total > record_.chain.step) record_.status = "interrupted";
     }
+    record_.config_text = config_.source_text;
     if (record_.status == "failed") {
       throw ConfigError("--resume: the run in " + path_ + " failed (" + record_.message +
                         "); a failed run is not resumed, start it again or change the config");

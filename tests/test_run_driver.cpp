@@ -169,8 +169,18 @@ TEST(RunDriver, ResumeRefusesAnotherConfigAndACompletedRunIsLeftAlone) {
   run_simulation(config, first);
   RunOptions again = options_for(dir.file("r.h5"));
   again.resume = true;
-  const RunConfig other = parse_run_config(std::string(kConfig) + "\n# edited\n");
-  EXPECT_THROW(run_simulation(other, again), ConfigError);
+  // Comments and layout do not count; a changed value does, and is named.
+  const RunConfig comment = parse_run_config(std::string(kConfig) + "\n# edited\n");
+  std::string edited = kConfig;
+  edited.replace(edited.find("seed = 9"), 8, "seed = 10");
+  try {
+    run_simulation(parse_run_config(edited), again);
+    FAIL() << "a changed seed was accepted";
+  } catch (const ConfigError& error) {
+    EXPECT_NE(std::string(error.what()).find("in run.seed (only run.steps may change"), std::string::npos)
+        << error.what();
+  }
+  (void)comment;
   EXPECT_TRUE(run_simulation(config, again).completed);
   const auto written = fs::last_write_time(dir.file("r.h5"));
   const RunSummary nothing = run_simulation(config, again);
@@ -187,6 +197,52 @@ TEST(RunDriver, ResumeRefusesAnotherConfigAndACompletedRunIsLeftAlone) {
 
 namespace memtube {
 namespace {
+
+// A finished run continued by --extend (or by a larger run.steps) is bitwise the run that was
+// that long from the start (same equilibration steps).
+TEST(RunDriver, ExtendingACompletedRunIsBitwiseTheLongerRun) {
+  RunFolder dir("extend");
+  auto with = [](std::string text, const std::string& from, const std::string& to) {
+    text.replace(text.find(from), from.size(), to);
+    return text;
+  };
+  // 600 steps with 150 of equilibration, in one go ...
+  const RunConfig whole =
+      parse_run_config(with(kConfig, "equilibration_fraction = 0.5", "equilibration_fraction = 0.25"));
+  run_simulation(whole, options_for(dir.file("whole.h5")));
+  // ... and as 300 steps (equilibration 150) extended twice by 150.
+  const RunConfig half = parse_run_config(with(kConfig, "steps = 600", "steps = 300"));
+  run_simulation(half, options_for(dir.file("parts.h5")));
+  RunOptions extend = options_for(dir.file("parts.h5"));
+  extend.resume = true;
+  extend.extend_steps = 150;
+  EXPECT_TRUE(run_simulation(half, extend).completed);
+  EXPECT_EQ(read_results_file(dir.file("parts.h5")).total_steps, 450);
+  EXPECT_TRUE(run_simulation(half, extend).completed);
+  // ... and by a larger run.steps in the config.
+  run_simulation(half, options_for(dir.file("steps.h5")));
+  RunOptions resume = options_for(dir.file("steps.h5"));
+  resume.resume = true;
+  EXPECT_TRUE(run_simulation(parse_run_config(kConfig), resume).completed);
+  const RunRecord a = read_results_file(dir.file("whole.h5"));
+  for (const char* name : {"parts.h5", "steps.h5"}) {
+    const RunRecord b = read_results_file(dir.file(name));
+    EXPECT_EQ(b.total_steps, 600) << name;
+    EXPECT_EQ(b.equilibration_steps, 150) << name;
+    EXPECT_EQ(b.status, "completed") << name;
+    EXPECT_EQ(a.chain.positions, b.chain.positions) << name;
+    EXPECT_EQ(a.chain.move_counts, b.chain.move_counts) << name;
+    EXPECT_EQ(a.series.energy, b.series.energy) << name;
+    EXPECT_EQ(a.curvature_counts, b.curvature_counts) << name;
+    EXPECT_EQ(a.widom[2].total.overall.weights.scaled_sum(), b.widom[2].total.overall.weights.scaled_sum())
+        << name;
+  }
+  // Shorter than the checkpoint: refused.
+  RunOptions shorten = options_for(dir.file("steps.h5"));
+  shorten.resume = true;
+  EXPECT_THROW(run_simulation(parse_run_config(with(kConfig, "steps = 600", "steps = 200")), shorten),
+               ConfigError);
+}
 
 TEST(RunDriver, ANonFiniteEnergyStopsTheRunAndTheFileSaysWhy) {
   RunFolder dir("failure");

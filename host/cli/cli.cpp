@@ -35,7 +35,7 @@ extern "C" void on_stop_signal(int) { request_stop(); }
 int thread_limit() { return 4 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 
 int run_command(const std::string& config_path, const std::string& output, bool resume, bool force,
-                int threads) {
+                std::int64_t extend, int threads) {
   RunConfig config;
   std::unique_ptr<OutputLock> lock;
   try {
@@ -47,7 +47,7 @@ int run_command(const std::string& config_path, const std::string& output, bool 
                       " hardware threads of this machine");
     check_host_memory(config, static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * ::sysconf(_SC_PAGESIZE));
     const std::string out = output.empty() ? config.output.file : output;
-    check_output_path(out, config_path, resume, force);
+    check_output_path(out, config_path, resume || extend > 0, force);
     lock = std::make_unique<OutputLock>(out);
   } catch (const ConfigError& error) {
     std::cerr << "memtube run: " << error.what() << "\n";
@@ -58,7 +58,8 @@ int run_command(const std::string& config_path, const std::string& output, bool 
   }
   RunOptions options;
   options.output_file = output;
-  options.resume = resume;
+  options.resume = resume || extend > 0;
+  options.extend_steps = extend;
   options.progress = isatty(STDERR_FILENO) != 0;
   options.log = &std::cerr;
   std::signal(SIGINT, on_stop_signal);
@@ -99,6 +100,10 @@ int cli_main(int argc, char** argv) {
   run->add_option("--output,-o", output, "Results file (default: the config's output.file)");
   run->add_flag("--resume", resume, "Continue the run from the checkpoint in the results file");
   run->add_flag("--force", force, "Replace an existing results file (a fresh run; refused without it)");
+  std::int64_t extend = 0;
+  run->add_option("--extend", extend,
+                  "Continue a completed or interrupted run by this many more steps (implies --resume)")
+      ->check(CLI::Range(std::int64_t(1), std::int64_t(1) << 50));
   run->add_option("--threads", run_threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
       ->check(CLI::NonNegativeNumber);
 
@@ -140,7 +145,7 @@ int cli_main(int argc, char** argv) {
     std::cout << version_string() << "\n";
     return kExitSuccess;
   }
-  if (*run) return run_command(config_path, output, resume, force, run_threads);
+  if (*run) return run_command(config_path, output, resume, force, extend, run_threads);
   if (*analyze) {
     try {
       const AnalyzeReport report = analyze_results(analyze_path, analyze_options);

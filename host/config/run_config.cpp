@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -476,6 +477,50 @@ void check_host_memory(const RunConfig& c, double available_bytes) {
     << c.run.steps / c.output.sample_interval << " samples), more than 80 % of the "
     << available_bytes / (1 << 30) << " GiB this machine has; split the sweep or sample less often";
   throw ConfigError(m.str());
+}
+
+namespace {
+
+// section.key -> the value as TOML text.
+std::map<std::string, std::string> flat_keys(const std::string& text) {
+  const toml::table root = toml::parse(text);
+  std::map<std::string, std::string> out;
+  for (auto&& [section, node] : root) {
+    if (const toml::table* table = node.as_table()) {
+      for (auto&& [key, value] : *table) {
+        std::ostringstream v;
+        if (const toml::array* array = value.as_array())
+          v << *array;
+        else if (const toml::table* inner = value.as_table())
+          v << *inner;
+        else
+          value.visit([&](auto&& x) { v << x; });
+        out[std::string(section.str()) + "." + std::string(key.str())] = v.str();
+      }
+    } else {
+      out[std::string(section.str())] = "?";
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> differing_config_keys(const std::string& a, const std::string& b) {
+  std::map<std::string, std::string> x, y;
+  try {
+    x = flat_keys(a);
+    y = flat_keys(b);
+  } catch (const toml::parse_error&) {
+    return {"<syntax>"};
+  }
+  std::vector<std::string> out;
+  for (const auto& [key, value] : x)
+    if (!y.count(key) || y.at(key) != value) out.push_back(key);
+  for (const auto& [key, value] : y)
+    if (!x.count(key)) out.push_back(key);
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace memtube

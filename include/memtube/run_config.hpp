@@ -112,6 +112,10 @@ Real link_length_for_excess_area(Real excess_area);
 
 std::int64_t equilibration_steps(const RunConfig& config);
 
+// The keys ("run.steps", "proteins.count", ...) whose values differ between two config texts
+// (comments, layout and key order do not count); a text that does not parse counts as "<syntax>".
+std::vector<std::string> differing_config_keys(const std::string& a, const std::string& b);
+
 // Replicas in the batch (sweep points x replicas x staged windows), without building the sweep.
 std::int64_t batch_replica_count(const RunConfig& config);
 // Host memory the run will hold (bytes, an upper estimate from measured runs: ~1.5 kB per

@@ -15,7 +15,10 @@ namespace memtube {
 struct RunOptions {
   std::string output_file;  // empty: the config's output.file
   bool resume = false;      // continue from the checkpoint in output_file
-  bool progress = false;    // rewrite a progress line on `log` (for terminals)
+  // With resume: run this many steps beyond the stored total (a completed run continues too).
+  // A changed run.steps in the config does the same; other config changes are refused.
+  std::int64_t extend_steps = 0;
+  bool progress = false;  // rewrite a progress line on `log` (for terminals)
   std::ostream* log = nullptr;
   // Tests: return right after this step as if the process had been killed there (no final write).
   std::int64_t abort_after_step = -1;
