@@ -8,6 +8,7 @@
 #include <cmath>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <memory>
@@ -230,6 +231,8 @@ class Run {
   void progress(std::int64_t step, bool force);
   void tune(std::int64_t step);
   void observe(std::int64_t step);
+  void write_text_log(std::int64_t step, double energy, double excess_area, double vertex_acceptance,
+                      double flip_acceptance);
   void widom(std::int64_t step);
   void staged_sample(std::int64_t step);
   void exchange(std::int64_t step);
@@ -258,7 +261,10 @@ class Run {
   std::int64_t tune_end_ = 0;
   RunSummary summary_;
   Clock::time_point started_, last_progress_;
-  std::int64_t progress_first_step_ = 0, last_progress_step_ = -1;
+  std::int64_t progress_first_step_ = 0, last_progress_step_ = -1, next_tenth_ = 0;
+  std::ofstream text_log_;
+  Clock::time_point last_log_time_;
+  std::int64_t last_log_step_ = 0;
 };
 
 void Run::start_fresh(const std::vector<ReplicaSetup>& setups) {
@@ -304,10 +310,13 @@ void Run::start_fresh(const std::vector<ReplicaSetup>& setups) {
 void Run::progress(std::int64_t step, bool force) {
   if (!options_.log) return;
   const double since = std::chrono::duration<double>(Clock::now() - last_progress_).count();
-  // Terminals get a line rewritten every second; logs a line per 10% of the run.
+  // A line per 10 % of the run whatever the stream (the first step boundary at or past each
+  // tenth); terminals also get the line rewritten every second in between.
   const std::int64_t total = record_.total_steps;
-  const bool tenth = total >= 10 && step % std::max<std::int64_t>(1, total / 10) == 0;
-  if (!force && !(options_.progress ? since >= 1.0 : tenth)) return;
+  const bool tenth = step >= next_tenth_;
+  if (tenth)
+    while (next_tenth_ <= step) next_tenth_ += std::max<std::int64_t>(1, total / 10);
+  if (!force && !tenth && !(options_.progress && since >= 1.0)) return;
   if (step == last_progress_step_) return;
   last_progress_step_ = step;
   last_progress_ = Clock::now();
@@ -320,10 +329,24 @@ void Run::progress(std::int64_t step, bool force) {
        << std::setprecision(2) << moves << " vertex moves/s  ETA "
        << format_duration(rate > 0 ? (total - step) / rate : NAN);
   if (options_.progress) {
-    *options_.log << "\r" << line.str() << "   " << std::flush;
+    *options_.log << "\r" << line.str() << "   " << (tenth ? "\n" : "") << std::flush;
   } else {
     *options_.log << line.str() << "\n" << std::flush;
   }
+}
+
+// One line per sample in <stem>.log: means over the batch, and the rate since the last line.
+void Run::write_text_log(std::int64_t step, double energy, double excess_area, double vertex_acceptance,
+                         double flip_acceptance) {
+  if (!text_log_) return;
+  const double since = seconds_since(last_log_time_);
+  const double rate = since > 0 && step > last_log_step_ ? (step - last_log_step_) / since : 0;
+  last_log_time_ = Clock::now();
+  last_log_step_ = step;
+  text_log_ << step << ' ' << std::setprecision(10) << energy << ' ' << excess_area << ' '
+            << std::setprecision(4) << vertex_acceptance << ' ' << flip_acceptance << ' '
+            << std::setprecision(4) << rate << '\n'
+            << std::flush;
 }
 
 // First half of equilibration: every 100 steps, scale delta towards 30-50% vertex acceptance.
@@ -372,6 +395,7 @@ void Run::observe(std::int64_t step) {
                        std::to_string(step));
   s.step.push_back(step);
   s.production.push_back(production(step) ? 1 : 0);
+  double log_energy = 0, log_area = 0, log_vertex = 0, log_flip = 0;
   // Row `row` of the results follows its window; `r` is the batch replica holding it now.
   for (int row = 0; row < R; ++row) {
     const int r = holder(row);
@@ -390,6 +414,10 @@ void Run::observe(std::int64_t step) {
       s.test_area_plus.push_back(test_area[2 * r]);
       s.test_area_minus.push_back(test_area[2 * r + 1]);
     }
+    log_energy += energy / R;
+    log_area += s.excess_area.back() / R;
+    log_vertex += s.vertex_acceptance.back() / R;
+    log_flip += s.flip_acceptance.back() / R;
     if (!in_production) continue;
     for (int v = 0; v < N; ++v) {
       const Real h = g.mean_curvature[r * N + v];
@@ -411,6 +439,7 @@ void Run::observe(std::int64_t step) {
     }
   }
   before = now;
+  write_text_log(step, log_energy, log_area, log_vertex, log_flip);
 }
 
 void Run::widom(std::int64_t step) {
@@ -667,6 +696,18 @@ RunSummary Run::execute() {
              ? ", pilot over the first " + std::to_string(record_.staged.pilot_steps) + " steps"
              : ""));
 
+  // The text log: truncated by a fresh run, continued by a resume.
+  text_log_.open(text_log_file(path_), options_.resume ? std::ios::app : std::ios::trunc);
+  if (text_log_) {
+    if (options_.resume)
+      text_log_ << "# resumed at step " << record_.chain.step << " of " << record_.total_steps << "\n";
+    else
+      text_log_ << "# memtube run " << config_.source_name << " -> " << path_
+                << "; per sample: step, mean energy "
+                << "(kT), mean A/A_p, vertex and flip acceptance, steps/s (means over the batch)\n";
+  }
+  last_log_time_ = Clock::now();
+  last_log_step_ = options_.resume ? record_.chain.step : 0;
   sampler_ =
       std::make_unique<Sampler<Exec>>(exec_, make_replica_batch(exec_, setups), sampler_settings(config_));
   std::int64_t step = 0;
@@ -685,6 +726,10 @@ RunSummary Run::execute() {
     record_.chain.window_counts = record_.chain.sample_counts = counts();
   }
   summary_.first_step = progress_first_step_ = step;
+  {
+    const std::int64_t tenth = std::max<std::int64_t>(1, record_.total_steps / 10);
+    next_tenth_ = (step / tenth + 1) * tenth;
+  }
   tune_end_ = config_.run.tune_vertex_step ? record_.equilibration_steps / 2 : 0;
   const std::int64_t total = record_.total_steps, equilibration = record_.equilibration_steps;
   const int snapshot_interval = config_.output.snapshot_interval;
@@ -788,6 +833,11 @@ void request_stop() noexcept { stop_requested = 1; }
 std::string snapshot_folder(const std::string& results_file) {
   std::filesystem::path p(results_file);
   return (p.parent_path() / (p.stem().string() + ".snapshots")).string();
+}
+
+std::string text_log_file(const std::string& results_file) {
+  std::filesystem::path p(results_file);
+  return (p.parent_path() / (p.stem().string() + ".log")).string();
 }
 
 std::string xdmf_file(const std::string& results_file) {

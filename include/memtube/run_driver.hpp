@@ -51,5 +51,7 @@ void request_stop() noexcept;
 // Where the snapshots of a results file go: <stem>.snapshots/ and the sidecar <stem>.xdmf.
 std::string snapshot_folder(const std::string& results_file);
 std::string xdmf_file(const std::string& results_file);
+// The plain-text log next to the results: <stem>.log, one line per sample.
+std::string text_log_file(const std::string& results_file);
 
 }  // namespace memtube

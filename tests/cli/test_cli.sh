@@ -99,7 +99,9 @@ file = "short.h5"
 sample_interval = 20
 snapshot_interval = 100
 TOML
-check "short run completes" expect_exit 0 short.log "$memtube" run short.toml
+check "short run completes" expect_exit 0 short.run.log "$memtube" run short.toml
+check "text log: a header and one line per sample (20)" bash -c "[[ \$(grep -vc '^#' short.log) -eq 20 && \$(head -1 short.log | cut -c1) == '#' ]]"
+check "progress: a line per 10 % on a file" bash -c "[[ \$(grep -c '^step ' short.run.log) -eq 10 ]]"
 check "info: pooled mu_ex with its ESS per point" bash -c "[[ \$('$memtube' info short.h5 | grep -c '(ESS ') -eq 2 ]]"
 check "info: detected equilibration next to the fixed one" bash -c "'$memtube' info short.h5 | grep -q 'equilibrated from step'"
 check "info: a 400-step Widom estimate is flagged unconverged" bash -c "'$memtube' info short.h5 | grep -q 'UNCONVERGED'"
