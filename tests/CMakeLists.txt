@@ -78,3 +78,10 @@ add_test(NAME fuzz.results_files
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_results.py $<TARGET_FILE:memtube>
                  ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work)
 set_tests_properties(fuzz.results_files PROPERTIES LABELS unit TIMEOUT 180)
+
+# kill -9 at 20 random moments, each followed by --resume: the finished file is bitwise the file
+# of an uninterrupted run (tests/cli/kill_resume.py).
+add_test(NAME cli.kill_resume
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume.py $<TARGET_FILE:memtube>
+                 ${CMAKE_CURRENT_BINARY_DIR}/kill_resume_work)
+set_tests_properties(cli.kill_resume PROPERTIES LABELS unit TIMEOUT 300)
