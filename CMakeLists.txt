@@ -8,6 +8,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+include(GNUInstallDirs)
 option(MEMTUBE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MEMTUBE_BUILD_BENCH "Build memtube_bench (Google Benchmark)" ON)
 set(MEMTUBE_SANITIZE "" CACHE STRING "Sanitizers for a debug build, e.g. address,undefined")
@@ -39,7 +40,7 @@ add_library(memtube_host STATIC
   host/analysis/autocorrelation.cpp
   host/analysis/undulation_spectrum.cpp
   host/analysis/widom.cpp)
-target_include_directories(memtube_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(memtube_host PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(memtube_host PRIVATE ${MEMTUBE_WARNINGS})
 
 # Pure C++ configs and files: TOML run configs (toml++), HDF5 results and snapshots, XDMF.
@@ -50,7 +51,7 @@ add_library(memtube_io STATIC
   host/io/hdf5_io.cpp
   host/io/results_file.cpp
   host/io/snapshot_file.cpp)
-target_include_directories(memtube_io PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${HDF5_INCLUDE_DIRS})
+target_include_directories(memtube_io PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(memtube_io PUBLIC memtube_host PRIVATE tomlplusplus::tomlplusplus ${HDF5_HL_LIBRARIES}
                       ${HDF5_C_LIBRARIES})
 target_compile_options(memtube_io PRIVATE ${MEMTUBE_WARNINGS})
@@ -71,7 +72,7 @@ add_library(memtube_analysis STATIC
   host/analysis/test_area_tension.cpp
   host/analysis/transition_analysis.cpp
   host/analysis/tubule_analysis.cpp)
-target_include_directories(memtube_analysis PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(memtube_analysis PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(memtube_analysis PUBLIC memtube_io Eigen3::Eigen PRIVATE PkgConfig::FFTW3)
 target_compile_options(memtube_analysis PRIVATE ${MEMTUBE_WARNINGS})
 
@@ -85,7 +86,7 @@ add_library(memtube_core STATIC
   host/staged_insertion.cpp
   host/window_exchange.cpp
   host/run_driver.cpp)
-target_include_directories(memtube_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR})
+target_include_directories(memtube_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(memtube_core PUBLIC memtube_io memtube_analysis Kokkos::kokkos)
 target_compile_definitions(memtube_core PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")
 memtube_kokkos_target(memtube_core)
@@ -101,6 +102,25 @@ target_compile_options(memtube_cli PRIVATE ${MEMTUBE_WARNINGS})
 add_executable(memtube host/cli/main.cpp)
 target_link_libraries(memtube PRIVATE memtube_cli)
 memtube_kokkos_target(memtube)
+
+# Install: the memtube executable, the libraries and public headers, and an exported CMake package
+# (find_package(memtube) gives memtube::memtube_host, _io, _analysis, _core and memtube::memtube).
+include(CMakePackageConfigHelpers)
+install(TARGETS memtube memtube_host memtube_io memtube_analysis memtube_core
+        EXPORT memtubeTargets
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/memtube DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT memtubeTargets NAMESPACE memtube:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/memtube)
+configure_package_config_file(cmake/memtubeConfig.cmake.in ${PROJECT_BINARY_DIR}/memtubeConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/memtube)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/memtubeConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/memtubeConfig.cmake ${PROJECT_BINARY_DIR}/memtubeConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/memtube)
+install(FILES LICENSE CITATION.cff README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/memtube)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/memtube/docs)
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/memtube/configs)
 
 if(MEMTUBE_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -85,3 +85,10 @@ add_test(NAME cli.kill_resume
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume.py $<TARGET_FILE:memtube>
                  ${CMAKE_CURRENT_BINARY_DIR}/kill_resume_work)
 set_tests_properties(cli.kill_resume PROPERTIES LABELS unit TIMEOUT 300)
+
+# The install rules and the exported package: install into a temporary prefix and build a
+# downstream project with find_package(memtube) (tests/install).
+add_test(NAME install.package
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${Kokkos_DIR})
+set_tests_properties(install.package PROPERTIES LABELS unit TIMEOUT 300)
