@@ -240,11 +240,44 @@ std::vector<int> download_proteins(const ExecutionSpace& exec, const ReplicaBatc
   return std::vector<int>(sites.data(), sites.data() + count(replica));
 }
 
+template <class ExecutionSpace>
+HostConfigurations download_configurations(const ExecutionSpace& exec,
+                                           const ReplicaBatch<ExecutionSpace>& batch) {
+  exec.fence("memtube::download_configurations");
+  const auto positions = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch.positions);
+  const auto neighbors = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch.neighbors);
+  const auto degree = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch.degree);
+  const auto box_length = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch.box_length);
+  const auto box_periodic = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch.box_periodic);
+  const auto count = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch.protein_count);
+  const auto sites = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch.protein_vertex);
+  HostConfigurations out;
+  const int R = batch.replica_count, N = batch.vertex_count;
+  out.meshes.resize(R);
+  out.proteins.resize(R);
+  for (int r = 0; r < R; ++r) {
+    Mesh& mesh = out.meshes[r];
+    mesh.positions.resize(N);
+    mesh.rings.resize(N);
+    for (int v = 0; v < N; ++v) {
+      mesh.positions[v] = {positions(r, v, 0), positions(r, v, 1), positions(r, v, 2)};
+      for (int k = 0; k < degree(r, v); ++k) mesh.rings[v].push_back(neighbors(r, v, k));
+    }
+    for (int axis = 0; axis < 2; ++axis) {
+      mesh.box.length[axis] = box_length(r, axis);
+      mesh.box.periodic[axis] = box_periodic(r, axis) != 0;
+    }
+    for (int p = 0; p < count(r); ++p) out.proteins[r].push_back(sites(r, p));
+  }
+  return out;
+}
+
 #define MEMTUBE_INSTANTIATE_BATCH(SPACE)                                                           \
   template ReplicaBatch<SPACE> make_replica_batch(const SPACE&, const std::vector<ReplicaSetup>&); \
   template HostGeometry download_geometry(const SPACE&, const ReplicaBatch<SPACE>&);               \
   template Mesh download_mesh(const SPACE&, const ReplicaBatch<SPACE>&, int);                      \
-  template std::vector<int> download_proteins(const SPACE&, const ReplicaBatch<SPACE>&, int);
+  template std::vector<int> download_proteins(const SPACE&, const ReplicaBatch<SPACE>&, int);      \
+  template HostConfigurations download_configurations(const SPACE&, const ReplicaBatch<SPACE>&);
 MEMTUBE_INSTANTIATE(MEMTUBE_INSTANTIATE_BATCH)
 
 }  // namespace memtube

@@ -396,6 +396,7 @@ void Run::observe(std::int64_t step) {
   s.step.push_back(step);
   s.production.push_back(production(step) ? 1 : 0);
   double log_energy = 0, log_area = 0, log_vertex = 0, log_flip = 0;
+  std::unique_ptr<HostConfigurations> meshes;  // downloaded once, at the first production sample
   // Row `row` of the results follows its window; `r` is the batch replica holding it now.
   for (int row = 0; row < R; ++row) {
     const int r = holder(row);
@@ -432,7 +433,8 @@ void Run::observe(std::int64_t step) {
       }
     }
     if (record_.spectrum_q_max > 0) {
-      const Mesh mesh = download_mesh(exec_, batch, r);
+      if (!meshes) meshes = std::make_unique<HostConfigurations>(download_configurations(exec_, batch));
+      const Mesh& mesh = meshes->meshes[r];
       const std::vector<Real> field(g.spontaneous_curvature.begin() + static_cast<std::size_t>(r) * N,
                                     g.spontaneous_curvature.begin() + static_cast<std::size_t>(r + 1) * N);
       record_.spectrum[row].add(mesh, info.protein_count > 0 || staged() ? field : std::vector<Real>{});
@@ -551,10 +553,11 @@ void Run::snapshot(std::int64_t step) {
   SnapshotFrame frame;
   frame.step = step;
   const int N = g.vertex_count;
+  HostConfigurations now = download_configurations(exec_, batch);
   for (int row = 0; row < g.replica_count; ++row) {
     const int r = holder(row);
-    frame.meshes.push_back(download_mesh(exec_, batch, r));
-    frame.proteins.push_back(download_proteins(exec_, batch, r));
+    frame.meshes.push_back(now.meshes[r]);
+    frame.proteins.push_back(now.proteins[r]);
     frame.mean_curvature.emplace_back(g.mean_curvature.begin() + static_cast<std::size_t>(r) * N,
                                       g.mean_curvature.begin() + static_cast<std::size_t>(r + 1) * N);
     frame.spontaneous_curvature.emplace_back(
@@ -588,13 +591,14 @@ void Run::capture_chain(std::int64_t step) {
   c.neighbors.clear();
   c.protein_vertex.assign(static_cast<std::size_t>(c.replica_count) * c.max_proteins, -1);
   c.protein_count.assign(c.replica_count, 0);
+  const HostConfigurations now = download_configurations(exec_, batch);
   for (int r = 0; r < c.replica_count; ++r) {
-    const Mesh mesh = download_mesh(exec_, batch, r);
+    const Mesh& mesh = now.meshes[r];
     for (const auto& p : mesh.positions) c.positions.insert(c.positions.end(), p.begin(), p.end());
     for (const auto& ring : mesh.rings)
       for (int k = 0; k < kMaxDegree; ++k)
         c.neighbors.push_back(k < static_cast<int>(ring.size()) ? ring[k] : -1);
-    const auto proteins = download_proteins(exec_, batch, r);
+    const auto& proteins = now.proteins[r];
     c.protein_count[r] = static_cast<int>(proteins.size());
     std::copy(proteins.begin(), proteins.end(),
               c.protein_vertex.begin() + static_cast<std::size_t>(r) * c.max_proteins);

@@ -75,4 +75,14 @@ template <class ExecutionSpace>
 std::vector<int> download_proteins(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch,
                                    int replica);
 
+// Every replica's mesh and field hosts in one transfer (one fence, one mirror per view): what an
+// output event (checkpoint, snapshot, spectrum) downloads, instead of a fence and a copy per replica.
+struct HostConfigurations {
+  std::vector<Mesh> meshes;
+  std::vector<std::vector<int>> proteins;
+};
+template <class ExecutionSpace>
+HostConfigurations download_configurations(const ExecutionSpace& exec,
+                                           const ReplicaBatch<ExecutionSpace>& batch);
+
 }  // namespace memtube
