@@ -441,6 +441,12 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   const auto windows = read_csv(dir.file("tables/staged_windows.csv"));
   ASSERT_EQ(windows.size(), 4u);
   EXPECT_NEAR(std::stod(windows[3][3]), mu - std::stod(staged[1][15]), 1e-6 * mu);  // f_{K-1} + exclusion
+  EXPECT_EQ(staged[1][20], "180");  // 30 samples x 6 replicas
+  AnalyzeOptions later = options;
+  later.out_dir = dir.file("later");
+  later.staged_from = 450;
+  analyze_results(dir.file("whole.h5"), later);
+  EXPECT_EQ(read_csv(dir.file("later/staged.csv"))[1][20], "90");  // steps 460 ... 600
   // The whole overlap matrix, rows summing to 1; the half-run estimates next to the whole.
   const auto overlap = read_csv(dir.file("tables/staged_overlap.csv"));
   ASSERT_EQ(overlap.size(), 10u);

@@ -163,7 +163,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     if (!p.info) p.info = &record.replicas[r];
   }
   const int vertices = record.chain.vertex_count;
-  for (StagedPoint& staged : staged_points(record)) {
+  for (StagedPoint& staged : staged_points(record, options.staged_from)) {
     Point& p = points[staged.point];
     if (staged.ladders.empty()) continue;
     p.ladders = std::move(staged.ladders);

@@ -11,8 +11,8 @@ namespace memtube {
 namespace {
 
 // The production samples of each batch replica of the given ladders, in time order.
-std::vector<std::vector<StagedSample>> staged_series(const RunRecord& record,
-                                                     const std::vector<int>& ladders) {
+std::vector<std::vector<StagedSample>> staged_series(const RunRecord& record, const std::vector<int>& ladders,
+                                                     std::int64_t first_step) {
   const StagedRecord& s = record.staged;
   const std::size_t R = record.replicas.size(), K = s.windows;
   std::vector<std::vector<StagedSample>> series;
@@ -21,7 +21,7 @@ std::vector<std::vector<StagedSample>> staged_series(const RunRecord& record,
       const int r = s.members[l * K + k];
       series.emplace_back();
       for (std::size_t i = 0; i < s.samples(); ++i) {
-        if (s.step[i] <= record.equilibration_steps) continue;
+        if (s.step[i] <= std::max(record.equilibration_steps, first_step)) continue;
         const std::size_t j = i * R + r;
         series.back().push_back({s.window[j], s.a[j], s.b[j], s.host_curvature[j], s.tubular_fraction[j]});
       }
@@ -31,7 +31,7 @@ std::vector<std::vector<StagedSample>> staged_series(const RunRecord& record,
 
 }  // namespace
 
-std::vector<StagedPoint> staged_points(const RunRecord& record) {
+std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t first_step) {
   const StagedRecord& s = record.staged;
   std::vector<StagedPoint> points;
   if (s.windows == 0) return points;
@@ -53,7 +53,7 @@ std::vector<StagedPoint> staged_points(const RunRecord& record) {
       if (info.point == p.point) n_p = info.protein_count;
     StagedSettings settings;
     settings.curvature_cut = record.widom_settings.curvature_cut;
-    const auto series = staged_series(record, p.ladders);
+    const auto series = staged_series(record, p.ladders, first_step);
     p.estimate = staged_insertion_estimate(series, p.lambdas, record.chain.vertex_count, n_p, settings);
     StagedSettings point_only = settings;
     point_only.bootstrap_samples = 0;

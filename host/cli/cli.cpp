@@ -121,6 +121,10 @@ int cli_main(int argc, char** argv) {
   analyze->add_option("--tube-cut", analyze_options.tube_cut, "H threshold of tubule vertices (1/a0)");
   analyze->add_option("--tube-min-size", analyze_options.tube_min_size, "Vertices of the smallest tubule")
       ->check(CLI::PositiveNumber);
+  analyze
+      ->add_option("--staged-from", analyze_options.staged_from,
+                   "Staged estimates from the samples after this step (default: the production start)")
+      ->check(CLI::NonNegativeNumber);
 
   auto* info =
       app.add_subcommand("info", "What a results file holds, or (without FILE) the build and a self-check");

@@ -12,6 +12,7 @@ struct AnalyzeOptions {
   double fit_q_max = 0.7;            // largest |q| of the kappa, sigma fits (docs/method.md section 6)
   double tube_cut = 0.5;             // H threshold of tubule vertices (1/a0)
   int tube_min_size = 3;             // vertices of the smallest tubule
+  long long staged_from = 0;         // staged estimates from samples after this step (0: production)
 };
 
 struct AnalyzeReport {

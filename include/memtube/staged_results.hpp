@@ -24,7 +24,9 @@ struct StagedPoint {
 };
 
 // One entry per sweep point (in point order); empty when the run has no staged insertion.
-std::vector<StagedPoint> staged_points(const RunRecord& record);
+// first_step: samples at steps <= max(equilibration steps, first_step) are left out (a later start
+// where the high-lambda windows were still relaxing at the start of production).
+std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t first_step = 0);
 
 // Lines for `memtube info`: the staged mu of every point with its error and convergence measures
 // ("" without staged insertion).
