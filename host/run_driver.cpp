@@ -527,8 +527,19 @@ void Run::pilot(std::int64_t step) {
           samples.push_back({s.window[j], s.a[j], s.b[j], s.host_curvature[j], s.tubular_fraction[j]});
         }
     }
-    const LadderSpacing spacing =
-        space_by_thermodynamic_length(samples, ladders_[ladders.front()].lambdas, K);
+    LadderSpacing spacing = space_by_thermodynamic_length(samples, ladders_[ladders.front()].lambdas, K);
+    // A ladder the windows could not hold (a degenerate pilot) falls back to even spacing.
+    bool valid = spacing.lambdas.size() == static_cast<std::size_t>(K) && spacing.lambdas.front() == 0 &&
+                 spacing.lambdas.back() == 1;
+    for (int k = 1; valid && k < K; ++k)
+      valid = std::isfinite(spacing.lambdas[k]) && spacing.lambdas[k] > spacing.lambdas[k - 1];
+    if (!valid) {
+      log("pilot, point " + std::to_string(p) + ": no valid spacing from the pilot; the ladder stays even");
+      spacing.lambdas = config_.insertion.initial_lambdas();
+    }
+    if (samples.size() < static_cast<std::size_t>(10 * K))
+      log("pilot, point " + std::to_string(p) + ": only " + std::to_string(samples.size()) + " samples for " +
+          std::to_string(K) + " windows; the spacing is rough (lengthen insertion.pilot_steps)");
     for (int l : ladders) ladders_[l].lambdas = spacing.lambdas;
     std::ostringstream line;
     line << "pilot, point " << p << ": thermodynamic length " << std::setprecision(3)

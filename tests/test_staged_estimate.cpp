@@ -123,6 +123,26 @@ TEST(StagedEstimate, BlockErrorsFollowCorrelatedSamples) {
       staged_insertion_estimate(correlated, lambdas, table.n, table.occupied, long_blocks).converged);
 }
 
+// mu_t resting on one reweighted sample (the reviewer's case): the tubular fraction F_t is 0 in
+// every sample but one, drawn in the lambda = 1 window, so <F_t>_0 is carried by a single sample
+// exp(-lots) away. mu_ex still converges; mu_t is finite but must not count as converged.
+TEST(StagedEstimate, EndStateAveragesCarriedByFewSamplesAreFlagged) {
+  const SiteTable table(4);
+  std::vector<double> lambdas;
+  for (int k = 0; k <= 10; ++k) lambdas.push_back(0.1 * k);
+  auto series = draw(table, lambdas, 2, 200, 1, 5);
+  const StagedEstimate full = staged_insertion_estimate(series, lambdas, table.n, table.occupied);
+  EXPECT_TRUE(full.converged_t) << "support " << full.support_t;  // the table's tubular sites are sampled
+  for (auto& one : series)
+    for (auto& x : one) x.tubular_fraction = 0;
+  series.back().back().tubular_fraction = 0.1;  // one sample, in the lambda = 1 window
+  const StagedEstimate thin = staged_insertion_estimate(series, lambdas, table.n, table.occupied);
+  EXPECT_TRUE(thin.converged);
+  EXPECT_TRUE(std::isfinite(thin.mu_t));
+  EXPECT_LT(thin.support_t, 2.0);
+  EXPECT_FALSE(thin.converged_t);
+}
+
 TEST(StagedEstimate, RefusesInconsistentInput) {
   const std::vector<double> lambdas{0.0, 1.0};
   std::vector<std::vector<StagedSample>> bad{{{2, 1.0, 0.0, 0.0, 0.0}}};

@@ -108,7 +108,9 @@ struct Point {
     return {info->protein_count, mu[0].mu, mu[0].error(), mu[1].mu, mu[1].error(), mu[2].mu, mu[2].error()};
   }
   bool chemical_potentials_converged() const {
-    if (has_staged()) return staged.converged;
+    if (has_staged())
+      return staged.converged && (!std::isfinite(staged.mu_p) || staged.converged_p) &&
+             (!std::isfinite(staged.mu_t) || staged.converged_t);
     for (const PooledWidom& m : mu)
       if (std::isfinite(m.mu) && !m.converged) return false;
     return true;
@@ -253,8 +255,11 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     const SnapshotFrame frame = read_snapshot_file(file.string());
     for (std::size_t r = 0; r < frame.meshes.size() && r < R; ++r) {
       const Mesh& mesh = frame.meshes[r];
-      per_replica[r].push_back(count_tubes(mesh, frame.mean_curvature[r], frame.proteins[r], options.tube_cut,
-                                           options.tube_min_size));
+      // A staged run's lambda = 0 test field (its last field) is no protein of the n_P.
+      std::vector<int> proteins = frame.proteins[r];
+      if (record.replicas[r].window == 0 && !proteins.empty()) proteins.pop_back();
+      per_replica[r].push_back(
+          count_tubes(mesh, frame.mean_curvature[r], proteins, options.tube_cut, options.tube_min_size));
       // Planar part only ([S] App. A): tubules with their necks take no height and no field.
       const TubeCensus& census_now = per_replica[r].back();
       if (census_now.tubes > 0) frames_with_tubes[record.replicas[r].point] = 1;
@@ -388,7 +393,11 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                                  "widom_mu_ex_err",
                                  "widom_ess",
                                  "mu_ex_first_half",
-                                 "mu_ex_second_half"});
+                                 "mu_ex_second_half",
+                                 "support_p",
+                                 "support_t",
+                                 "converged_p",
+                                 "converged_t"});
     Csv windows(out / "staged_windows.csv",
                 {"point", "window", "lambda", "free_energy", "overlap_next", "exchange_acceptance_next"});
     Csv overlaps(out / "staged_overlap.csv", {"point", "i", "j", "overlap"});
@@ -404,7 +413,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
           << e.mu_t << e.mu_t_err << e.exclusion << e.smallest_overlap << int(e.converged) << e.block_length
           << e.blocks_per_replica << e.samples << static_cast<double>(p.round_trips) << min_acceptance
           << (p.mu[0].insertions > 0 ? p.mu[0].mu : std::nan("")) << p.mu[0].error()
-          << p.mu[0].effective_sample_size << p.mu_ex_first_half << p.mu_ex_second_half;
+          << p.mu[0].effective_sample_size << p.mu_ex_first_half << p.mu_ex_second_half << e.support_p
+          << e.support_t << int(e.converged_p) << int(e.converged_t);
       const int K = static_cast<int>(p.lambdas.size());
       for (int k = 0; k < K; ++k) {
         const bool last = k + 1 == K;

@@ -16,7 +16,19 @@ namespace {
 
 struct PointValues {
   double mu_ex = 0, mu_p = 0, mu_t = 0;
+  double support_p = 0, support_t = 0;  // smallest Kish ESS of the two end-state averages
   MbarResult mbar;
+};
+
+// Kish effective sample size (sum c)^2 / sum c^2 of the non-negative contributions c_n to an
+// average: ~1 when one reweighted sample carries it.
+struct Support {
+  double sum = 0, square = 0;
+  void add(double c) {
+    sum += c;
+    square += c * c;
+  }
+  double effective() const { return square > 0 ? sum * sum / square : 0.0; }
 };
 
 // mu_ex, mu_p, mu_t (without the exclusion term) of a pool of samples.
@@ -43,11 +55,17 @@ PointValues evaluate(const std::vector<const StagedSample*>& pool, const std::ve
   const Eigen::VectorXd last = mbar_weights(v.mbar, u.row(windows - 1).transpose());
   // <F_t>_0, <F_p>_0 and <1_t>_1, <1_p>_1, each summed directly (1 - x loses a tiny share).
   double tubular_first = 0, planar_first = 0, tubular_last = 0, planar_last = 0;
+  Support tf, pf, tl, pl;
   for (std::size_t n = 0; n < ordered.size(); ++n) {
     tubular_first += first(n) * ordered[n]->tubular_fraction;
     planar_first += first(n) * (1 - ordered[n]->tubular_fraction);
     (ordered[n]->host_curvature >= cut ? tubular_last : planar_last) += last(n);
+    tf.add(first(n) * ordered[n]->tubular_fraction);
+    pf.add(first(n) * (1 - ordered[n]->tubular_fraction));
+    (ordered[n]->host_curvature >= cut ? tl : pl).add(last(n));
   }
+  v.support_t = std::min(tf.effective(), tl.effective());
+  v.support_p = std::min(pf.effective(), pl.effective());
   const double infinity = std::numeric_limits<double>::infinity();
   v.mu_t =
       tubular_first > 0 && tubular_last > 0 ? v.mu_ex - std::log(tubular_last / tubular_first) : infinity;
@@ -89,6 +107,8 @@ StagedEstimate staged_insertion_estimate(const std::vector<std::vector<StagedSam
   e.overlap = all.mbar.overlap;
   e.smallest_overlap = smallest_neighbour_overlap(all.mbar);
   e.converged = all.mbar.converged && e.smallest_overlap >= kMinConvergedOverlap;
+  e.support_p = all.support_p;
+  e.support_t = all.support_t;
   e.mu_ex = all.mu_ex + e.exclusion;
   e.mu_p = all.mu_p + e.exclusion;
   e.mu_t = all.mu_t + e.exclusion;
@@ -133,6 +153,9 @@ StagedEstimate staged_insertion_estimate(const std::vector<std::vector<StagedSam
     if (std::isfinite(v.mu_p)) mu_p.push_back(v.mu_p);
     if (std::isfinite(v.mu_t)) mu_t.push_back(v.mu_t);
   }
+  // mu_p, mu_t rest on end-state averages that can be carried by a few reweighted samples.
+  e.converged_p = e.converged && std::isfinite(e.mu_p) && e.support_p >= kMinEndStateSupport;
+  e.converged_t = e.converged && std::isfinite(e.mu_t) && e.support_t >= kMinEndStateSupport;
   e.mu_ex_err = sd_of(mu_ex);
   e.mu_p_err = mu_p.size() == mu_ex.size() ? sd_of(mu_p) : std::numeric_limits<double>::quiet_NaN();
   e.mu_t_err = mu_t.size() == mu_ex.size() ? sd_of(mu_t) : std::numeric_limits<double>::quiet_NaN();

@@ -53,13 +53,34 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
       if (info.point == p.point) n_p = info.protein_count;
     StagedSettings settings;
     settings.curvature_cut = record.widom_settings.curvature_cut;
+    // Every ladder of a point carries the same couplings (the pilot spaces them per point).
+    for (int l : p.ladders)
+      if (!std::equal(s.lambdas.begin() + l * K, s.lambdas.begin() + (l + 1) * K, p.lambdas.begin()))
+        throw std::runtime_error("staged/lambdas: the ladders of point " + std::to_string(p.point) +
+                                 " differ");
+    p.exchange_acceptance.assign(K - 1, 0.0);
+    for (int l : p.ladders) {
+      for (int k = 0; k + 1 < K; ++k) {
+        const auto tried = s.attempts[l * (K - 1) + k];
+        p.exchange_acceptance[k] +=
+            (tried > 0 ? double(s.accepts[l * (K - 1) + k]) / tried : 0.0) / p.ladders.size();
+      }
+      for (int k = 0; k < K; ++k) p.round_trips += s.round_trips[l * K + k];
+    }
     const auto series = staged_series(record, p.ladders, first_step);
+    std::size_t pooled = 0;
+    for (const auto& one : series) pooled += one.size();
+    p.mu_ex_first_half = p.mu_ex_second_half = std::nan("");
+    if (pooled == 0) {  // no sample after first_step: no estimate
+      StagedEstimate& e = p.estimate;
+      e.mu_ex = e.mu_ex_err = e.mu_p = e.mu_p_err = e.mu_t = e.mu_t_err = std::nan("");
+      continue;
+    }
     p.estimate = staged_insertion_estimate(series, p.lambdas, record.chain.vertex_count, n_p, settings);
     StagedSettings point_only = settings;
     point_only.bootstrap_samples = 0;
     std::size_t shortest = series.empty() ? 0 : series.front().size();
     for (const auto& one : series) shortest = std::min(shortest, one.size());
-    p.mu_ex_first_half = p.mu_ex_second_half = std::nan("");
     for (int half = 0; half < 2 && shortest >= 4; ++half) {
       std::vector<std::vector<StagedSample>> part;
       for (const auto& one : series) {
@@ -71,15 +92,6 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
           staged_insertion_estimate(part, p.lambdas, record.chain.vertex_count, n_p, point_only).mu_ex;
       (half == 0 ? p.mu_ex_first_half : p.mu_ex_second_half) = mu;
     }
-    p.exchange_acceptance.assign(K - 1, 0.0);
-    for (int l : p.ladders) {
-      for (int k = 0; k + 1 < K; ++k) {
-        const auto tried = s.attempts[l * (K - 1) + k];
-        p.exchange_acceptance[k] +=
-            (tried > 0 ? double(s.accepts[l * (K - 1) + k]) / tried : 0.0) / p.ladders.size();
-      }
-      for (int k = 0; k < K; ++k) p.round_trips += s.round_trips[l * K + k];
-    }
   }
   return points;
 }
@@ -90,7 +102,7 @@ std::string describe_staged(const RunRecord& record) {
   const std::vector<StagedPoint> points = staged_points(record);
   out << "  staged insertion: " << record.staged.windows << " windows, " << record.staged.ladders()
       << " ladders; mu from MBAR +- block bootstrap (overlap < 0.03 or < 10 blocks per replica: "
-         "unconverged)\n"
+         "unconverged; ?: mu_p or mu_t carried by fewer than 50 effective samples)\n"
       << "  point   n_p   mu_ex            mu_p             mu_t             overlap  blocks  round trips\n";
   for (const StagedPoint& p : points) {
     if (p.ladders.empty() || p.estimate.samples == 0) continue;
@@ -106,9 +118,11 @@ std::string describe_staged(const RunRecord& record) {
     };
     char line[256];
     std::snprintf(line, sizeof line, "  %5d  %4d   %-15s  %-15s  %-15s  %7.3f  %6.1f  %11lld%s\n", p.point,
-                  n_p, value(e.mu_ex, e.mu_ex_err).c_str(), value(e.mu_p, e.mu_p_err).c_str(),
-                  value(e.mu_t, e.mu_t_err).c_str(), e.smallest_overlap, e.blocks_per_replica,
-                  static_cast<long long>(p.round_trips), e.converged ? "" : "  UNCONVERGED");
+                  n_p, value(e.mu_ex, e.mu_ex_err).c_str(),
+                  (value(e.mu_p, e.mu_p_err) + (std::isfinite(e.mu_p) && !e.converged_p ? "?" : "")).c_str(),
+                  (value(e.mu_t, e.mu_t_err) + (std::isfinite(e.mu_t) && !e.converged_t ? "?" : "")).c_str(),
+                  e.smallest_overlap, e.blocks_per_replica, static_cast<long long>(p.round_trips),
+                  e.converged ? "" : "  UNCONVERGED");
     out << line;
   }
   return out.str();

@@ -356,6 +356,8 @@ void read_staged(const Location& file, RunRecord& record) {
         bad("replica_of_window");
       seen.push_back(r);
       if (k > 0 && !(s.lambdas[l * K + k] > s.lambdas[l * K + k - 1])) bad("lambdas");
+      if ((k == 0 && s.lambdas[l * K] != 0) || (k + 1 == K && s.lambdas[l * K + k] != 1))
+        bad("lambdas (ends 0 and 1)");
     }
   }
   if (s.window.size() != S * R || s.a.size() != S * R || s.b.size() != S * R ||

@@ -40,7 +40,11 @@ struct StagedEstimate {
   double mu_ex = 0, mu_ex_err = 0, mu_p = 0, mu_p_err = 0, mu_t = 0, mu_t_err = 0;
   double exclusion = 0;         // ln(N / (N - n_P)), included in every mu
   double smallest_overlap = 0;  // min_k O_{k,k+1}
-  bool converged = false;       // MBAR converged and smallest_overlap >= 0.03
+  bool converged = false;       // MBAR converged and smallest_overlap >= 0.03 (mu_ex)
+  // Kish effective sample sizes of the end-state averages behind mu_p and mu_t (the smaller of
+  // <1_x>_1 and <F_x>_0); mu_p, mu_t converged only with mu_ex and a support >= 50.
+  double support_p = 0, support_t = 0;
+  bool converged_p = false, converged_t = false;
   int block_length = 0, samples = 0;
   double blocks_per_replica = 0;  // the shortest replica series in blocks
   Eigen::VectorXd free_energies;  // f_k, f_0 = 0 (without the exclusion term)
@@ -49,6 +53,7 @@ struct StagedEstimate {
 
 constexpr double kMinConvergedOverlap = 0.03;
 constexpr double kMinBlocksPerReplica = 10;
+constexpr double kMinEndStateSupport = 50;
 
 // series[r]: the samples of ladder replica r in time order (windows change by replica exchange).
 StagedEstimate staged_insertion_estimate(const std::vector<std::vector<StagedSample>>& series,
