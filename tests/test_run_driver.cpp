@@ -441,7 +441,7 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   const auto windows = read_csv(dir.file("tables/staged_windows.csv"));
   ASSERT_EQ(windows.size(), 4u);
   EXPECT_NEAR(std::stod(windows[3][3]), mu - std::stod(staged[1][15]), 1e-6 * mu);  // f_{K-1} + exclusion
-  EXPECT_EQ(staged[1][20], "180");  // 30 samples x 6 replicas
+  EXPECT_EQ(staged[1][20], "180");                                                  // 30 samples x 6 replicas
   AnalyzeOptions later = options;
   later.out_dir = dir.file("later");
   later.staged_from = 450;
