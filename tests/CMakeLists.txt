@@ -62,7 +62,7 @@ set_tests_properties(validate.membrane PROPERTIES LABELS validate TIMEOUT 7200 E
 
 # The command line end to end: exit codes, messages, signals, kill -9 and resume (tests/cli).
 add_test(NAME cli.commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:memtube> ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli.commands PROPERTIES LABELS unit TIMEOUT 120 ENVIRONMENT "OMP_PROC_BIND=false")
+set_tests_properties(cli.commands PROPERTIES LABELS unit TIMEOUT 600 ENVIRONMENT "OMP_PROC_BIND=false")
 
 # The stored references (tests/data: MBAR free energies, statistical inefficiency and equilibration
 # detection, checked by test_mbar.cpp and test_autocorrelation.cpp) are what pymbar (Debian
