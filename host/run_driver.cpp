@@ -785,8 +785,9 @@ RunSummary Run::execute() {
       if (staged()) {
         exchange(step);
         const std::int64_t pilot_steps = record_.staged.pilot_steps;
-        if (step % record_.staged.interval == 0 && (production(step) || step <= pilot_steps))
-          staged_sample(step);
+        // The pilot uses only its second half (the first relaxes towards the even ladder).
+        const bool pilot_sample = step > pilot_steps / 2 && step <= pilot_steps;
+        if (step % record_.staged.interval == 0 && (production(step) || pilot_sample)) staged_sample(step);
         if (step == pilot_steps) pilot(step);
       }
       summary_.widom_seconds += seconds_since(t);

@@ -38,7 +38,6 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
   const int K = s.windows;
   points.resize(record.point_count);
   for (int p = 0; p < record.point_count; ++p) points[p].point = p;
-  int n_p = -1;
   for (const ReplicaInfo& info : record.replicas)
     if (info.window == 0) {
       if (info.ladder < 0 || info.ladder >= s.ladders() || info.point < 0 || info.point >= record.point_count)
@@ -49,8 +48,9 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
     if (p.ladders.empty()) continue;
     const int first = p.ladders.front();
     p.lambdas.assign(s.lambdas.begin() + first * K, s.lambdas.begin() + (first + 1) * K);
-    for (const ReplicaInfo& info : record.replicas)
-      if (info.point == p.point) n_p = info.protein_count;
+    // Rows are laid out ladder by ladder (row = ladder x K + window; checked on reading).
+    p.protein_count = record.replicas[static_cast<std::size_t>(first) * K].protein_count;
+    const int n_p = p.protein_count;
     StagedSettings settings;
     settings.curvature_cut = record.widom_settings.curvature_cut;
     // Every ladder of a point carries the same couplings (the pilot spaces them per point).
@@ -107,9 +107,7 @@ std::string describe_staged(const RunRecord& record) {
   for (const StagedPoint& p : points) {
     if (p.ladders.empty() || p.estimate.samples == 0) continue;
     const StagedEstimate& e = p.estimate;
-    int n_p = 0;
-    for (const ReplicaInfo& info : record.replicas)
-      if (info.point == p.point) n_p = info.protein_count;
+    const int n_p = p.protein_count;
     auto value = [](double mu, double err) {
       char text[64];
       if (!std::isfinite(mu)) return std::string("-");

@@ -13,6 +13,7 @@ namespace memtube {
 
 struct StagedPoint {
   int point = 0;
+  int protein_count = 0;  // n_P of the point (without the test field)
   std::vector<int> ladders;
   std::vector<double> lambdas;              // (K), shared by the point's ladders
   std::vector<double> exchange_acceptance;  // (K - 1), mean over the ladders
