@@ -471,24 +471,20 @@ void Run::widom(std::int64_t step) {
 // (a, b), H at the test field and the tubular fraction of every batch replica.
 void Run::staged_sample(std::int64_t step) {
   const auto& batch = sampler_->batch();
-  const TestFieldSample couplings = test_field_sample(exec_, batch);
-  const HostGeometry g = download_geometry(exec_, batch);
+  const TestFieldSample couplings = test_field_sample(exec_, batch, record_.widom_settings.curvature_cut);
   StagedRecord& s = record_.staged;
-  const int R = g.replica_count, N = g.vertex_count;
+  const int R = batch.replica_count;
   std::vector<int> window_of(R, -1);
   for (const WindowLadder& l : ladders_)
     for (std::size_t k = 0; k < l.lambdas.size(); ++k)
       window_of[l.replica_of_window[k]] = static_cast<int>(k);
   s.step.push_back(step);
-  const Real cut = record_.widom_settings.curvature_cut;
   for (int r = 0; r < R; ++r) {
-    int tubular = 0;
-    for (int v = 0; v < N; ++v) tubular += g.mean_curvature[static_cast<std::size_t>(r) * N + v] >= cut;
     s.window.push_back(window_of[r]);
     s.a.push_back(couplings.a[r]);
     s.b.push_back(couplings.b[r]);
     s.host_curvature.push_back(couplings.host_curvature[r]);
-    s.tubular_fraction.push_back(static_cast<double>(tubular) / N);
+    s.tubular_fraction.push_back(couplings.tubular_fraction[r]);
   }
 }
 

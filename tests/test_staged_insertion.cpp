@@ -46,6 +46,15 @@ TYPED_TEST(StagedInsertion, CouplingsGiveTheEnergyAtEveryLambda) {
     EXPECT_NEAR(window_energy(sample.a[0], sample.b[0], lambda), expected, 1e-9 * std::abs(base)) << lambda;
   }
   EXPECT_GT(sample.a[0], 10.0);  // a real field, not an empty sum
+  // The tubular fraction at a cut inside the membrane's curvature range equals a host count.
+  const HostGeometry g = download_geometry(exec, sampler.batch());
+  const Real cut = 0.05;
+  int above = 0;
+  for (Real h : g.mean_curvature) above += h >= cut;
+  const TestFieldSample tagged = test_field_sample(exec, sampler.batch(), cut);
+  EXPECT_DOUBLE_EQ(tagged.tubular_fraction[0], static_cast<double>(above) / g.vertex_count);
+  EXPECT_GT(above, 0);
+  EXPECT_LT(above, g.vertex_count);
 }
 
 // A frozen rough membrane with only the test field: Z(lambda) = sum over sites, so the exact

@@ -10,11 +10,13 @@
 namespace memtube {
 
 struct TestFieldSample {
-  std::vector<Real> a, b;            // (R); NaN for replicas without a test field
-  std::vector<Real> host_curvature;  // (R) H at the test field's host (geometry only)
+  std::vector<Real> a, b;              // (R); NaN for replicas without a test field
+  std::vector<Real> host_curvature;    // (R) H at the test field's host (geometry only)
+  std::vector<Real> tubular_fraction;  // (R) share of the vertices with H >= curvature_cut
 };
 
 template <class ExecutionSpace>
-TestFieldSample test_field_sample(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch);
+TestFieldSample test_field_sample(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch,
+                                  Real curvature_cut = 0.5);
 
 }  // namespace memtube
