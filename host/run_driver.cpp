@@ -249,6 +249,8 @@ class Run {
   void checkpoint(std::int64_t step, const std::string& status, const std::string& message = "");
   void capture_chain(std::int64_t step);
   bool production(std::int64_t step) const { return step > record_.equilibration_steps; }
+  // The pilot's samples stay in the record until the pilot has used them.
+  bool pilot_running(std::int64_t step) const { return staged() && step < record_.staged.pilot_steps; }
   std::vector<std::int64_t> counts() const { return sampler_->statistics().counts; }
 
   const RunConfig& config_;
@@ -627,7 +629,7 @@ void Run::checkpoint(std::int64_t step, const std::string& status, const std::st
   capture_chain(step);
   record_.status = status;
   record_.message = message;
-  write_results_file(path_, record_);
+  write_checkpoint(path_, record_, pilot_running(step));
 }
 
 RunSummary Run::execute() {
@@ -692,7 +694,8 @@ RunSummary Run::execute() {
     setups = fresh_replicas(config_, points, record_.replicas);
     record_.point_count = static_cast<int>(points.size());
     start_fresh(setups);
-    if (std::filesystem::exists(snapshot_folder(path_))) std::filesystem::remove_all(snapshot_folder(path_));
+    for (const std::string& folder : {snapshot_folder(path_), history_folder(path_)})
+      if (std::filesystem::exists(folder)) std::filesystem::remove_all(folder);
   }
   summary_.replicas = static_cast<int>(setups.size());
   summary_.vertices = setups.front().mesh.vertex_count();
@@ -802,6 +805,7 @@ RunSummary Run::execute() {
     if (!summary_.interrupted) {
       const auto t = Clock::now();
       checkpoint(step, "completed");
+      consolidate_results_file(path_);  // one self-contained file, no segments
       summary_.output_seconds += seconds_since(t);
       summary_.completed = true;
     }
@@ -810,7 +814,7 @@ RunSummary Run::execute() {
     record_.status = "failed";
     record_.message = error.what();
     try {
-      write_results_file(path_, record_);
+      write_checkpoint(path_, record_, pilot_running(record_.chain.step));
     } catch (const std::exception& write_error) {
       throw RunFailure(std::string(error.what()) +
                        "; the results file could not be written either: " + write_error.what());

@@ -244,6 +244,73 @@ TEST(RunDriver, ExtendingACompletedRunIsBitwiseTheLongerRun) {
                ConfigError);
 }
 
+// Each checkpoint puts the rows since the last one into a segment file and rewrites only the
+// fixed-size state: the results file does not grow with the run, a stopped run's file reads as
+// the prefix of the uninterrupted run, and the completed file is whole again.
+TEST(RunDriver, CheckpointsAppendSegmentsAndTheResultsFileDoesNotGrowWithTheRun) {
+  RunFolder dir("segments");
+  auto with = [](std::string text, const std::string& from, const std::string& to) {
+    text.replace(text.find(from), from.size(), to);
+    return text;
+  };
+  std::string text = with(kConfig, "steps = 600", "steps = 1200");
+  text = with(text, "sample_interval = 50", "sample_interval = 10");
+  text = with(text, "checkpoint_interval = 300", "checkpoint_interval = 100");
+  text = with(text, "block_samples = 2", "block_samples = 1000");
+  const RunConfig config = parse_run_config(text);
+  run_simulation(config, options_for(dir.file("whole.h5")));
+  EXPECT_FALSE(fs::exists(history_folder(dir.file("whole.h5"))));
+
+  std::map<std::int64_t, std::uintmax_t> main_size;
+  for (std::int64_t stop : {350, 1150}) {
+    const std::string name = "stop" + std::to_string(stop) + ".h5";
+    RunOptions first = options_for(dir.file(name));
+    first.abort_after_step = stop;
+    EXPECT_FALSE(run_simulation(config, first).completed);
+    main_size[stop] = fs::file_size(dir.file(name));
+    int segments = 0;
+    for (const auto& entry : fs::directory_iterator(history_folder(dir.file(name)))) {
+      EXPECT_EQ(entry.path().extension(), ".h5");
+      ++segments;
+    }
+    EXPECT_EQ(segments, stop / 100) << name;  // one per checkpoint after step 0
+    // Read back: every row up to the last checkpoint, the same rows as the whole run's.
+    const RunRecord whole = read_results_file(dir.file("whole.h5"));
+    const RunRecord part = read_results_file(dir.file(name));
+    EXPECT_TRUE(part.history.empty());
+    const std::size_t rows = (stop / 100) * 10, R = part.replicas.size();
+    ASSERT_EQ(part.series.samples(), rows) << name;
+    EXPECT_EQ(part.series.step,
+              std::vector<std::int64_t>(whole.series.step.begin(), whole.series.step.begin() + rows));
+    EXPECT_EQ(part.series.energy,
+              std::vector<double>(whole.series.energy.begin(), whole.series.energy.begin() + rows * R));
+  }
+  // 80 more samples x 4 replicas x 9 arrays (23 kB) went into segments; the results file stays put.
+  EXPECT_LT(std::abs(static_cast<double>(main_size[1150]) - static_cast<double>(main_size[350])), 2048.0);
+
+  // A segment left by a crash between its write and the results file's is not listed: removed at
+  // the next checkpoint. A listed segment that is missing makes the file unreadable, with its name.
+  const std::string stopped = dir.file("stop350.h5");
+  const fs::path folder = history_folder(stopped);
+  fs::copy_file(folder / fs::directory_iterator(folder)->path().filename(), folder / "segment_1_2_3_0.h5");
+  fs::copy_file(stopped, dir.file("copy.h5"));
+  RunOptions resume = options_for(stopped);
+  resume.resume = true;
+  EXPECT_TRUE(run_simulation(config, resume).completed);
+  EXPECT_FALSE(fs::exists(folder));
+  const RunRecord a = read_results_file(dir.file("whole.h5"));
+  const RunRecord b = read_results_file(stopped);
+  EXPECT_EQ(a.series.step, b.series.step);
+  EXPECT_EQ(a.series.energy, b.series.energy);
+  EXPECT_EQ(a.chain.positions, b.chain.positions);
+  try {
+    read_results_file(dir.file("copy.h5"));  // lists stop350.history/..., removed on completion
+    ADD_FAILURE() << "a results file whose segments are missing was read";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("history segment"), std::string::npos) << error.what();
+  }
+}
+
 TEST(RunDriver, ANonFiniteEnergyStopsTheRunAndTheFileSaysWhy) {
   RunFolder dir("failure");
   RunConfig config = parse_run_config(kConfig);

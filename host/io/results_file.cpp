@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
+#include <memory>
 #include <random>
 #include <sstream>
 
@@ -283,11 +285,134 @@ void read_spectrum(const Location& file, RunRecord& record) {
   }
 }
 
+// series/: (samples, R) arrays; also the layout of a history segment's series.
+void write_series(const Location& file, const TimeSeries& s, hsize_t R, Real test_area_epsilon) {
+  const Location g = file.create_group("series");
+  const std::vector<hsize_t> dims{s.samples(), R};
+  g.write("step", s.step);
+  g.write("production", s.production);
+  g.write("energy", s.energy, dims);
+  g.write("area", s.area, dims);
+  g.write("excess_area", s.excess_area, dims);
+  g.write("vertex_acceptance", s.vertex_acceptance, dims);
+  g.write("flip_acceptance", s.flip_acceptance, dims);
+  g.write("exchange_acceptance", s.exchange_acceptance, dims);
+  g.write("vertex_step", s.vertex_step, dims);
+  if (test_area_epsilon > 0) {
+    g.set_attribute("test_area_epsilon", static_cast<double>(test_area_epsilon));
+    g.write("test_area_plus", s.test_area_plus, dims);
+    g.write("test_area_minus", s.test_area_minus, dims);
+  }
+}
+
+// Reads series/ with every array checked against the sample count; the steps are checked once the
+// whole series (segments and inline rows) is assembled (check_series_steps). Sets
+// test_area_epsilon when the series holds test-area samples.
+TimeSeries read_series(const Location& file, std::size_t R, Real& test_area_epsilon) {
+  const Location g = file.open_group("series");
+  TimeSeries s;
+  s.step = g.read<std::int64_t>("step");
+  s.production = g.read<int>("production");
+  s.energy = g.read<double>("energy");
+  s.area = g.read<double>("area");
+  s.excess_area = g.read<double>("excess_area");
+  s.vertex_acceptance = g.read<double>("vertex_acceptance");
+  s.flip_acceptance = g.read<double>("flip_acceptance");
+  s.exchange_acceptance = g.read<double>("exchange_acceptance");
+  s.vertex_step = g.read<double>("vertex_step");
+  const std::size_t S = s.step.size();
+  require(s.production.size() == S, "series/production",
+          count_text(s.production.size()) + " for " + count_text(S) + " samples");
+  for (const auto* column : {&s.energy, &s.area, &s.excess_area, &s.vertex_acceptance, &s.flip_acceptance,
+                             &s.exchange_acceptance, &s.vertex_step})
+    require(column->size() == S * R, "series",
+            "a (samples, replicas) array holds " + count_text(column->size()) + " values, not " +
+                count_text(S * R));
+  if (g.has("test_area_plus") || g.has("test_area_minus") || H5Aexists(g.id(), "test_area_epsilon") > 0) {
+    test_area_epsilon = g.real_attribute("test_area_epsilon");
+    s.test_area_plus = g.read<double>("test_area_plus");
+    s.test_area_minus = g.read<double>("test_area_minus");
+    if (s.test_area_plus.size() != S * R || s.test_area_minus.size() != S * R ||
+        !(test_area_epsilon > 0 && test_area_epsilon <= kMaxTestAreaEpsilon))
+      throw std::runtime_error("series/test_area_*: " + std::to_string(s.test_area_plus.size()) +
+                               " values or epsilon " + std::to_string(test_area_epsilon) + " do not fit " +
+                               std::to_string(S) + " samples x " + std::to_string(R) + " replicas");
+  }
+  return s;
+}
+
+void check_series_steps(const RunRecord& record) {
+  const TimeSeries& s = record.series;
+  for (std::size_t i = 0; i < s.samples(); ++i) {
+    require(s.step[i] >= 0 && s.step[i] <= record.total_steps && (i == 0 || s.step[i] > s.step[i - 1]),
+            "series/step", "steps must increase within [0, total_steps]");
+    require(s.production[i] == (s.step[i] > record.equilibration_steps ? 1 : 0), "series/production",
+            "disagrees with the steps and equilibration_steps");
+  }
+  require(s.test_area_plus.empty() || s.test_area_plus.size() == s.step.size() * record.replicas.size(),
+          "series/test_area_plus", "present in only part of the series");
+}
+
+template <class T>
+void append_to(std::vector<T>& to, const std::vector<T>& from) {
+  to.insert(to.end(), from.begin(), from.end());
+}
+
+void append_series(TimeSeries& to, const TimeSeries& from) {
+  append_to(to.step, from.step);
+  append_to(to.production, from.production);
+  append_to(to.energy, from.energy);
+  append_to(to.area, from.area);
+  append_to(to.excess_area, from.excess_area);
+  append_to(to.vertex_acceptance, from.vertex_acceptance);
+  append_to(to.flip_acceptance, from.flip_acceptance);
+  append_to(to.exchange_acceptance, from.exchange_acceptance);
+  append_to(to.vertex_step, from.vertex_step);
+  append_to(to.test_area_plus, from.test_area_plus);
+  append_to(to.test_area_minus, from.test_area_minus);
+}
+
+// The test-field samples of staged insertion: step (S), the rest (S, R).
+void write_staged_samples(const Location& g, const StagedRecord& s, hsize_t R) {
+  const hsize_t S = s.samples();
+  g.write("step", s.step);
+  g.write("window", s.window, {S, R});
+  g.write("a", s.a, {S, R});
+  g.write("b", s.b, {S, R});
+  g.write("host_curvature", s.host_curvature, {S, R});
+  g.write("tubular_fraction", s.tubular_fraction, {S, R});
+}
+
+// Reads the samples into `s`, checked against R and the window count s.windows.
+void read_staged_samples(const Location& g, StagedRecord& s, std::size_t R) {
+  s.step = g.read<std::int64_t>("step");
+  s.window = g.read<int>("window");
+  s.a = g.read<double>("a");
+  s.b = g.read<double>("b");
+  s.host_curvature = g.read<double>("host_curvature");
+  s.tubular_fraction = g.read<double>("tubular_fraction");
+  const std::size_t S = s.step.size();
+  if (s.window.size() != S * R || s.a.size() != S * R || s.b.size() != S * R ||
+      s.host_curvature.size() != S * R || s.tubular_fraction.size() != S * R)
+    throw std::runtime_error("staged/sample arrays are inconsistent");
+  for (int w : s.window)
+    if (w < 0 || w >= s.windows) throw std::runtime_error("staged/window is inconsistent");
+}
+
+void append_staged_samples(StagedRecord& to, const StagedRecord& from) {
+  append_to(to.step, from.step);
+  append_to(to.window, from.window);
+  append_to(to.a, from.a);
+  append_to(to.b, from.b);
+  append_to(to.host_curvature, from.host_curvature);
+  append_to(to.tubular_fraction, from.tubular_fraction);
+}
+
 void write_staged(const Location& file, const RunRecord& record) {
   const StagedRecord& s = record.staged;
   if (s.windows == 0) return;
   const Location g = file.create_group("staged");
-  const hsize_t L = s.ladders(), K = s.windows, S = s.samples(), R = record.replicas.size();
+  const hsize_t L = s.ladders(), K = s.windows, R = record.replicas.size();
   g.set_attribute("windows", std::int64_t(s.windows));
   g.set_attribute("interval", std::int64_t(s.interval));
   g.set_attribute("exchange_interval", std::int64_t(s.exchange_interval));
@@ -300,12 +425,7 @@ void write_staged(const Location& file, const RunRecord& record) {
   g.write("exchange_accepts", s.accepts, {L, K - 1});
   g.write("last_end", s.last_end, {L, K});
   g.write("round_trips", s.round_trips, {L, K});
-  g.write("step", s.step);
-  g.write("window", s.window, {S, R});
-  g.write("a", s.a, {S, R});
-  g.write("b", s.b, {S, R});
-  g.write("host_curvature", s.host_curvature, {S, R});
-  g.write("tubular_fraction", s.tubular_fraction, {S, R});
+  write_staged_samples(g, s, R);
 }
 
 void read_staged(const Location& file, RunRecord& record) {
@@ -324,19 +444,13 @@ void read_staged(const Location& file, RunRecord& record) {
   s.accepts = g.read<std::int64_t>("exchange_accepts");
   s.last_end = g.read<int>("last_end");
   s.round_trips = g.read<std::int64_t>("round_trips");
-  s.step = g.read<std::int64_t>("step");
-  s.window = g.read<int>("window");
-  s.a = g.read<double>("a");
-  s.b = g.read<double>("b");
-  s.host_curvature = g.read<double>("host_curvature");
-  s.tubular_fraction = g.read<double>("tubular_fraction");
   // Every array against the others: a damaged file is refused, never indexed out of range.
   const std::size_t R = record.replicas.size(), K = s.windows;
   auto bad = [&](const std::string& what) {
     throw std::runtime_error("staged/" + what + " is inconsistent");
   };
   if (K < 2 || K > 256 || s.members.size() % K != 0 || s.members.size() != R) bad("windows or members");
-  const std::size_t L = s.members.size() / K, S = s.step.size();
+  const std::size_t L = s.members.size() / K;
   if (s.lambdas.size() != L * K || s.replica_of_window.size() != L * K || s.last_end.size() != L * K ||
       s.round_trips.size() != L * K || s.attempts.size() != L * (K - 1) || s.accepts.size() != L * (K - 1) ||
       (!s.pilot_lambdas.empty() && s.pilot_lambdas.size() != L * K))
@@ -360,11 +474,7 @@ void read_staged(const Location& file, RunRecord& record) {
         bad("lambdas (ends 0 and 1)");
     }
   }
-  if (s.window.size() != S * R || s.a.size() != S * R || s.b.size() != S * R ||
-      s.host_curvature.size() != S * R || s.tubular_fraction.size() != S * R)
-    bad("sample arrays");
-  for (int w : s.window)
-    if (w < 0 || static_cast<std::size_t>(w) >= K) bad("window");
+  read_staged_samples(g, s, R);
 }
 
 std::string join_lines(const std::vector<std::string>& lines) {
@@ -379,6 +489,73 @@ std::vector<std::string> split_lines(const std::string& text) {
   for (std::string line; std::getline(in, line);)
     if (!line.empty()) out.push_back(line);
   return out;
+}
+
+// Relative names inside the results folder only: never a path elsewhere on the machine.
+bool is_local_name(const std::string& f) {
+  return !f.empty() && f.front() != '/' && f.find("..") == std::string::npos;
+}
+
+std::filesystem::path folder_of(const std::string& results_file) {
+  return std::filesystem::absolute(results_file).parent_path();
+}
+
+// Puts the rows of the segments listed in history/ before the file's own rows, each segment checked
+// against its listed row counts and the replica table.
+void assemble_history(const Location& file, const std::string& path, RunRecord& record) {
+  const Location g = file.open_group("history");
+  const std::vector<std::string> files = split_lines(g.read_string("files"));
+  const auto series_rows = g.read<std::int64_t>("series_rows");
+  const auto staged_rows = g.read<std::int64_t>("staged_rows");
+  require(series_rows.size() == files.size() && staged_rows.size() == files.size(), "history",
+          count_text(files.size()) + " files, " + count_text(series_rows.size()) + " and " +
+              count_text(staged_rows.size()) + " row counts");
+  const std::size_t R = record.replicas.size();
+  TimeSeries series;
+  StagedRecord staged;
+  staged.windows = record.staged.windows;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    require(is_local_name(files[i]), "history/files",
+            "\"" + files[i] + "\" is not a name next to the results file");
+    const std::string segment_path = (folder_of(path) / files[i]).string();
+    std::unique_ptr<Location> segment;
+    try {
+      segment = std::make_unique<Location>(Location::open_file(segment_path));
+    } catch (const std::exception& error) {
+      throw std::runtime_error("damaged results file: history segment " + files[i] + " cannot be read (" +
+                               error.what() + ")");
+    }
+    require(segment->has("series") && H5Aexists(segment->id(), "format") > 0 &&
+                segment->string_attribute("format") == "memtube-history",
+            "history/files", files[i] + " is not a memtube history segment");
+    Real epsilon = 0;
+    const TimeSeries part = read_series(*segment, R, epsilon);
+    require(static_cast<std::int64_t>(part.samples()) == series_rows[i], "history/series_rows",
+            files[i] + " holds " + count_text(part.samples()) + " series rows, the file lists " +
+                std::to_string(series_rows[i]));
+    require(epsilon == record.test_area_epsilon || part.samples() == 0, "history",
+            files[i] + ": test-area epsilon differs from the results file's");
+    append_series(series, part);
+    StagedRecord part_staged;
+    part_staged.windows = staged.windows;
+    if (staged.windows > 0 && segment->has("staged"))
+      read_staged_samples(segment->open_group("staged"), part_staged, R);
+    require(static_cast<std::int64_t>(part_staged.samples()) == staged_rows[i], "history/staged_rows",
+            files[i] + " holds " + count_text(part_staged.samples()) + " staged rows, the file lists " +
+                std::to_string(staged_rows[i]));
+    append_staged_samples(staged, part_staged);
+  }
+  append_series(series, record.series);
+  record.series = std::move(series);
+  append_staged_samples(staged, record.staged);
+  StagedRecord& s = record.staged;
+  s.step = std::move(staged.step);
+  s.window = std::move(staged.window);
+  s.a = std::move(staged.a);
+  s.b = std::move(staged.b);
+  s.host_curvature = std::move(staged.host_curvature);
+  s.tubular_fraction = std::move(staged.tubular_fraction);
+  record.history.clear();
 }
 
 }  // namespace
@@ -473,25 +650,7 @@ void write_results_file(const std::string& path, const RunRecord& record) {
         g.write("window", column<int>(rs, [](auto& r) { return r.window; }));
       }
     }
-    {
-      const Location g = file.create_group("series");
-      const auto& s = record.series;
-      const std::vector<hsize_t> dims{s.samples(), record.replicas.size()};
-      g.write("step", s.step);
-      g.write("production", s.production);
-      g.write("energy", s.energy, dims);
-      g.write("area", s.area, dims);
-      g.write("excess_area", s.excess_area, dims);
-      g.write("vertex_acceptance", s.vertex_acceptance, dims);
-      g.write("flip_acceptance", s.flip_acceptance, dims);
-      g.write("exchange_acceptance", s.exchange_acceptance, dims);
-      g.write("vertex_step", s.vertex_step, dims);
-      if (record.test_area_epsilon > 0) {
-        g.set_attribute("test_area_epsilon", static_cast<double>(record.test_area_epsilon));
-        g.write("test_area_plus", s.test_area_plus, dims);
-        g.write("test_area_minus", s.test_area_minus, dims);
-      }
-    }
+    write_series(file, record.series, record.replicas.size(), record.test_area_epsilon);
     {
       const Location g = file.create_group("curvature_histogram");
       std::vector<double> edges, density;
@@ -521,6 +680,19 @@ void write_results_file(const std::string& path, const RunRecord& record) {
       g.write("step", record.snapshot_steps);
       g.write_string("files", join_lines(record.snapshot_files));
     }
+    if (!record.history.empty()) {
+      const Location g = file.create_group("history");
+      std::vector<std::string> files;
+      std::vector<std::int64_t> series_rows, staged_rows;
+      for (const HistorySegment& h : record.history) {
+        files.push_back(h.file);
+        series_rows.push_back(h.series_rows);
+        staged_rows.push_back(h.staged_rows);
+      }
+      g.write_string("files", join_lines(files));
+      g.write("series_rows", series_rows);
+      g.write("staged_rows", staged_rows);
+    }
     {
       const Location g = file.create_group("checkpoint");
       const ChainState& c = record.chain;
@@ -538,6 +710,91 @@ void write_results_file(const std::string& path, const RunRecord& record) {
       g.write("sample_counts", c.sample_counts, {R, counters});
     }
   });
+}
+
+std::string history_folder(const std::string& results_file) {
+  const std::filesystem::path p(results_file);
+  return (p.parent_path() / (p.stem().string() + ".history")).string();
+}
+
+namespace {
+
+// Removes the segment files (and temporaries) of `path`'s history folder that `keep` does not list.
+void remove_unlisted_segments(const std::string& path, const std::vector<HistorySegment>& keep) {
+  namespace fs = std::filesystem;
+  const fs::path folder = history_folder(path);
+  std::error_code error;
+  if (!fs::is_directory(fs::symlink_status(folder, error))) return;
+  std::vector<std::string> listed;
+  for (const HistorySegment& h : keep) listed.push_back(fs::path(h.file).filename().string());
+  for (const auto& entry : fs::directory_iterator(folder, error)) {
+    const std::string name = entry.path().filename().string();
+    const bool ours = name.rfind("segment_", 0) == 0 && (name.ends_with(".h5") || name.ends_with(".h5.tmp"));
+    if (ours && entry.is_regular_file(error) && std::find(listed.begin(), listed.end(), name) == listed.end())
+      fs::remove(entry.path(), error);
+  }
+  if (keep.empty()) fs::remove(folder, error);  // only when empty
+}
+
+}  // namespace
+
+void write_checkpoint(const std::string& path, RunRecord& record, bool keep_staged_samples) {
+  namespace fs = std::filesystem;
+  TimeSeries& series = record.series;
+  StagedRecord& staged = record.staged;
+  const bool flush_staged = !keep_staged_samples && staged.samples() > 0;
+  const std::vector<HistorySegment> before = record.history;
+  if (series.samples() > 0 || flush_staged) {
+    // Named by the steps and row counts it holds: a name is reused only for the very same rows.
+    std::int64_t first = std::numeric_limits<std::int64_t>::max(), last = -1;
+    if (series.samples() > 0) first = series.step.front(), last = series.step.back();
+    if (flush_staged) first = std::min(first, staged.step.front()), last = std::max(last, staged.step.back());
+    HistorySegment segment;
+    segment.series_rows = static_cast<std::int64_t>(series.samples());
+    segment.staged_rows = flush_staged ? static_cast<std::int64_t>(staged.samples()) : 0;
+    std::ostringstream name;
+    name << fs::path(history_folder(path)).filename().string() << "/segment_" << first << "_" << last << "_"
+         << segment.series_rows << "_" << segment.staged_rows << ".h5";
+    segment.file = name.str();
+    const hsize_t R = record.replicas.size();
+    fs::create_directories(history_folder(path));
+    hdf5::write_atomically((folder_of(path) / segment.file).string(), [&](const Location& file) {
+      file.set_attribute("format", std::string("memtube-history"));
+      file.set_attribute("format_version", std::int64_t(1));
+      write_series(file, series, R, record.test_area_epsilon);
+      if (flush_staged) write_staged_samples(file.create_group("staged"), staged, R);
+    });
+    record.history.push_back(segment);
+  }
+  // The results file without the rows now in segments; on failure the record is as it was.
+  TimeSeries rows = std::move(series);
+  series = TimeSeries{};
+  StagedRecord staged_rows;
+  if (flush_staged) {
+    staged_rows.step = std::move(staged.step);
+    staged_rows.window = std::move(staged.window);
+    staged_rows.a = std::move(staged.a);
+    staged_rows.b = std::move(staged.b);
+    staged_rows.host_curvature = std::move(staged.host_curvature);
+    staged_rows.tubular_fraction = std::move(staged.tubular_fraction);
+    staged.step.clear(), staged.window.clear(), staged.a.clear(), staged.b.clear();
+    staged.host_curvature.clear(), staged.tubular_fraction.clear();
+  }
+  try {
+    write_results_file(path, record);
+  } catch (...) {
+    series = std::move(rows);
+    if (flush_staged) append_staged_samples(staged, staged_rows);
+    record.history = before;
+    throw;
+  }
+  remove_unlisted_segments(path, record.history);
+}
+
+void consolidate_results_file(const std::string& path) {
+  RunRecord record = read_results_file(path);
+  write_results_file(path, record);
+  remove_unlisted_segments(path, {});
 }
 
 RunRecord read_results_file(const std::string& path) {
@@ -613,45 +870,7 @@ RunRecord read_results_file(const std::string& path) {
       }
     }
   }
-  {
-    const Location g = file.open_group("series");
-    auto& s = record.series;
-    s.step = g.read<std::int64_t>("step");
-    s.production = g.read<int>("production");
-    s.energy = g.read<double>("energy");
-    s.area = g.read<double>("area");
-    s.excess_area = g.read<double>("excess_area");
-    s.vertex_acceptance = g.read<double>("vertex_acceptance");
-    s.flip_acceptance = g.read<double>("flip_acceptance");
-    s.exchange_acceptance = g.read<double>("exchange_acceptance");
-    s.vertex_step = g.read<double>("vertex_step");
-    const std::size_t S = s.step.size(), R = record.replicas.size();
-    require(s.production.size() == S, "series/production",
-            count_text(s.production.size()) + " for " + count_text(S) + " samples");
-    for (const auto* column : {&s.energy, &s.area, &s.excess_area, &s.vertex_acceptance, &s.flip_acceptance,
-                               &s.exchange_acceptance, &s.vertex_step})
-      require(column->size() == S * R, "series",
-              "a (samples, replicas) array holds " + count_text(column->size()) + " values, not " +
-                  count_text(S * R));
-    for (std::size_t i = 0; i < S; ++i) {
-      require(s.step[i] >= 0 && s.step[i] <= record.total_steps && (i == 0 || s.step[i] > s.step[i - 1]),
-              "series/step", "steps must increase within [0, total_steps]");
-      require(s.production[i] == (s.step[i] > record.equilibration_steps ? 1 : 0), "series/production",
-              "disagrees with the steps and equilibration_steps");
-    }
-    if (g.has("test_area_plus") || g.has("test_area_minus") || H5Aexists(g.id(), "test_area_epsilon") > 0) {
-      record.test_area_epsilon = g.real_attribute("test_area_epsilon");
-      s.test_area_plus = g.read<double>("test_area_plus");
-      s.test_area_minus = g.read<double>("test_area_minus");
-      const std::size_t expected = s.step.size() * record.replicas.size();
-      if (s.test_area_plus.size() != expected || s.test_area_minus.size() != expected ||
-          !(record.test_area_epsilon > 0 && record.test_area_epsilon <= kMaxTestAreaEpsilon))
-        throw std::runtime_error("series/test_area_*: " + std::to_string(s.test_area_plus.size()) +
-                                 " values or epsilon " + std::to_string(record.test_area_epsilon) +
-                                 " do not fit " + std::to_string(s.step.size()) + " samples x " +
-                                 std::to_string(record.replicas.size()) + " replicas");
-    }
-  }
+  record.series = read_series(file, record.replicas.size(), record.test_area_epsilon);
   {
     const Location g = file.open_group("curvature_histogram");
     const auto edges = g.read<double>("edges");
@@ -687,12 +906,14 @@ RunRecord read_results_file(const std::string& path) {
       require(record.snapshot_steps[i] >= 0 && record.snapshot_steps[i] <= record.total_steps &&
                   (i == 0 || record.snapshot_steps[i] > record.snapshot_steps[i - 1]),
               "snapshots/step", "steps must increase within [0, total_steps]");
-      const std::string& f = record.snapshot_files[i];
-      // Relative names inside the results folder only: never a path elsewhere on the machine.
-      require(!f.empty() && f.front() != '/' && f.find("..") == std::string::npos, "snapshots/files",
-              "\"" + f + "\" is not a snapshot name next to the results file");
+      require(is_local_name(record.snapshot_files[i]), "snapshots/files",
+              "\"" + record.snapshot_files[i] + "\" is not a snapshot name next to the results file");
     }
   }
+  if (file.has("history")) assemble_history(file, path, record);
+  check_series_steps(record);
+  for (std::size_t i = 1; i < record.staged.step.size(); ++i)
+    require(record.staged.step[i] > record.staged.step[i - 1], "staged/step", "steps must increase");
   {
     const Location g = file.open_group("checkpoint");
     ChainState& c = record.chain;

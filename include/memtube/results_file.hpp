@@ -1,7 +1,10 @@
 #pragma once
-// The HDF5 results file of a run (layout in docs/output.md). Written whole and atomically at
-// every checkpoint (temporary file, fsync, rename), so a kill at any moment leaves a readable file
-// with everything up to the last checkpoint. Pure C++.
+// The HDF5 results file of a run (layout in docs/output.md). Every write is atomic (temporary
+// file, fsync, rename), so a kill at any moment leaves a readable file with everything up to the
+// last checkpoint. While a run goes on, the rows it measured (series, staged samples) go at each
+// checkpoint into a new immutable segment file in <stem>.history/ and the results file itself
+// holds only the state of fixed size, so a checkpoint costs the same at step 1e4 and 1e6; the
+// completed run is consolidated into one self-contained file. Pure C++.
 #include <cmath>
 #include <string>
 
@@ -11,7 +14,21 @@ namespace memtube {
 
 void write_results_file(const std::string& path, const RunRecord& record);
 
-// Reads a file written by write_results_file; throws std::runtime_error naming what is missing.
+// At a checkpoint: the record's rows go into a new segment file (written atomically), then the
+// results file is rewritten listing it; the record keeps no rows afterwards. Staged-insertion
+// samples stay in the record while `keep_staged_samples` (the pilot still needs them). Segment files
+// the results file does not list (left by a crash between the two writes) are removed.
+void write_checkpoint(const std::string& path, RunRecord& record, bool keep_staged_samples = false);
+
+// Rewrites a results file with every row inline (segments read and removed): the form of a
+// completed run.
+void consolidate_results_file(const std::string& path);
+
+// The folder of a results file's history segments: <stem>.history next to it.
+std::string history_folder(const std::string& results_file);
+
+// Reads a file written by write_results_file or write_checkpoint, its history segments assembled
+// (the returned record lists no segments); throws std::runtime_error naming what is missing.
 RunRecord read_results_file(const std::string& path);
 
 // True when `path` is a regular HDF5 file with the memtube results format attribute (reads only

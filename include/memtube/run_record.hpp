@@ -81,6 +81,14 @@ struct StagedRecord {
   std::size_t samples() const { return step.size(); }
 };
 
+// A history segment: the series and staged-insertion rows measured between two checkpoints of a
+// running file, in their own immutable file (results_file.hpp). `file` is relative to the results
+// file's folder.
+struct HistorySegment {
+  std::string file;
+  std::int64_t series_rows = 0, staged_rows = 0;
+};
+
 struct RunRecord {
   // Provenance.
   std::string format = "memtube-results";
@@ -115,6 +123,11 @@ struct RunRecord {
   std::vector<std::string> snapshot_files;  // relative to the results file's folder
 
   StagedRecord staged;
+
+  // Segments holding the first rows of series/ and of the staged samples, in order; the record's
+  // own rows follow them. Empty in a completed file and after read_results_file, which assembles
+  // every row.
+  std::vector<HistorySegment> history;
 
   ChainState chain;
 };
