@@ -507,9 +507,14 @@ void assemble_history(const Location& file, const std::string& path, RunRecord& 
   const std::vector<std::string> files = split_lines(g.read_string("files"));
   const auto series_rows = g.read<std::int64_t>("series_rows");
   const auto staged_rows = g.read<std::int64_t>("staged_rows");
-  require(series_rows.size() == files.size() && staged_rows.size() == files.size(), "history",
-          count_text(files.size()) + " files, " + count_text(series_rows.size()) + " and " +
-              count_text(staged_rows.size()) + " row counts");
+  const auto after_step = g.read<std::int64_t>("after_step"), up_to_step = g.read<std::int64_t>("up_to_step");
+  for (std::size_t n : {series_rows.size(), staged_rows.size(), after_step.size(), up_to_step.size()})
+    require(n == files.size(), "history", count_text(files.size()) + " files, " + count_text(n) + " entries");
+  for (std::size_t i = 0; i < files.size(); ++i)
+    require(after_step[i] == (i == 0 ? 0 : up_to_step[i - 1]) && up_to_step[i] > after_step[i],
+            "history/after_step", "segment " + count_text(i) + " does not start where the previous one ends");
+  require(files.empty() || up_to_step.back() >= record.chain.step, "history/up_to_step",
+          "the segments end before the checkpoint step");
   const std::size_t R = record.replicas.size();
   TimeSeries series;
   StagedRecord staged;
@@ -528,8 +533,14 @@ void assemble_history(const Location& file, const std::string& path, RunRecord& 
     require(segment->has("series") && H5Aexists(segment->id(), "format") > 0 &&
                 segment->string_attribute("format") == "memtube-history",
             "history/files", files[i] + " is not a memtube history segment");
+    require(segment->integer_attribute("after_step") == after_step[i] &&
+                segment->integer_attribute("up_to_step") == up_to_step[i],
+            "history/files", files[i] + " holds other steps than the results file lists");
     Real epsilon = 0;
     const TimeSeries part = read_series(*segment, R, epsilon);
+    for (std::int64_t step : part.step)
+      require(step > after_step[i] && step <= up_to_step[i], "history",
+              files[i] + ": a row outside its steps");
     require(static_cast<std::int64_t>(part.samples()) == series_rows[i], "history/series_rows",
             files[i] + " holds " + count_text(part.samples()) + " series rows, the file lists " +
                 std::to_string(series_rows[i]));
@@ -540,11 +551,19 @@ void assemble_history(const Location& file, const std::string& path, RunRecord& 
     part_staged.windows = staged.windows;
     if (staged.windows > 0 && segment->has("staged"))
       read_staged_samples(segment->open_group("staged"), part_staged, R);
+    for (std::int64_t step : part_staged.step)
+      require(step > after_step[i] && step <= up_to_step[i], "history",
+              files[i] + ": a row outside its steps");
     require(static_cast<std::int64_t>(part_staged.samples()) == staged_rows[i], "history/staged_rows",
             files[i] + " holds " + count_text(part_staged.samples()) + " staged rows, the file lists " +
                 std::to_string(staged_rows[i]));
     append_staged_samples(staged, part_staged);
   }
+  const std::int64_t end = files.empty() ? 0 : up_to_step.back();
+  require(record.series.step.empty() || record.series.step.front() > end, "series/step",
+          "rows of the results file overlap its last history segment");
+  require(record.staged.step.empty() || record.staged.step.front() > end, "staged/step",
+          "rows of the results file overlap its last history segment");
   append_series(series, record.series);
   record.series = std::move(series);
   append_staged_samples(staged, record.staged);
@@ -683,15 +702,19 @@ void write_results_file(const std::string& path, const RunRecord& record) {
     if (!record.history.empty()) {
       const Location g = file.create_group("history");
       std::vector<std::string> files;
-      std::vector<std::int64_t> series_rows, staged_rows;
+      std::vector<std::int64_t> series_rows, staged_rows, after_step, up_to_step;
       for (const HistorySegment& h : record.history) {
         files.push_back(h.file);
         series_rows.push_back(h.series_rows);
         staged_rows.push_back(h.staged_rows);
+        after_step.push_back(h.after_step);
+        up_to_step.push_back(h.up_to_step);
       }
       g.write_string("files", join_lines(files));
       g.write("series_rows", series_rows);
       g.write("staged_rows", staged_rows);
+      g.write("after_step", after_step);
+      g.write("up_to_step", up_to_step);
     }
     {
       const Location g = file.create_group("checkpoint");
@@ -750,6 +773,8 @@ void write_checkpoint(const std::string& path, RunRecord& record, bool keep_stag
     if (series.samples() > 0) first = series.step.front(), last = series.step.back();
     if (flush_staged) first = std::min(first, staged.step.front()), last = std::max(last, staged.step.back());
     HistorySegment segment;
+    segment.after_step = record.history.empty() ? 0 : record.history.back().up_to_step;
+    segment.up_to_step = std::max(last, record.chain.step);
     segment.series_rows = static_cast<std::int64_t>(series.samples());
     segment.staged_rows = flush_staged ? static_cast<std::int64_t>(staged.samples()) : 0;
     std::ostringstream name;
@@ -761,6 +786,8 @@ void write_checkpoint(const std::string& path, RunRecord& record, bool keep_stag
     hdf5::write_atomically((folder_of(path) / segment.file).string(), [&](const Location& file) {
       file.set_attribute("format", std::string("memtube-history"));
       file.set_attribute("format_version", std::int64_t(1));
+      file.set_attribute("after_step", segment.after_step);
+      file.set_attribute("up_to_step", segment.up_to_step);
       write_series(file, series, R, record.test_area_epsilon);
       if (flush_staged) write_staged_samples(file.create_group("staged"), staged, R);
     });
@@ -910,10 +937,6 @@ RunRecord read_results_file(const std::string& path) {
               "\"" + record.snapshot_files[i] + "\" is not a snapshot name next to the results file");
     }
   }
-  if (file.has("history")) assemble_history(file, path, record);
-  check_series_steps(record);
-  for (std::size_t i = 1; i < record.staged.step.size(); ++i)
-    require(record.staged.step[i] > record.staged.step[i - 1], "staged/step", "steps must increase");
   {
     const Location g = file.open_group("checkpoint");
     ChainState& c = record.chain;
@@ -964,6 +987,10 @@ RunRecord read_results_file(const std::string& path) {
   require(record.total_steps >= 1 && record.equilibration_steps >= 0 &&
               record.equilibration_steps < record.total_steps,
           "total_steps, equilibration_steps", "out of range");
+  if (file.has("history")) assemble_history(file, path, record);
+  check_series_steps(record);
+  for (std::size_t i = 1; i < record.staged.step.size(); ++i)
+    require(record.staged.step[i] > record.staged.step[i - 1], "staged/step", "steps must increase");
   return record;
 }
 

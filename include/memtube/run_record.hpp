@@ -87,6 +87,9 @@ struct StagedRecord {
 struct HistorySegment {
   std::string file;
   std::int64_t series_rows = 0, staged_rows = 0;
+  // Its rows have steps in (after_step, up_to_step]; segment k + 1 starts where k ends, the first at
+  // 0, and the last ends at or after the checkpoint step, so a lost segment is noticed.
+  std::int64_t after_step = 0, up_to_step = 0;
 };
 
 struct RunRecord {

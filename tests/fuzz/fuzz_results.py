@@ -153,6 +153,106 @@ for fraction in (0.02, 0.3, 0.6, 0.9, 0.999):
     open("damaged.h5", "wb").write(raw[: int(size * fraction)])
     probe(f"truncate to {fraction:.0%}", "damaged.h5", True)
 
+# A running file with history segments (a run killed with SIGKILL after a few checkpoints): each
+# segment deleted, truncated, flipped or with a dataset deleted or reshaped, and the segment list
+# of the results file changed. info and analyze must refuse with exit 2 or give the undamaged
+# output.
+import signal
+import time
+
+with open("long.toml", "w") as f:
+    f.write(CONFIG.replace("steps = 200", "steps = 10000000\nequilibration_fraction = 0.00001")
+            .replace("checkpoint_interval = 100", "checkpoint_interval = 60"))
+runner = subprocess.Popen([memtube, "run", "long.toml", "--output", "killed.h5", "--threads", "1"],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+deadline = time.time() + 60
+while time.time() < deadline and not (os.path.isdir("killed.history") and len(os.listdir("killed.history")) >= 5):
+    time.sleep(0.05)
+runner.send_signal(signal.SIGKILL)
+runner.wait()
+with h5py.File("killed.h5", "r") as f:
+    listed = f["history/files"][()].decode().split()
+assert len(listed) >= 3, listed
+code, killed_info, err = info_of("killed.h5")
+assert code == 0, err
+call("analyze", "killed.h5", "--out", "killed_tables")
+killed_tables = tables("killed_tables")
+
+
+def probe_segmented(case):
+    code, out, err = info_of("damaged.h5")
+    judge(case + " / info", code, err, lambda: out == killed_info)
+    shutil.rmtree("tables", ignore_errors=True)
+    code, out, err = call("analyze", "damaged.h5", "--out", "tables")
+    judge(case + " / analyze", code, err, lambda: tables("tables") == killed_tables)
+
+
+def damaged_copy():
+    """damaged.h5 listing copies of killed.h5's segments (damaged.history/...)."""
+    shutil.rmtree("damaged.history", ignore_errors=True)
+    shutil.copytree("killed.history", "damaged.history")
+    shutil.copy("killed.h5", "damaged.h5")
+    with h5py.File("damaged.h5", "r+") as f:
+        names = f["history/files"][()].decode().replace("killed.history/", "damaged.history/")
+        del f["history/files"]
+        f["history/files"] = np.bytes_(names.encode())
+    return [n.replace("killed.history/", "damaged.history/") for n in listed]
+
+
+segment_cases = 0
+for k, name in enumerate(damaged_copy()):
+    for mutation in ("delete", "truncate", "flip"):
+        damaged_copy()
+        if mutation == "delete":
+            os.remove(name)
+        elif mutation == "truncate":
+            data = open(name, "rb").read()
+            open(name, "wb").write(data[: len(data) // 2])
+        else:
+            data = bytearray(open(name, "rb").read())
+            for _ in range(4):
+                position = rng.randrange(len(data))
+                data[position] ^= 1 << rng.randrange(8)
+            open(name, "wb").write(data)
+        probe_segmented(f"segment {k} {mutation}")
+        segment_cases += 1
+    members = []
+    damaged_copy()
+    with h5py.File(name, "r") as f:
+        f.visititems(lambda n, obj: members.append(n) if isinstance(obj, h5py.Dataset) else None)
+    for member in members:
+        segment = damaged_copy()[k]
+        with h5py.File(segment, "r+") as f:
+            data = np.ravel(f[member][()])
+            del f[member]
+            f.create_dataset(member, data=data[:-1] if data.size > 1 else np.concatenate([data, data]))
+        probe_segmented(f"segment {k} reshape {member}")
+        segment_cases += 1
+for change in ("drop first", "swap", "duplicate", "rows"):
+    damaged_copy()
+    with h5py.File("damaged.h5", "r+") as f:
+        names = f["history/files"][()].decode().split()
+        rows = f["history/series_rows"][()]
+        if change == "drop first":
+            names, rows = names[1:], rows[1:]
+        elif change == "swap":
+            names[0], names[1] = names[1], names[0]
+            rows[0], rows[1] = rows[1], rows[0]
+        elif change == "duplicate":
+            names[1], rows[1] = names[0], rows[0]
+        else:
+            rows[0] += 1
+        for key, value in (("files", np.bytes_("\n".join(names).encode())), ("series_rows", rows)):
+            del f["history/" + key]
+            f["history/" + key] = value
+        if change == "drop first":
+            staged = f["history/staged_rows"][()][1:]
+            del f["history/staged_rows"]
+            f["history/staged_rows"] = staged
+    probe_segmented(f"history list {change}")
+    segment_cases += 1
+print(f"fuzz: {segment_cases} damaged history segments or segment lists")
+
 print(f"fuzz: {len(datasets)} datasets, {checked['exit 2']} refusals (exit 2), "
       f"{checked['unchanged']} unchanged results, {len(failures)} failures")
 for line in failures[:60]:
