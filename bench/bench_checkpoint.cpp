@@ -1,0 +1,146 @@
+// Checkpoint cost against run length: the staged C0 = 0.8 validation batch (2 ladders of 14
+// windows of 30 x 30, a series sample every 500 steps, a staged sample every 10 steps) as a record
+// at step 1e4 or 1e6, checkpointed every 2000 steps. WholeFile rewrites every row (the format up to
+// 2026-12-16); Segment writes the 2000 steps since the last checkpoint as a history segment and the
+// fixed-size state (results_file.hpp). Seconds per checkpoint and bytes written per checkpoint.
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+
+#include "memtube/results_file.hpp"
+#include "memtube/run_config.hpp"
+#include "memtube/run_driver.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr std::int64_t kCheckpointInterval = 2000, kSeriesInterval = 500, kStagedInterval = 10;
+
+const char* kConfig = R"(
+[membrane]
+nx = 30
+ny = 30
+link_length = 1.292
+[proteins]
+c0 = 0.8
+epsilon2 = 6.3
+count = [0]
+[run]
+steps = 20
+equilibration_fraction = 0
+replicas = 2
+seed = 3
+[insertion]
+method = "staged"
+windows = 14
+interval = 10
+exchange_interval = 10
+[output]
+sample_interval = 10
+checkpoint_interval = 0
+)";
+
+fs::path bench_folder() {
+  return fs::temp_directory_path() / ("memtube_bench_checkpoint_" + std::to_string(::getpid()));
+}
+
+// A real record of the batch, its rows repeated to cover steps (from, to].
+memtube::RunRecord record_with_rows(std::int64_t from, std::int64_t to) {
+  static const memtube::RunRecord base = [] {
+    fs::create_directories(bench_folder());
+    memtube::RunOptions options;
+    options.output_file = (bench_folder() / "base.h5").string();
+    memtube::run_simulation(memtube::parse_run_config(kConfig), options);
+    return memtube::read_results_file(options.output_file);
+  }();
+  memtube::RunRecord r = base;
+  const std::size_t R = r.replicas.size();
+  r.total_steps = 10 * to;
+  r.chain.step = to;
+  memtube::TimeSeries& s = r.series;
+  const memtube::TimeSeries one = base.series;
+  s = {};
+  for (std::int64_t step = (from / kSeriesInterval + 1) * kSeriesInterval; step <= to;
+       step += kSeriesInterval) {
+    s.step.push_back(step);
+    s.production.push_back(1);
+    for (auto [to_column, from_column] : {std::pair{&s.energy, &one.energy},
+                                          {&s.area, &one.area},
+                                          {&s.excess_area, &one.excess_area},
+                                          {&s.vertex_acceptance, &one.vertex_acceptance},
+                                          {&s.flip_acceptance, &one.flip_acceptance},
+                                          {&s.exchange_acceptance, &one.exchange_acceptance},
+                                          {&s.vertex_step, &one.vertex_step},
+                                          {&s.test_area_plus, &one.test_area_plus},
+                                          {&s.test_area_minus, &one.test_area_minus}})
+      if (!from_column->empty())
+        to_column->insert(to_column->end(), from_column->begin(), from_column->begin() + R);
+  }
+  memtube::StagedRecord& g = r.staged;
+  const memtube::StagedRecord first = base.staged;
+  g.step.clear(), g.window.clear(), g.a.clear(), g.b.clear(), g.host_curvature.clear(),
+      g.tubular_fraction.clear();
+  for (std::int64_t step = (from / kStagedInterval + 1) * kStagedInterval; step <= to;
+       step += kStagedInterval) {
+    g.step.push_back(step);
+    for (auto [to_column, from_column] : {std::pair{&g.a, &first.a},
+                                          {&g.b, &first.b},
+                                          {&g.host_curvature, &first.host_curvature},
+                                          {&g.tubular_fraction, &first.tubular_fraction}})
+      to_column->insert(to_column->end(), from_column->begin(), from_column->begin() + R);
+    g.window.insert(g.window.end(), first.window.begin(), first.window.begin() + R);
+  }
+  return r;
+}
+
+void run_checkpoints(benchmark::State& state, bool segments) {
+  const std::int64_t step = state.range(0);
+  const std::string path = (bench_folder() / (segments ? "segment.h5" : "whole.h5")).string();
+  // Segment: the history so far as listed segments, the record's rows the last interval's.
+  memtube::RunRecord record = record_with_rows(segments ? step - kCheckpointInterval : 0, step);
+  if (segments)
+    for (std::int64_t end = kCheckpointInterval; end < step; end += kCheckpointInterval)
+      record.history.push_back(
+          {"segment.history/listed_" + std::to_string(end) + ".h5", 4, 200, end - kCheckpointInterval, end});
+  const memtube::TimeSeries rows = record.series;
+  const memtube::StagedRecord staged = record.staged;
+  const auto history = record.history;
+  double seconds = 0, bytes = 0;
+  for (auto _ : state) {
+    record.series = rows;
+    record.staged = staged;
+    record.history = history;
+    const auto start = std::chrono::steady_clock::now();
+    if (segments)
+      memtube::write_checkpoint(path, record);
+    else
+      memtube::write_results_file(path, record);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    state.SetIterationTime(elapsed);
+    seconds += elapsed;
+    bytes += fs::file_size(path);
+    if (segments) bytes += fs::file_size(bench_folder() / record.history.back().file);
+  }
+  state.counters["bytes_per_checkpoint"] = bytes / state.iterations();
+  state.counters["checkpoints_per_s"] = state.iterations() / seconds;
+}
+
+void CheckpointWholeFile(benchmark::State& state) { run_checkpoints(state, false); }
+void CheckpointSegment(benchmark::State& state) { run_checkpoints(state, true); }
+
+BENCHMARK(CheckpointWholeFile)
+    ->Arg(10000)
+    ->Arg(1000000)
+    ->Iterations(3)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(CheckpointSegment)
+    ->Arg(10000)
+    ->Arg(1000000)
+    ->Iterations(5)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
