@@ -1,8 +1,9 @@
 // Checkpoint cost against run length: the staged C0 = 0.8 validation batch (2 ladders of 14
-// windows of 30 x 30, a series sample every 500 steps, a staged sample every 10 steps) as a record
-// at step 1e4 or 1e6, checkpointed every 2000 steps. WholeFile rewrites every row (the format up to
-// 2026-12-16); Segment writes the 2000 steps since the last checkpoint as a history segment and the
-// fixed-size state (results_file.hpp). Seconds per checkpoint and bytes written per checkpoint.
+// windows of 30 x 30, a series sample every 500 steps, a staged sample every 10 steps) or 64 plain
+// replicas of 30 x 30 (a sample every 100 steps) as a record at step 1e4 or 1e6, checkpointed every 2000
+// steps. WholeFile rewrites every row (the format up to 2026-12-16); Segment writes the 2000 steps since the
+// last checkpoint as a history segment and the fixed-size state (results_file.hpp). Seconds per checkpoint
+// and bytes written per checkpoint.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -42,19 +43,43 @@ sample_interval = 10
 checkpoint_interval = 0
 )";
 
+// The issue's case: 64 replicas of 30 x 30 without staged insertion, a sample every 100 steps.
+const char* kPlainConfig = R"(
+[membrane]
+nx = 30
+ny = 30
+link_length = 1.292
+[proteins]
+c0 = 0.8
+epsilon2 = 6.3
+count = [0]
+[run]
+steps = 20
+equilibration_fraction = 0
+replicas = 64
+seed = 3
+[output]
+sample_interval = 10
+checkpoint_interval = 0
+)";
+
 fs::path bench_folder() {
   return fs::temp_directory_path() / ("memtube_bench_checkpoint_" + std::to_string(::getpid()));
 }
 
 // A real record of the batch, its rows repeated to cover steps (from, to].
-memtube::RunRecord record_with_rows(std::int64_t from, std::int64_t to) {
-  static const memtube::RunRecord base = [] {
-    fs::create_directories(bench_folder());
-    memtube::RunOptions options;
-    options.output_file = (bench_folder() / "base.h5").string();
-    memtube::run_simulation(memtube::parse_run_config(kConfig), options);
-    return memtube::read_results_file(options.output_file);
-  }();
+memtube::RunRecord base_record(bool staged) {
+  fs::create_directories(bench_folder());
+  memtube::RunOptions options;
+  options.output_file = (bench_folder() / (staged ? "base_staged.h5" : "base_plain.h5")).string();
+  memtube::run_simulation(memtube::parse_run_config(staged ? kConfig : kPlainConfig), options);
+  return memtube::read_results_file(options.output_file);
+}
+
+memtube::RunRecord record_with_rows(bool staged, std::int64_t from, std::int64_t to) {
+  static const memtube::RunRecord staged_base = base_record(true), plain_base = base_record(false);
+  const memtube::RunRecord& base = staged ? staged_base : plain_base;
+  const std::int64_t series_interval = staged ? kSeriesInterval : 100;
   memtube::RunRecord r = base;
   const std::size_t R = r.replicas.size();
   r.total_steps = 10 * to;
@@ -79,6 +104,7 @@ memtube::RunRecord record_with_rows(std::int64_t from, std::int64_t to) {
         to_column->insert(to_column->end(), from_column->begin(), from_column->begin() + R);
   }
   memtube::StagedRecord& g = r.staged;
+  if (!staged) return r;
   const memtube::StagedRecord first = base.staged;
   g.step.clear(), g.window.clear(), g.a.clear(), g.b.clear(), g.host_curvature.clear(),
       g.tubular_fraction.clear();
@@ -97,9 +123,10 @@ memtube::RunRecord record_with_rows(std::int64_t from, std::int64_t to) {
 
 void run_checkpoints(benchmark::State& state, bool segments) {
   const std::int64_t step = state.range(0);
+  const bool staged_batch = state.range(1) == 28;
   const std::string path = (bench_folder() / (segments ? "segment.h5" : "whole.h5")).string();
   // Segment: the history so far as listed segments, the record's rows the last interval's.
-  memtube::RunRecord record = record_with_rows(segments ? step - kCheckpointInterval : 0, step);
+  memtube::RunRecord record = record_with_rows(staged_batch, segments ? step - kCheckpointInterval : 0, step);
   if (segments)
     for (std::int64_t end = kCheckpointInterval; end < step; end += kCheckpointInterval)
       record.history.push_back(
@@ -130,15 +157,14 @@ void run_checkpoints(benchmark::State& state, bool segments) {
 void CheckpointWholeFile(benchmark::State& state) { run_checkpoints(state, false); }
 void CheckpointSegment(benchmark::State& state) { run_checkpoints(state, true); }
 
+// Args: step, replicas (28: the staged batch, 64: plain replicas).
 BENCHMARK(CheckpointWholeFile)
-    ->Arg(10000)
-    ->Arg(1000000)
+    ->ArgsProduct({{10000, 1000000}, {28, 64}})
     ->Iterations(3)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(CheckpointSegment)
-    ->Arg(10000)
-    ->Arg(1000000)
+    ->ArgsProduct({{10000, 1000000}, {28, 64}})
     ->Iterations(5)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
