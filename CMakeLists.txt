@@ -50,6 +50,7 @@ add_library(memtube_io STATIC
   host/config/run_config.cpp
   host/io/hdf5_io.cpp
   host/io/results_file.cpp
+  host/io/series_observables.cpp
   host/io/snapshot_file.cpp)
 target_include_directories(memtube_io PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(memtube_io PUBLIC memtube_host PRIVATE tomlplusplus::tomlplusplus ${HDF5_HL_LIBRARIES}

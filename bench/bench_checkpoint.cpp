@@ -87,21 +87,14 @@ memtube::RunRecord record_with_rows(bool staged, std::int64_t from, std::int64_t
   memtube::TimeSeries& s = r.series;
   const memtube::TimeSeries one = base.series;
   s = {};
-  for (std::int64_t step = (from / kSeriesInterval + 1) * kSeriesInterval; step <= to;
-       step += kSeriesInterval) {
+  for (std::int64_t step = (from / series_interval + 1) * series_interval; step <= to;
+       step += series_interval) {
     s.step.push_back(step);
     s.production.push_back(1);
-    for (auto [to_column, from_column] : {std::pair{&s.energy, &one.energy},
-                                          {&s.area, &one.area},
-                                          {&s.excess_area, &one.excess_area},
-                                          {&s.vertex_acceptance, &one.vertex_acceptance},
-                                          {&s.flip_acceptance, &one.flip_acceptance},
-                                          {&s.exchange_acceptance, &one.exchange_acceptance},
-                                          {&s.vertex_step, &one.vertex_step},
-                                          {&s.test_area_plus, &one.test_area_plus},
-                                          {&s.test_area_minus, &one.test_area_minus}})
-      if (!from_column->empty())
-        to_column->insert(to_column->end(), from_column->begin(), from_column->begin() + R);
+    s.columns.resize(one.columns.size());
+    for (std::size_t k = 0; k < one.columns.size(); ++k)
+      if (!one.columns[k].empty())
+        s.columns[k].insert(s.columns[k].end(), one.columns[k].begin(), one.columns[k].begin() + R);
   }
   memtube::StagedRecord& g = r.staged;
   if (!staged) return r;

@@ -21,6 +21,7 @@
 #include "memtube/results_file.hpp"
 #include "memtube/runtime.hpp"
 #include "memtube/sampler.hpp"
+#include "memtube/series_observables.hpp"
 #include "memtube/snapshot_file.hpp"
 #include "memtube/staged_insertion.hpp"
 #include "memtube/widom_insertion.hpp"
@@ -380,12 +381,6 @@ void Run::observe(std::int64_t step) {
   const std::vector<Real> deltas = sampler_->vertex_steps();
   auto& s = record_.series;
   const bool in_production = production(step);
-  auto ratio = [&](int r, MoveCounter attempts) {  // r: batch replica
-    const std::size_t base = static_cast<std::size_t>(r) * move_counter_count;
-    const auto tried = now[base + attempts] - before[base + attempts];
-    const auto taken = now[base + attempts + 1] - before[base + attempts + 1];
-    return tried > 0 ? static_cast<double>(taken) / tried : 0.0;
-  };
   const Real width = (record_.curvature_max - record_.curvature_min) / record_.curvature_bins;
   const std::vector<double> test_area = record_.test_area_epsilon > 0
                                             ? sampler_->test_area_energies(record_.test_area_epsilon)
@@ -397,30 +392,31 @@ void Run::observe(std::int64_t step) {
                        std::to_string(step));
   s.step.push_back(step);
   s.production.push_back(production(step) ? 1 : 0);
+  const auto& observables = series_observables();
+  s.columns.resize(observables.size());
   double log_energy = 0, log_area = 0, log_vertex = 0, log_flip = 0;
   std::unique_ptr<HostConfigurations> meshes;  // downloaded once, at the first production sample
   // Row `row` of the results follows its window; `r` is the batch replica holding it now.
   for (int row = 0; row < R; ++row) {
     const int r = holder(row);
-    const Real energy = g.total_energy[r];
-    Real area = 0;
-    for (int v = 0; v < N; ++v) area += g.vertex_area[r * N + v];
     const ReplicaInfo& info = record_.replicas[row];
-    s.energy.push_back(energy);
-    s.area.push_back(area);
-    s.excess_area.push_back(area / (info.box_x * info.box_y));
-    s.vertex_acceptance.push_back(ratio(r, vertex_attempts));
-    s.flip_acceptance.push_back(ratio(r, flip_attempts));
-    s.exchange_acceptance.push_back(ratio(r, exchange_attempts));
-    s.vertex_step.push_back(deltas[r]);
-    if (!test_area.empty()) {
-      s.test_area_plus.push_back(test_area[2 * r]);
-      s.test_area_minus.push_back(test_area[2 * r + 1]);
-    }
-    log_energy += energy / R;
-    log_area += s.excess_area.back() / R;
-    log_vertex += s.vertex_acceptance.back() / R;
-    log_flip += s.flip_acceptance.back() / R;
+    SampleView view;
+    view.vertex_count = N;
+    view.vertex_area = g.vertex_area.data() + static_cast<std::size_t>(r) * N;
+    view.mean_curvature = g.mean_curvature.data() + static_cast<std::size_t>(r) * N;
+    view.total_energy = g.total_energy[r];
+    view.info = &info;
+    view.counts = now.data() + static_cast<std::size_t>(r) * move_counter_count;
+    view.counts_before = before.data() + static_cast<std::size_t>(r) * move_counter_count;
+    view.vertex_step = deltas[r];
+    view.test_area = test_area.empty() ? nullptr : test_area.data() + 2 * r;
+    for (std::size_t k = 0; k < observables.size(); ++k)
+      if (records(observables[k], record_.test_area_epsilon))
+        s.columns[k].push_back(observables[k].value(view));
+    log_energy += view.total_energy / R;
+    log_area += view.area() / (info.box_x * info.box_y) / R;
+    log_vertex += view.acceptance(vertex_attempts) / R;
+    log_flip += view.acceptance(flip_attempts) / R;
     if (!in_production) continue;
     for (int v = 0; v < N; ++v) {
       const Real h = g.mean_curvature[r * N + v];

@@ -8,6 +8,7 @@
 
 #include "memtube/lattice.hpp"
 #include "memtube/results_file.hpp"
+#include "memtube/series_observables.hpp"
 #include "memtube/snapshot_file.hpp"
 
 namespace memtube {
@@ -45,9 +46,10 @@ RunRecord sample_record() {
   }
   r.series.step = {5, 10};
   r.series.production = {1, 1};
-  r.series.energy = {1.5, -2.25, 3.0, 4.0};
-  r.series.area = r.series.excess_area = r.series.vertex_acceptance = r.series.flip_acceptance =
-      r.series.exchange_acceptance = r.series.vertex_step = r.series.energy;
+  r.series.column("energy") = {1.5, -2.25, 3.0, 4.0};
+  r.series.column("area") = r.series.column("excess_area") = r.series.column("vertex_acceptance") =
+      r.series.column("flip_acceptance") = r.series.column("exchange_acceptance") =
+          r.series.column("vertex_step") = r.series.column("energy");
   r.curvature_bins = 3;
   r.curvature_min = -1;
   r.curvature_max = 2;
@@ -107,6 +109,64 @@ void expect_same_estimate(const WidomEstimate& a, const WidomEstimate& b) {
   EXPECT_EQ(a.squared_weights.scaled_sum(), b.squared_weights.scaled_sum());
 }
 
+// The series observables are one table: every entry is a documented dataset, written, read back
+// and assembled from history segments without code of its own.
+TEST(ResultsFile, EverySeriesObservableIsDocumentedWrittenReadAndAssembled) {
+  std::ifstream docs(std::string(MEMTUBE_SOURCE_DIR) + "/docs/output.md");
+  ASSERT_TRUE(docs);
+  std::vector<std::string> series_rows;
+  for (std::string line; std::getline(docs, line);)
+    if (line.rfind("| `/series/", 0) == 0) series_rows.push_back(line);
+  for (const SeriesObservable& o : series_observables()) {
+    bool documented = false;
+    for (const std::string& row : series_rows)
+      documented = documented || row.find("`/series/" + std::string(o.name) + "`") != std::string::npos ||
+                   row.find(", `" + std::string(o.name) + "`") != std::string::npos;
+    EXPECT_TRUE(documented) << o.name << " has no row in docs/output.md's /series table";
+  }
+
+  const fs::path folder = scratch_folder("observables");
+  RunRecord record = sample_record();
+  record.test_area_epsilon = 0.004;
+  const std::size_t S = record.series.samples(), R = record.replicas.size();
+  const auto& table = series_observables();
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    auto& column = record.series.column(table[k].name);
+    column.clear();
+    for (std::size_t i = 0; i < S * R; ++i) column.push_back(100.0 * k + i + 0.25);
+  }
+  const RunRecord whole = record;
+  const std::string path = (folder / "r.h5").string();
+  write_results_file(path, whole);
+  // The same rows split: the first sample in a segment, the second inline.
+  RunRecord split = record;
+  TimeSeries second = split.series;
+  for (auto* rows : {&split.series, &second}) {
+    const bool first = rows == &split.series;
+    rows->step = {first ? split.series.step.front() : second.step.back()};
+    rows->production = {1};
+    for (auto& column : rows->columns)
+      column = first ? std::vector<Real>(column.begin(), column.begin() + R)
+                     : std::vector<Real>(column.begin() + R, column.end());
+  }
+  split.chain.step = split.series.step.front();
+  const std::string split_path = (folder / "split.h5").string();
+  write_checkpoint(split_path, split);
+  ASSERT_TRUE(fs::exists(history_folder(split_path)));
+  ASSERT_EQ(split.history.size(), 1u);
+  EXPECT_EQ(split.series.samples(), 0u);  // the rows went into the segment
+  split.series = second;                  // the second sample, written inline by a failure write
+  split.status = "failed";
+  write_results_file(split_path, split);
+  for (const std::string& file : {path, split_path}) {
+    const RunRecord read = read_results_file(file);
+    EXPECT_EQ(read.series.step, whole.series.step) << file;
+    for (const SeriesObservable& o : table)
+      EXPECT_EQ(read.series.column(o.name), whole.series.column(o.name)) << file << " " << o.name;
+  }
+  fs::remove_all(folder);
+}
+
 TEST(ResultsFile, RoundTripIsExact) {
   const fs::path folder = scratch_folder("roundtrip");
   const RunRecord written = sample_record();
@@ -120,7 +180,7 @@ TEST(ResultsFile, RoundTripIsExact) {
   EXPECT_EQ(read.replicas[1].parameters.c0, 1.5);
   EXPECT_EQ(read.replicas[1].protein_count, 3);
   EXPECT_EQ(read.series.step, written.series.step);
-  EXPECT_EQ(read.series.energy, written.series.energy);
+  EXPECT_EQ(read.series.column("energy"), written.series.column("energy"));
   EXPECT_EQ(read.curvature_counts, written.curvature_counts);
   EXPECT_EQ(read.curvature_outside, written.curvature_outside);
   EXPECT_EQ(read.curvature_bins, 3);
@@ -163,12 +223,12 @@ TEST(ResultsFile, AFailedWriteLeavesThePreviousFile) {
   RunRecord first = sample_record();
   write_results_file(path, first);
   RunRecord broken = sample_record();
-  broken.series.energy.pop_back();  // no longer matches (samples, R): the write throws midway
+  broken.series.column("energy").pop_back();  // no longer matches (samples, R): the write throws midway
   broken.status = "broken";
   EXPECT_THROW(write_results_file(path, broken), std::runtime_error);
   const RunRecord read = read_results_file(path);
   EXPECT_EQ(read.status, "running");
-  EXPECT_EQ(read.series.energy, first.series.energy);
+  EXPECT_EQ(read.series.column("energy"), first.series.column("energy"));
   fs::remove_all(folder);
 }
 

@@ -79,11 +79,11 @@ TEST(RunDriver, WritesEveryDocumentedOutput) {
   EXPECT_EQ(r.series.step.front(), 50);
   EXPECT_EQ(r.series.production[5], 0);
   EXPECT_EQ(r.series.production[6], 1);
-  for (std::size_t i = 0; i < r.series.energy.size(); ++i) {
-    EXPECT_TRUE(std::isfinite(r.series.energy[i]));
-    EXPECT_GT(r.series.excess_area[i], 1.0);
-    EXPECT_LT(r.series.excess_area[i], 1.3);
-    EXPECT_GT(r.series.vertex_acceptance[i], 0.05);
+  for (std::size_t i = 0; i < r.series.column("energy").size(); ++i) {
+    EXPECT_TRUE(std::isfinite(r.series.column("energy")[i]));
+    EXPECT_GT(r.series.column("excess_area")[i], 1.0);
+    EXPECT_LT(r.series.column("excess_area")[i], 1.3);
+    EXPECT_GT(r.series.column("vertex_acceptance")[i], 0.05);
   }
   // P(H): every vertex of every production sample counted once.
   for (int k = 0; k < 4; ++k) {
@@ -149,8 +149,8 @@ TEST(RunDriver, ResumeIsBitwiseIdenticalToAnUninterruptedRun) {
   EXPECT_EQ(a.chain.protein_vertex, b.chain.protein_vertex);
   EXPECT_EQ(a.chain.move_counts, b.chain.move_counts);
   EXPECT_EQ(a.chain.vertex_step, b.chain.vertex_step);
-  EXPECT_EQ(a.series.energy, b.series.energy);
-  EXPECT_EQ(a.series.excess_area, b.series.excess_area);
+  EXPECT_EQ(a.series.column("energy"), b.series.column("energy"));
+  EXPECT_EQ(a.series.column("excess_area"), b.series.column("excess_area"));
   EXPECT_EQ(a.curvature_counts, b.curvature_counts);
   EXPECT_EQ(a.spectrum[3].hh, b.spectrum[3].hh);
   EXPECT_EQ(a.snapshot_steps, b.snapshot_steps);
@@ -232,7 +232,7 @@ TEST(RunDriver, ExtendingACompletedRunIsBitwiseTheLongerRun) {
     EXPECT_EQ(b.status, "completed") << name;
     EXPECT_EQ(a.chain.positions, b.chain.positions) << name;
     EXPECT_EQ(a.chain.move_counts, b.chain.move_counts) << name;
-    EXPECT_EQ(a.series.energy, b.series.energy) << name;
+    EXPECT_EQ(a.series.column("energy"), b.series.column("energy")) << name;
     EXPECT_EQ(a.curvature_counts, b.curvature_counts) << name;
     EXPECT_EQ(a.widom[2].total.overall.weights.scaled_sum(), b.widom[2].total.overall.weights.scaled_sum())
         << name;
@@ -282,8 +282,9 @@ TEST(RunDriver, CheckpointsAppendSegmentsAndTheResultsFileDoesNotGrowWithTheRun)
     ASSERT_EQ(part.series.samples(), rows) << name;
     EXPECT_EQ(part.series.step,
               std::vector<std::int64_t>(whole.series.step.begin(), whole.series.step.begin() + rows));
-    EXPECT_EQ(part.series.energy,
-              std::vector<double>(whole.series.energy.begin(), whole.series.energy.begin() + rows * R));
+    EXPECT_EQ(part.series.column("energy"),
+              std::vector<double>(whole.series.column("energy").begin(),
+                                  whole.series.column("energy").begin() + rows * R));
   }
   // 80 more samples x 4 replicas x 9 arrays (23 kB) went into segments; the results file stays put.
   EXPECT_LT(std::abs(static_cast<double>(main_size[1150]) - static_cast<double>(main_size[350])), 2048.0);
@@ -301,7 +302,7 @@ TEST(RunDriver, CheckpointsAppendSegmentsAndTheResultsFileDoesNotGrowWithTheRun)
   const RunRecord a = read_results_file(dir.file("whole.h5"));
   const RunRecord b = read_results_file(stopped);
   EXPECT_EQ(a.series.step, b.series.step);
-  EXPECT_EQ(a.series.energy, b.series.energy);
+  EXPECT_EQ(a.series.column("energy"), b.series.column("energy"));
   EXPECT_EQ(a.chain.positions, b.chain.positions);
   try {
     read_results_file(dir.file("copy.h5"));  // lists stop350.history/..., removed on completion
@@ -486,7 +487,7 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   const RunRecord b = read_results_file(dir.file("split.h5"));
   EXPECT_EQ(a.chain.positions, b.chain.positions);
   EXPECT_EQ(a.chain.protein_vertex, b.chain.protein_vertex);
-  EXPECT_EQ(a.series.energy, b.series.energy);
+  EXPECT_EQ(a.series.column("energy"), b.series.column("energy"));
   EXPECT_EQ(s.a, b.staged.a);
   EXPECT_EQ(s.b, b.staged.b);
   EXPECT_EQ(s.window, b.staged.window);

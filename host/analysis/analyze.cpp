@@ -14,6 +14,7 @@
 #include "memtube/curvature_modes.hpp"
 #include "memtube/replica_estimate.hpp"
 #include "memtube/results_file.hpp"
+#include "memtube/series_observables.hpp"
 #include "memtube/snapshot_file.hpp"
 #include "memtube/spectrum_fit.hpp"
 #include "memtube/staged_results.hpp"
@@ -184,7 +185,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     for (int r : p.replicas) {
       std::vector<double> series;
       for (std::size_t s = 0; s < record.series.samples(); ++s)
-        if (record.series.production[s]) series.push_back(record.series.excess_area[s * R + r]);
+        if (record.series.production[s]) series.push_back(record.series.column("excess_area")[s * R + r]);
       double sum = 0;
       for (double v : series) sum += v;
       areas.push_back(series.empty() ? std::nan("") : sum / series.size());
@@ -217,8 +218,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
         minus.emplace_back();
         for (std::size_t s = 0; s < record.series.samples(); ++s)
           if (record.series.production[s]) {
-            plus.back().push_back(record.series.test_area_plus[s * R + r]);
-            minus.back().push_back(record.series.test_area_minus[s * R + r]);
+            plus.back().push_back(record.series.column("test_area_plus")[s * R + r]);
+            minus.back().push_back(record.series.column("test_area_minus")[s * R + r]);
           }
       }
       p.test_area = test_area_tension(plus, minus, record.chain.vertex_count, p.info->box_x * p.info->box_y,
@@ -433,32 +434,42 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   }
   {
     // Production means of the time series per replica, then over replicas.
-    Csv csv(out / "observables.csv",
-            {"point", "n_p", "energy", "energy_err", "excess_area", "excess_area_err", "vertex_acceptance",
-             "flip_acceptance", "exchange_acceptance", "vertex_step", "replicas", "energy_g", "energy_ess",
-             "excess_area_g", "excess_area_ess", "equilibration_detected_step", "equilibration_fixed_step"});
-    const std::vector<const std::vector<Real>*> columns{
-        &record.series.energy,          &record.series.excess_area,         &record.series.vertex_acceptance,
-        &record.series.flip_acceptance, &record.series.exchange_acceptance, &record.series.vertex_step};
+    // One mean (and error) per tabulated series observable, in the table's order.
+    std::vector<std::string> header{"point", "n_p"};
+    std::vector<const SeriesObservable*> tabulated;
+    for (const SeriesObservable& o : series_observables()) {
+      if (o.tabulated == Tabulated::no || !records(o, record.test_area_epsilon)) continue;
+      tabulated.push_back(&o);
+      header.push_back(o.name);
+      if (o.tabulated == Tabulated::mean_and_error) header.push_back(std::string(o.name) + "_err");
+    }
+    for (const char* column : {"replicas", "energy_g", "energy_ess", "excess_area_g", "excess_area_ess",
+                               "equilibration_detected_step", "equilibration_fixed_step"})
+      header.push_back(column);
+    Csv csv(out / "observables.csv", header);
+    // The correlation columns: energy and excess area.
+    const std::vector<const std::vector<Real>*> columns{&record.series.column("energy"),
+                                                        &record.series.column("excess_area")};
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Point& p = points[i];
       csv << int(i) << p.info->protein_count;
-      for (std::size_t c = 0; c < columns.size(); ++c) {
+      for (const SeriesObservable* o : tabulated) {
+        const std::vector<Real>& values = record.series.column(o->name);
         std::vector<double> means, single;
         for (int r : p.replicas) {
           double sum = 0;
           int n = 0;
           for (std::size_t s = 0; s < record.series.samples(); ++s)
             if (record.series.production[s]) {
-              sum += (*columns[c])[s * R + r];
+              sum += values[s * R + r];
               ++n;
-              if (p.replicas.size() == 1) single.push_back((*columns[c])[s * R + r]);
+              if (p.replicas.size() == 1) single.push_back(values[s * R + r]);
             }
           means.push_back(n > 0 ? sum / n : std::nan(""));
         }
         const Estimate e = over_replicas(means, block_error(single));
         csv << e.mean;
-        if (c < 2) csv << e.error;
+        if (o->tabulated == Tabulated::mean_and_error) csv << e.error;
       }
       csv << int(p.replicas.size());
       // Correlation of the production samples (mean g over replicas, effective samples summed)

@@ -12,6 +12,7 @@
 #include "hdf5_io.hpp"
 #include "memtube/autocorrelation.hpp"
 #include "memtube/sampler_settings.hpp"
+#include "memtube/series_observables.hpp"
 
 namespace memtube {
 
@@ -285,58 +286,47 @@ void read_spectrum(const Location& file, RunRecord& record) {
   }
 }
 
-// series/: (samples, R) arrays; also the layout of a history segment's series.
+// series/: step, production and one (samples, R) dataset per series observable the run records;
+// also the layout of a history segment's series.
 void write_series(const Location& file, const TimeSeries& s, hsize_t R, Real test_area_epsilon) {
   const Location g = file.create_group("series");
   const std::vector<hsize_t> dims{s.samples(), R};
   g.write("step", s.step);
   g.write("production", s.production);
-  g.write("energy", s.energy, dims);
-  g.write("area", s.area, dims);
-  g.write("excess_area", s.excess_area, dims);
-  g.write("vertex_acceptance", s.vertex_acceptance, dims);
-  g.write("flip_acceptance", s.flip_acceptance, dims);
-  g.write("exchange_acceptance", s.exchange_acceptance, dims);
-  g.write("vertex_step", s.vertex_step, dims);
-  if (test_area_epsilon > 0) {
-    g.set_attribute("test_area_epsilon", static_cast<double>(test_area_epsilon));
-    g.write("test_area_plus", s.test_area_plus, dims);
-    g.write("test_area_minus", s.test_area_minus, dims);
-  }
+  if (test_area_epsilon > 0) g.set_attribute("test_area_epsilon", static_cast<double>(test_area_epsilon));
+  const auto& table = series_observables();
+  for (std::size_t k = 0; k < table.size(); ++k)
+    if (records(table[k], test_area_epsilon)) g.write(table[k].name, s.column(table[k].name), dims);
 }
 
-// Reads series/ with every array checked against the sample count; the steps are checked once the
-// whole series (segments and inline rows) is assembled (check_series_steps). Sets
+// Reads series/ with every column checked against the sample count; the steps are checked once
+// the whole series (segments and inline rows) is assembled (check_series_steps). Sets
 // test_area_epsilon when the series holds test-area samples.
 TimeSeries read_series(const Location& file, std::size_t R, Real& test_area_epsilon) {
   const Location g = file.open_group("series");
   TimeSeries s;
   s.step = g.read<std::int64_t>("step");
   s.production = g.read<int>("production");
-  s.energy = g.read<double>("energy");
-  s.area = g.read<double>("area");
-  s.excess_area = g.read<double>("excess_area");
-  s.vertex_acceptance = g.read<double>("vertex_acceptance");
-  s.flip_acceptance = g.read<double>("flip_acceptance");
-  s.exchange_acceptance = g.read<double>("exchange_acceptance");
-  s.vertex_step = g.read<double>("vertex_step");
   const std::size_t S = s.step.size();
   require(s.production.size() == S, "series/production",
           count_text(s.production.size()) + " for " + count_text(S) + " samples");
-  for (const auto* column : {&s.energy, &s.area, &s.excess_area, &s.vertex_acceptance, &s.flip_acceptance,
-                             &s.exchange_acceptance, &s.vertex_step})
-    require(column->size() == S * R, "series",
-            "a (samples, replicas) array holds " + count_text(column->size()) + " values, not " +
-                count_text(S * R));
-  if (g.has("test_area_plus") || g.has("test_area_minus") || H5Aexists(g.id(), "test_area_epsilon") > 0) {
+  const auto& table = series_observables();
+  bool test_area = H5Aexists(g.id(), "test_area_epsilon") > 0;
+  for (const SeriesObservable& o : table) test_area = test_area || (o.needs_test_area && g.has(o.name));
+  if (test_area) {
     test_area_epsilon = g.real_attribute("test_area_epsilon");
-    s.test_area_plus = g.read<double>("test_area_plus");
-    s.test_area_minus = g.read<double>("test_area_minus");
-    if (s.test_area_plus.size() != S * R || s.test_area_minus.size() != S * R ||
-        !(test_area_epsilon > 0 && test_area_epsilon <= kMaxTestAreaEpsilon))
-      throw std::runtime_error("series/test_area_*: " + std::to_string(s.test_area_plus.size()) +
-                               " values or epsilon " + std::to_string(test_area_epsilon) + " do not fit " +
-                               std::to_string(S) + " samples x " + std::to_string(R) + " replicas");
+    require(test_area_epsilon > 0 && test_area_epsilon <= kMaxTestAreaEpsilon, "series/test_area_epsilon",
+            "out of range");
+  }
+  s.columns.resize(table.size());
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    if (!records(table[k], test_area ? test_area_epsilon : 0)) continue;
+    const std::string name = table[k].name;
+    require(g.has(name), "series/" + name, "missing");
+    s.columns[k] = g.read<double>(name);
+    require(s.columns[k].size() == S * R, "series/" + name,
+            "a (samples, replicas) array holds " + count_text(s.columns[k].size()) + " values, not " +
+                count_text(S * R));
   }
   return s;
 }
@@ -349,8 +339,11 @@ void check_series_steps(const RunRecord& record) {
     require(s.production[i] == (s.step[i] > record.equilibration_steps ? 1 : 0), "series/production",
             "disagrees with the steps and equilibration_steps");
   }
-  require(s.test_area_plus.empty() || s.test_area_plus.size() == s.step.size() * record.replicas.size(),
-          "series/test_area_plus", "present in only part of the series");
+  const auto& table = series_observables();
+  for (std::size_t k = 0; k < table.size(); ++k)
+    if (records(table[k], record.test_area_epsilon))
+      require(s.column(table[k].name).size() == s.samples() * record.replicas.size(),
+              std::string("series/") + table[k].name, "present in only part of the series");
 }
 
 template <class T>
@@ -361,15 +354,7 @@ void append_to(std::vector<T>& to, const std::vector<T>& from) {
 void append_series(TimeSeries& to, const TimeSeries& from) {
   append_to(to.step, from.step);
   append_to(to.production, from.production);
-  append_to(to.energy, from.energy);
-  append_to(to.area, from.area);
-  append_to(to.excess_area, from.excess_area);
-  append_to(to.vertex_acceptance, from.vertex_acceptance);
-  append_to(to.flip_acceptance, from.flip_acceptance);
-  append_to(to.exchange_acceptance, from.exchange_acceptance);
-  append_to(to.vertex_step, from.vertex_step);
-  append_to(to.test_area_plus, from.test_area_plus);
-  append_to(to.test_area_minus, from.test_area_minus);
+  for (const SeriesObservable& o : series_observables()) append_to(to.column(o.name), from.column(o.name));
 }
 
 // The test-field samples of staged insertion: step (S), the rest (S, R).
@@ -1024,7 +1009,7 @@ std::string describe_results_file(const std::string& path) {
   for (std::size_t k = 0; k < R && r.series.samples() >= 3; ++k) {
     std::vector<double> energy, production;
     for (std::size_t s = 0; s < r.series.samples(); ++s) {
-      energy.push_back(r.series.energy[s * R + k]);
+      energy.push_back(r.series.column("energy")[s * R + k]);
       if (r.series.production[s]) production.push_back(energy.back());
     }
     detected = std::max(
@@ -1052,7 +1037,7 @@ std::string describe_results_file(const std::string& path) {
       int n = 0;
       for (std::size_t s = 0; s < r.series.samples(); ++s)
         if (r.series.production[s]) {
-          sum += r.series.excess_area[s * r.replicas.size() + k];
+          sum += r.series.column("excess_area")[s * r.replicas.size() + k];
           ++n;
         }
       if (n > 0) areas.push_back(sum / n);

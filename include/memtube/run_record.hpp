@@ -31,12 +31,13 @@ struct ReplicaInfo {
 struct TimeSeries {
   std::vector<std::int64_t> step;
   std::vector<int> production;  // 1 if the sample lies in the production phase
-  std::vector<Real> energy, area, excess_area, vertex_acceptance, flip_acceptance, exchange_acceptance,
-      vertex_step;
-  // Test-area energy changes dE(+epsilon), dE(-epsilon) of the frozen state (+inf: weight 0);
-  // empty when the run measured none (output.test_area_epsilon = 0).
-  std::vector<Real> test_area_plus, test_area_minus;
+  // One (samples, R) column per series observable, in the order of series_observables()
+  // (series_observables.hpp); a column the run does not record is empty.
+  std::vector<std::vector<Real>> columns;
   std::size_t samples() const { return step.size(); }
+  // The column of the observable of that name (empty when not recorded); throws for an unknown one.
+  const std::vector<Real>& column(const std::string& name) const;
+  std::vector<Real>& column(const std::string& name);
 };
 
 // Widom accumulators of one replica, with the completed blocks of the within-run error.
