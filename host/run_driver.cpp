@@ -9,6 +9,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <limits>
 #include <memory>
@@ -59,6 +60,34 @@ const std::vector<std::string>& move_counter_names() {
 std::int64_t next_multiple(std::int64_t step, std::int64_t interval) {
   return interval > 0 ? (step / interval + 1) * interval : std::numeric_limits<std::int64_t>::max();
 }
+
+// One thing the run does at step boundaries (HOOMD-blue's operations with triggers): fires every
+// `period` steps up to step `until` (period 0: never by period) and at the steps in `at`, when
+// `when` allows (always without it). Actions run in list order; their time goes into `seconds`.
+// The loop stops the sampler at every step an action is scheduled for, so a `when` that says no
+// costs only the stop.
+struct Action {
+  const char* name;
+  std::int64_t period = 0;
+  std::vector<std::int64_t> at;
+  std::function<bool(std::int64_t)> when;
+  std::function<void(std::int64_t)> run;
+  double* seconds = nullptr;
+  std::int64_t until = std::numeric_limits<std::int64_t>::max();
+
+  bool fires(std::int64_t step) const {
+    const bool scheduled = (period > 0 && step % period == 0 && step <= until) ||
+                           std::find(at.begin(), at.end(), step) != at.end();
+    return scheduled && (!when || when(step));
+  }
+  std::int64_t next_after(std::int64_t step) const {
+    std::int64_t next = next_multiple(step, period);
+    if (next > until) next = std::numeric_limits<std::int64_t>::max();
+    for (std::int64_t s : at)
+      if (s > step) next = std::min(next, s);
+    return next;
+  }
+};
 
 SamplerSettings sampler_settings(const RunConfig& c) {
   SamplerSettings s;
@@ -248,6 +277,8 @@ class Run {
   }
   bool staged() const { return !ladders_.empty(); }
   void checkpoint(std::int64_t step, const std::string& status, const std::string& message = "");
+  // What the run does between MC steps, in order, each with its trigger.
+  std::vector<Action> schedule(std::int64_t total, std::int64_t equilibration);
   void capture_chain(std::int64_t step);
   bool production(std::int64_t step) const { return step > record_.equilibration_steps; }
   // The pilot's samples stay in the record until the pilot has used them.
@@ -272,6 +303,7 @@ class Run {
 
 void Run::start_fresh(const std::vector<ReplicaSetup>& setups) {
   record_.code_version = version_string();
+  record_.format_version = results_format_version();
   record_.config_text = config_.source_text;
   record_.config_name = config_.source_name;
   record_.seed = config_.run.seed;
@@ -628,6 +660,76 @@ void Run::checkpoint(std::int64_t step, const std::string& status, const std::st
   write_checkpoint(path_, record_, pilot_running(step));
 }
 
+std::vector<Action> Run::schedule(std::int64_t total, std::int64_t equilibration) {
+  const auto in_production = [this](std::int64_t step) { return production(step); };
+  std::vector<Action> actions;
+  // First half of equilibration: scale delta towards 30-50 % vertex acceptance every 100 steps.
+  if (tune_end_ > 0)
+    actions.push_back({"tuner",
+                       100,
+                       {},
+                       {},
+                       [this](std::int64_t step) { tune(step); },
+                       &summary_.observation_seconds,
+                       tune_end_});
+  actions.push_back({"observer",
+                     config_.output.sample_interval,
+                     {},
+                     {},
+                     [this](std::int64_t step) { observe(step); },
+                     &summary_.observation_seconds});
+  actions.push_back({"widom",
+                     record_.widom_settings.interval,
+                     {},
+                     in_production,
+                     [this](std::int64_t step) { widom(step); },
+                     &summary_.widom_seconds});
+  if (staged()) {
+    const StagedRecord& s = record_.staged;
+    actions.push_back({"window_exchange",
+                       s.exchange_interval,
+                       {equilibration},
+                       {},
+                       [this](std::int64_t step) { exchange(step); },
+                       &summary_.widom_seconds});
+    // Production samples, and the pilot's second half (its first relaxes towards the even ladder).
+    const std::int64_t pilot_steps = s.pilot_steps;
+    actions.push_back({"staged_sampler",
+                       s.interval,
+                       {},
+                       [this, pilot_steps](std::int64_t step) {
+                         return production(step) || (step > pilot_steps / 2 && step <= pilot_steps);
+                       },
+                       [this](std::int64_t step) { staged_sample(step); },
+                       &summary_.widom_seconds});
+    if (pilot_steps > 0)
+      actions.push_back({"pilot",
+                         0,
+                         {pilot_steps},
+                         {},
+                         [this](std::int64_t step) { pilot(step); },
+                         &summary_.widom_seconds});
+  }
+  if (config_.output.snapshot_interval > 0)
+    actions.push_back({"snapshot_writer",
+                       config_.output.snapshot_interval,
+                       {},
+                       {},
+                       [this](std::int64_t step) { snapshot(step); },
+                       &summary_.output_seconds});
+  if (config_.output.checkpoint_interval > 0)
+    actions.push_back({"checkpointer",
+                       config_.output.checkpoint_interval,
+                       {},
+                       [total](std::int64_t step) { return step < total; },
+                       [this](std::int64_t step) { checkpoint(step, "running"); },
+                       &summary_.output_seconds});
+  // Production starts on a step boundary.
+  actions.push_back(
+      {"production_start", 0, {equilibration}, {}, [](std::int64_t) {}, &summary_.observation_seconds});
+  return actions;
+}
+
 RunSummary Run::execute() {
   started_ = last_progress_ = Clock::now();
   summary_.output_file = path_;
@@ -672,6 +774,11 @@ RunSummary Run::execute() {
       if (record_.status == "completed" && total > record_.chain.step) record_.status = "interrupted";
     }
     record_.config_text = config_.source_text;
+    if (record_.format_version != results_format_version())
+      throw ConfigError("--resume: " + path_ + " was written in results format " +
+                        std::to_string(record_.format_version) + " by memtube " + record_.code_version +
+                        "; this memtube continues format " + std::to_string(results_format_version()) +
+                        " runs only (analyse it, or resume it with the memtube that wrote it)");
     if (record_.status == "failed") {
       throw ConfigError("--resume: the run in " + path_ + " failed (" + record_.message +
                         "); a failed run is not resumed, start it again or change the config");
@@ -742,9 +849,8 @@ RunSummary Run::execute() {
   }
   tune_end_ = config_.run.tune_vertex_step ? record_.equilibration_steps / 2 : 0;
   const std::int64_t total = record_.total_steps, equilibration = record_.equilibration_steps;
-  const int snapshot_interval = config_.output.snapshot_interval;
-  const int checkpoint_interval = config_.output.checkpoint_interval;
 
+  const std::vector<Action> actions = schedule(total, equilibration);
   try {
     if (!options_.resume) checkpoint(0, "running");
     while (step < total) {
@@ -753,44 +859,21 @@ RunSummary Run::execute() {
         summary_.interrupted = true;
         break;
       }
+      // Chunks of at most 100 steps keep signals answered quickly.
       std::int64_t next = std::min<std::int64_t>(total, step + 100);
-      next = std::min(next, next_multiple(step, config_.output.sample_interval));
-      next = std::min(next, next_multiple(step, record_.widom_settings.interval));
-      if (staged()) {
-        next = std::min(next, next_multiple(step, record_.staged.exchange_interval));
-        next = std::min(next, next_multiple(step, record_.staged.interval));
-        if (step < record_.staged.pilot_steps) next = std::min(next, record_.staged.pilot_steps);
-      }
-      next = std::min(next, next_multiple(step, snapshot_interval));
-      next = std::min(next, next_multiple(step, checkpoint_interval));
-      if (step < equilibration) next = std::min(next, equilibration);
+      for (const Action& action : actions) next = std::min(next, action.next_after(step));
       if (options_.abort_after_step > step) next = std::min(next, options_.abort_after_step);
 
       auto t = Clock::now();
       sampler_->run(next - step);
       summary_.sampling_seconds += seconds_since(t);
       step = next;
-
-      t = Clock::now();
-      if (step <= tune_end_) tune(step);
-      if (step % config_.output.sample_interval == 0) observe(step);
-      summary_.observation_seconds += seconds_since(t);
-      t = Clock::now();
-      if (production(step) && step % record_.widom_settings.interval == 0) widom(step);
-      if (staged()) {
-        exchange(step);
-        const std::int64_t pilot_steps = record_.staged.pilot_steps;
-        // The pilot uses only its second half (the first relaxes towards the even ladder).
-        const bool pilot_sample = step > pilot_steps / 2 && step <= pilot_steps;
-        if (step % record_.staged.interval == 0 && (production(step) || pilot_sample)) staged_sample(step);
-        if (step == pilot_steps) pilot(step);
+      for (const Action& action : actions) {
+        if (!action.fires(step)) continue;
+        t = Clock::now();
+        action.run(step);
+        *action.seconds += seconds_since(t);
       }
-      summary_.widom_seconds += seconds_since(t);
-      t = Clock::now();
-      if (snapshot_interval > 0 && step % snapshot_interval == 0) snapshot(step);
-      if (checkpoint_interval > 0 && step % checkpoint_interval == 0 && step < total)
-        checkpoint(step, "running");
-      summary_.output_seconds += seconds_since(t);
       progress(step, false);
       if (step == options_.abort_after_step) {
         summary_.last_step = step;

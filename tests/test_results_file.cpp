@@ -46,10 +46,8 @@ RunRecord sample_record() {
   }
   r.series.step = {5, 10};
   r.series.production = {1, 1};
-  r.series.column("energy") = {1.5, -2.25, 3.0, 4.0};
-  r.series.column("area") = r.series.column("excess_area") = r.series.column("vertex_acceptance") =
-      r.series.column("flip_acceptance") = r.series.column("exchange_acceptance") =
-          r.series.column("vertex_step") = r.series.column("energy");
+  for (const SeriesObservable& o : series_observables())
+    if (!o.needs_test_area) r.series.column(o.name) = {1.5, -2.25, 3.0, 4.0};
   r.curvature_bins = 3;
   r.curvature_min = -1;
   r.curvature_max = 2;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 
 #include "memtube/results_file.hpp"
 #include "memtube/run_driver.hpp"
+#include "memtube/series_observables.hpp"
 #include "memtube/snapshot_file.hpp"
 #include "memtube/topology_validator.hpp"
 
@@ -360,6 +362,16 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
   AnalyzeOptions options;
   options.out_dir = dir.file("tables");
   const AnalyzeReport report = analyze_results(dir.file("r.h5"), options);
+  // observables.csv: a mean (and error) per tabulated series observable, in the table's order,
+  // starting with the energy and the excess area.
+  std::string tabulated_series;
+  for (const SeriesObservable& o : series_observables()) {
+    if (o.tabulated == Tabulated::no || o.needs_test_area) continue;
+    tabulated_series += std::string(o.name) + ",";
+    if (o.tabulated == Tabulated::mean_and_error) tabulated_series += std::string(o.name) + "_err,";
+  }
+  EXPECT_EQ(tabulated_series.rfind("energy,energy_err,excess_area,excess_area_err,vertex_acceptance,", 0),
+            0u);
   const std::map<std::string, std::string> headers{
       {"mu_ex.csv",
        "point,kappa,c0,epsilon2,link_length,excess_area,n_p,mu_ex,mu_ex_err,mu_p,mu_p_err,mu_t,mu_t_err,"
@@ -377,10 +389,8 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
       {"tubes.csv",
        "point,n_p,n_tubes,n_tubes_err,n_vpt,n_vpt_err,n_ppt,n_ppt_err,n_1,n_1_err,frames,n_1_g,n_1_ess"},
       {"curvature_hist.csv", "point,h_low,h_high,density"},
-      {"observables.csv",
-       "point,n_p,energy,energy_err,excess_area,excess_area_err,vertex_acceptance,flip_acceptance,"
-       "exchange_acceptance,vertex_step,replicas,energy_g,energy_ess,excess_area_g,excess_area_ess,"
-       "equilibration_detected_step,equilibration_fixed_step"},
+      {"observables.csv", "point,n_p," + tabulated_series + "replicas,energy_g,energy_ess,excess_area_g," +
+                              "excess_area_ess,equilibration_detected_step,equilibration_fixed_step"},
       {"curvature_modes.csv", "point,n_p,bimodal,main_mode,second_mode,cut"}};
   EXPECT_EQ(report.files.size(), headers.size());
   for (const auto& [name, header] : headers) {
@@ -526,7 +536,9 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   EXPECT_TRUE(std::isfinite(std::stod(staged[1][26])) && std::isfinite(std::stod(staged[1][27])));
   // The other analyses see only the lambda = 0 windows: two replicas per point.
   const auto observables = read_csv(dir.file("tables/observables.csv"));
-  EXPECT_EQ(observables[1][10], "2");
+  const auto replicas = std::find(observables[0].begin(), observables[0].end(), "replicas");
+  ASSERT_NE(replicas, observables[0].end());
+  EXPECT_EQ(observables[1][replicas - observables[0].begin()], "2");
 }
 
 }  // namespace

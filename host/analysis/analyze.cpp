@@ -438,7 +438,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     std::vector<std::string> header{"point", "n_p"};
     std::vector<const SeriesObservable*> tabulated;
     for (const SeriesObservable& o : series_observables()) {
-      if (o.tabulated == Tabulated::no || !records(o, record.test_area_epsilon)) continue;
+      if (o.tabulated == Tabulated::no || !records(o, record.test_area_epsilon, record.format_version)) continue;
       tabulated.push_back(&o);
       header.push_back(o.name);
       if (o.tabulated == Tabulated::mean_and_error) header.push_back(std::string(o.name) + "_err");

@@ -288,7 +288,8 @@ void read_spectrum(const Location& file, RunRecord& record) {
 
 // series/: step, production and one (samples, R) dataset per series observable the run records;
 // also the layout of a history segment's series.
-void write_series(const Location& file, const TimeSeries& s, hsize_t R, Real test_area_epsilon) {
+void write_series(const Location& file, const TimeSeries& s, hsize_t R, Real test_area_epsilon,
+                  int format_version) {
   const Location g = file.create_group("series");
   const std::vector<hsize_t> dims{s.samples(), R};
   g.write("step", s.step);
@@ -296,13 +297,14 @@ void write_series(const Location& file, const TimeSeries& s, hsize_t R, Real tes
   if (test_area_epsilon > 0) g.set_attribute("test_area_epsilon", static_cast<double>(test_area_epsilon));
   const auto& table = series_observables();
   for (std::size_t k = 0; k < table.size(); ++k)
-    if (records(table[k], test_area_epsilon)) g.write(table[k].name, s.column(table[k].name), dims);
+    if (records(table[k], test_area_epsilon, format_version))
+      g.write(table[k].name, s.column(table[k].name), dims);
 }
 
 // Reads series/ with every column checked against the sample count; the steps are checked once
 // the whole series (segments and inline rows) is assembled (check_series_steps). Sets
 // test_area_epsilon when the series holds test-area samples.
-TimeSeries read_series(const Location& file, std::size_t R, Real& test_area_epsilon) {
+TimeSeries read_series(const Location& file, std::size_t R, Real& test_area_epsilon, int format_version) {
   const Location g = file.open_group("series");
   TimeSeries s;
   s.step = g.read<std::int64_t>("step");
@@ -320,7 +322,7 @@ TimeSeries read_series(const Location& file, std::size_t R, Real& test_area_epsi
   }
   s.columns.resize(table.size());
   for (std::size_t k = 0; k < table.size(); ++k) {
-    if (!records(table[k], test_area ? test_area_epsilon : 0)) continue;
+    if (!records(table[k], test_area ? test_area_epsilon : 0, format_version)) continue;
     const std::string name = table[k].name;
     require(g.has(name), "series/" + name, "missing");
     s.columns[k] = g.read<double>(name);
@@ -341,7 +343,7 @@ void check_series_steps(const RunRecord& record) {
   }
   const auto& table = series_observables();
   for (std::size_t k = 0; k < table.size(); ++k)
-    if (records(table[k], record.test_area_epsilon))
+    if (records(table[k], record.test_area_epsilon, record.format_version))
       require(s.column(table[k].name).size() == s.samples() * record.replicas.size(),
               std::string("series/") + table[k].name, "present in only part of the series");
 }
@@ -522,7 +524,7 @@ void assemble_history(const Location& file, const std::string& path, RunRecord& 
                 segment->integer_attribute("up_to_step") == up_to_step[i],
             "history/files", files[i] + " holds other steps than the results file lists");
     Real epsilon = 0;
-    const TimeSeries part = read_series(*segment, R, epsilon);
+    const TimeSeries part = read_series(*segment, R, epsilon, record.format_version);
     for (std::int64_t step : part.step)
       require(step > after_step[i] && step <= up_to_step[i], "history",
               files[i] + ": a row outside its steps");
@@ -654,7 +656,8 @@ void write_results_file(const std::string& path, const RunRecord& record) {
         g.write("window", column<int>(rs, [](auto& r) { return r.window; }));
       }
     }
-    write_series(file, record.series, record.replicas.size(), record.test_area_epsilon);
+    write_series(file, record.series, record.replicas.size(), record.test_area_epsilon,
+                 record.format_version);
     {
       const Location g = file.create_group("curvature_histogram");
       std::vector<double> edges, density;
@@ -720,6 +723,12 @@ void write_results_file(const std::string& path, const RunRecord& record) {
   });
 }
 
+int results_format_version() {
+  int version = 2;
+  for (const SeriesObservable& o : series_observables()) version = std::max(version, o.since_format);
+  return version;
+}
+
 std::string history_folder(const std::string& results_file) {
   const std::filesystem::path p(results_file);
   return (p.parent_path() / (p.stem().string() + ".history")).string();
@@ -773,7 +782,7 @@ void write_checkpoint(const std::string& path, RunRecord& record, bool keep_stag
       file.set_attribute("format_version", std::int64_t(1));
       file.set_attribute("after_step", segment.after_step);
       file.set_attribute("up_to_step", segment.up_to_step);
-      write_series(file, series, R, record.test_area_epsilon);
+      write_series(file, series, R, record.test_area_epsilon, record.format_version);
       if (flush_staged) write_staged_samples(file.create_group("staged"), staged, R);
     });
     record.history.push_back(segment);
@@ -817,9 +826,10 @@ RunRecord read_results_file(const std::string& path) {
   record.format = file.string_attribute("format");
   if (record.format != "memtube-results") throw std::runtime_error(path + " is not a memtube results file");
   record.format_version = static_cast<int>(file.integer_attribute("format_version"));
-  if (record.format_version != 1)
+  if (record.format_version < 1 || record.format_version > results_format_version())
     throw std::runtime_error(path + ": results format version " + std::to_string(record.format_version) +
-                             " is not supported (this memtube reads version 1)");
+                             " is not supported (this memtube reads versions 1 to " +
+                             std::to_string(results_format_version()) + ")");
   record.code_version = file.string_attribute("code_version");
   record.config_name = file.string_attribute("config_name");
   record.seed = static_cast<std::uint64_t>(file.integer_attribute("seed"));
@@ -882,7 +892,7 @@ RunRecord read_results_file(const std::string& path) {
       }
     }
   }
-  record.series = read_series(file, record.replicas.size(), record.test_area_epsilon);
+  record.series = read_series(file, record.replicas.size(), record.test_area_epsilon, record.format_version);
   {
     const Location g = file.open_group("curvature_histogram");
     const auto edges = g.read<double>("edges");

@@ -12,6 +12,11 @@
 
 namespace memtube {
 
+// The format this memtube writes: 2 since history segments (2026-12-17), or the since_format of
+// the newest series observable; files of older formats are read (their series lack the later
+// observables), not resumed.
+int results_format_version();
+
 void write_results_file(const std::string& path, const RunRecord& record);
 
 // At a checkpoint: the record's rows go into a new segment file (written atomically), then the

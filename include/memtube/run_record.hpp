@@ -96,7 +96,7 @@ struct HistorySegment {
 struct RunRecord {
   // Provenance.
   std::string format = "memtube-results";
-  int format_version = 1;
+  int format_version = 2;  // results_format_version() of the memtube that wrote it
   std::string code_version, config_text, config_name;
   std::uint64_t seed = 0;
   std::int64_t total_steps = 0, equilibration_steps = 0;

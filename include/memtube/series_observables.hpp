@@ -42,6 +42,7 @@ struct SeriesObservable {
   Tabulated tabulated;
   bool needs_test_area;  // recorded only when output.test_area_epsilon > 0
   Real (*value)(const SampleView&);
+  int since_format = 1;  // results files of older formats do not hold it
 };
 
 const std::vector<SeriesObservable>& series_observables();
@@ -50,9 +51,9 @@ const std::vector<SeriesObservable>& series_observables();
 // std::out_of_range for an unknown name.
 std::size_t series_column(const std::string& name);
 
-// Whether a run with this test-area epsilon records observable `k`.
-inline bool records(const SeriesObservable& o, Real test_area_epsilon) {
-  return !o.needs_test_area || test_area_epsilon > 0;
+// Whether a run with this test-area epsilon, written in this results format, records `o`.
+inline bool records(const SeriesObservable& o, Real test_area_epsilon, int format_version = 1 << 30) {
+  return (!o.needs_test_area || test_area_epsilon > 0) && format_version >= o.since_format;
 }
 
 }  // namespace memtube
