@@ -35,6 +35,15 @@ const std::vector<SeriesObservable>& series_observables() {
        [](const SampleView& s) { return static_cast<Real>(s.acceptance(exchange_attempts)); }},
       {"vertex_step", "vertex-move step delta (a0)", Tabulated::mean, false,
        [](const SampleView& s) { return s.vertex_step; }},
+      {"mean_curvature_squared", "area-weighted mean of H^2 over the vertices (1/a0^2)", Tabulated::mean,
+       false,
+       [](const SampleView& s) {
+         Real weighted = 0;
+         for (int v = 0; v < s.vertex_count; ++v)
+           weighted += s.vertex_area[v] * s.mean_curvature[v] * s.mean_curvature[v];
+         return weighted / s.area();
+       },
+       2},
       {"test_area_plus",
        "energy change (kT) of the frozen state scaled by 1 + epsilon in x, y and the box (+inf: weight 0)",
        Tabulated::no, true, [](const SampleView& s) { return static_cast<Real>(s.test_area[0]); }},
