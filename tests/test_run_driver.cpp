@@ -87,6 +87,15 @@ TEST(RunDriver, WritesEveryDocumentedOutput) {
     EXPECT_LT(r.series.column("excess_area")[i], 1.3);
     EXPECT_GT(r.series.column("vertex_acceptance")[i], 0.05);
   }
+  // Without fields and bare tension E = (kappa/2) sum A_v (2 H_v)^2 = 2 kappa A <H^2>_A: the
+  // series' mean_curvature_squared against its energy and area, on the rows of point 0 (n_P = 0).
+  for (std::size_t i = 0; i < r.series.samples(); ++i)
+    for (int k = 0; k < 2; ++k) {
+      const std::size_t j = i * 4 + k;
+      const double expected =
+          2 * 20.0 * r.series.column("area")[j] * r.series.column("mean_curvature_squared")[j];
+      EXPECT_NEAR(r.series.column("energy")[j], expected, 1e-9 * expected) << "sample " << i;
+    }
   // P(H): every vertex of every production sample counted once.
   for (int k = 0; k < 4; ++k) {
     std::int64_t total = r.curvature_outside[2 * k] + r.curvature_outside[2 * k + 1];
