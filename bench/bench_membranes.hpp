@@ -9,10 +9,11 @@
 namespace memtube::bench {
 
 inline std::vector<ReplicaSetup> benchmark_membranes(int replicas, int proteins, double z_noise,
-                                                     double field_cutoff = 0.0) {
+                                                     double field_cutoff = 0.0, int side = 30) {
   std::vector<ReplicaSetup> setups;
   for (int r = 0; r < replicas; ++r) {
     LatticeSpec spec;
+    spec.nx = spec.ny = side;
     spec.link_length = 1.3;
     spec.z_noise = z_noise;
     spec.seed = r;

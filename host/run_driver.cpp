@@ -477,7 +477,7 @@ void Run::observe(std::int64_t step) {
 void Run::widom(std::int64_t step) {
   const WidomSettings& w = record_.widom_settings;
   if (w.insertions <= 0) return;
-  const WidomSample sample = widom_sample(exec_, sampler_->batch(), record_.seed, step, 0, w.insertions);
+  const WidomSample sample = widom_sample(*sampler_, record_.seed, step, 0, w.insertions);
   for (int row = 0; row < sample.replica_count; ++row) {
     // With staged insertion only the lambda = 0 windows sample Widom's ensemble.
     if (record_.replicas[row].window > 0) continue;
@@ -741,6 +741,11 @@ RunSummary Run::execute() {
       throw ConfigError("output file " + path_ + ": the folder " + folder.string() + " does not exist");
     if (::access(folder.c_str(), W_OK) != 0)
       throw ConfigError("output file " + path_ + ": the folder " + folder.string() + " is not writable");
+    try {
+      check_history_folder(path_);
+    } catch (const std::invalid_argument& error) {
+      throw ConfigError(std::string("output file ") + path_ + ": " + error.what());
+    }
   }
   if (options_.resume) {
     try {
@@ -784,6 +789,9 @@ RunSummary Run::execute() {
                         "); a failed run is not resumed, start it again or change the config");
     }
     if (record_.status == "completed") {
+      // A completed file from before this order of writes may still list segments.
+      if (lists_history_segments(path_)) consolidate_results_file(path_, "completed");
+      remove_unlisted_segments(path_, {});
       log(path_ + " holds a completed run; nothing to resume");
       summary_.completed = true;
       summary_.first_step = summary_.last_step = record_.chain.step;
@@ -797,8 +805,8 @@ RunSummary Run::execute() {
     setups = fresh_replicas(config_, points, record_.replicas);
     record_.point_count = static_cast<int>(points.size());
     start_fresh(setups);
-    for (const std::string& folder : {snapshot_folder(path_), history_folder(path_)})
-      if (std::filesystem::exists(folder)) std::filesystem::remove_all(folder);
+    if (std::filesystem::exists(snapshot_folder(path_))) std::filesystem::remove_all(snapshot_folder(path_));
+    remove_unlisted_segments(path_, {});  // segments of a run this one replaces (--force)
   }
   summary_.replicas = static_cast<int>(setups.size());
   summary_.vertices = setups.front().mesh.vertex_count();
@@ -883,8 +891,10 @@ RunSummary Run::execute() {
     }
     if (!summary_.interrupted) {
       const auto t = Clock::now();
-      checkpoint(step, "completed");
-      consolidate_results_file(path_);  // one self-contained file, no segments
+      // The file says completed only once it is one self-contained file (a kill before leaves a
+      // running file at the last step, which a resume completes).
+      checkpoint(step, "running");
+      consolidate_results_file(path_, "completed");
       summary_.output_seconds += seconds_since(t);
       summary_.completed = true;
     }

@@ -4,12 +4,17 @@
 
 #include "kernels/widom_insertion.hpp"
 #include "memtube/backends.hpp"
+#include "memtube/sampler.hpp"
 
 namespace memtube {
 
+namespace {
+
+// `state` null: every insertion sums over all N vertices.
 template <class ExecutionSpace>
-WidomSample widom_sample(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch,
-                         std::uint64_t seed, std::int64_t step, int sample, int insertions) {
+WidomSample sample_insertions(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch,
+                              const SamplerState<ExecutionSpace>* state, std::uint64_t seed,
+                              std::int64_t step, int sample, int insertions) {
   if (insertions < 1 || insertions > batch.vertex_count) {
     throw std::invalid_argument("widom insertions must be in [1, N]");
   }
@@ -20,9 +25,11 @@ WidomSample widom_sample(const ExecutionSpace& exec, const ReplicaBatch<Executio
   IntView sites("memtube::widom_sites", R, insertions), occupied("memtube::widom_occupied", R, insertions);
   RealView energy("memtube::widom_energy", R, insertions),
       curvature("memtube::widom_curvature", R, insertions);
+  using State = SamplerState<ExecutionSpace>;
   Kokkos::parallel_for("memtube::widom", Kokkos::TeamPolicy<ExecutionSpace>(exec, R, Kokkos::AUTO),
-                       WidomInsertions<ReplicaBatch<ExecutionSpace>, IntView, RealView>{
-                           batch, seed, step, sample, insertions, sites, occupied, energy, curvature});
+                       WidomInsertions<ReplicaBatch<ExecutionSpace>, State, IntView, RealView>{
+                           batch, state ? *state : State{}, state != nullptr, seed, step, sample, insertions,
+                           sites, occupied, energy, curvature});
   auto copy_int = [](const IntView& v) {
     const auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v);
     return std::vector<int>(h.data(), h.data() + h.size());
@@ -39,6 +46,21 @@ WidomSample widom_sample(const ExecutionSpace& exec, const ReplicaBatch<Executio
   out.energy = copy_real(energy);
   out.site_curvature = copy_real(curvature);
   return out;
+}
+
+}  // namespace
+
+template <class ExecutionSpace>
+WidomSample widom_sample(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch,
+                         std::uint64_t seed, std::int64_t step, int sample, int insertions) {
+  return sample_insertions<ExecutionSpace>(exec, batch, nullptr, seed, step, sample, insertions);
+}
+
+template <class ExecutionSpace>
+WidomSample widom_sample(const Sampler<ExecutionSpace>& sampler, std::uint64_t seed, std::int64_t step,
+                         int sample, int insertions) {
+  return sample_insertions(sampler.execution_space(), sampler.batch(), &sampler.state(), seed, step, sample,
+                           insertions);
 }
 
 template <class ExecutionSpace>
@@ -63,6 +85,7 @@ std::vector<Real> insertion_energies(const ExecutionSpace& exec, const ReplicaBa
 #define MEMTUBE_INSTANTIATE_WIDOM(SPACE)                                                                   \
   template WidomSample widom_sample(const SPACE&, const ReplicaBatch<SPACE>&, std::uint64_t, std::int64_t, \
                                     int, int);                                                             \
+  template WidomSample widom_sample(const Sampler<SPACE>&, std::uint64_t, std::int64_t, int, int);         \
   template std::vector<Real> insertion_energies(const SPACE&, const ReplicaBatch<SPACE>&,                  \
                                                 const std::vector<int>&);
 MEMTUBE_INSTANTIATE(MEMTUBE_INSTANTIATE_WIDOM)

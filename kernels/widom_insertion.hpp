@@ -2,7 +2,10 @@
 // Widom test-field insertion (docs/method.md section 5): the energy cost of adding one field centred
 // on vertex s to the frozen state, dH(s) = sum_v (kappa/2) A_v (h_v^2 - 2 h_v m_v) with
 // h_v = C0 exp(-d(r_v, r_s)^2 / (2 eps^2)) (same cutoff as the sampler) and m_v = C1 + C2 - H0_v.
-// Read-only: one team per replica, team threads over the insertion sites.
+// Read-only on the configuration: one team per replica, team threads over the insertion sites.
+// With a cutoff and the sampler's field-column lists, an insertion visits only the vertices of the
+// columns within r_c of its site (about 1.4 pi r_c^2 of area) instead of all N.
+#include "field_columns.hpp"
 #include "local_geometry.hpp"
 #include "random.hpp"
 
@@ -32,6 +35,26 @@ KOKKOS_INLINE_FUNCTION void visit_test_field(const Batch& batch, int replica, in
   }
 }
 
+// The same over the vertices of `columns` near the site (every vertex within r_c is among them;
+// the others contribute exactly zero, so only the order of the sum differs from the full loop).
+template <class Batch, class Columns>
+KOKKOS_INLINE_FUNCTION Real insertion_energy_near(const Batch& batch, const Columns& columns, int replica,
+                                                  int site) {
+  const FieldShape shape = field_shape_of(batch, replica);
+  const Real half_kappa = 0.5 * batch.kappa(replica);
+  const Vec3 centre = vertex_position(batch, replica, site);
+  const Real reach = batch.field_cutoff(replica);
+  Real cost = 0;
+  columns.for_each_near(centre, centre, reach, [&](int v) {
+    const Real h = field_contribution(
+        shape, norm_squared(columns.box.minimum_image(vertex_position(batch, replica, v) - centre)));
+    const Real mismatch = batch.principal_curvatures(replica, v, 0) +
+                          batch.principal_curvatures(replica, v, 1) - batch.spontaneous_curvature(replica, v);
+    cost += half_kappa * batch.vertex_area(replica, v) * (h * h - 2 * h * mismatch);
+  });
+  return cost;
+}
+
 template <class Batch>
 KOKKOS_INLINE_FUNCTION Real insertion_energy(const Batch& batch, int replica, int site) {
   Real cost = 0;
@@ -42,9 +65,12 @@ KOKKOS_INLINE_FUNCTION Real insertion_energy(const Batch& batch, int replica, in
 
 // out_sites(r, i), out_energy(r, i), out_curvature(r, i) (H at the site before insertion) and
 // out_occupied(r, i) for i < insertions.
-template <class Batch, class IntView, class RealView>
+// `State` holds the field-column lists (SamplerState); `use_columns` false: the full loop.
+template <class Batch, class State, class IntView, class RealView>
 struct WidomInsertions {
   Batch batch;
+  State state;
+  bool use_columns;
   std::uint64_t seed;
   std::int64_t step;
   int sample;  // index of this Widom sample in the run (part of the counter)
@@ -68,13 +94,19 @@ struct WidomInsertions {
         }
         out_sites(r, i) = site;
       }
+      // The columns of the current positions (the sampler rebuilds them before it uses them).
+      if (use_columns && batch.field_cutoff(r) > 0)
+        field_columns_of(state, r, replica_box(batch, r)).build(batch);
     });
     member.team_barrier();
     Kokkos::parallel_for(Kokkos::TeamThreadRange(member, insertions), [&](int i) {
       const int site = out_sites(r, i);
       out_curvature(r, i) = batch.mean_curvature(r, site);
       out_occupied(r, i) = batch.vertex_protein(r, site) >= 0 ? 1 : 0;
-      out_energy(r, i) = insertion_energy(batch, r, site);
+      out_energy(r, i) =
+          use_columns && batch.field_cutoff(r) > 0
+              ? insertion_energy_near(batch, field_columns_of(state, r, replica_box(batch, r)), r, site)
+              : insertion_energy(batch, r, site);
     });
   }
 };

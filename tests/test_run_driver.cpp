@@ -323,6 +323,38 @@ TEST(RunDriver, CheckpointsAppendSegmentsAndTheResultsFileDoesNotGrowWithTheRun)
   }
 }
 
+// The history folder belongs to one results file name; a run never deletes what it did not write
+// there, and refuses a symlink or a file in its place before any work.
+TEST(RunDriver, TheHistoryFolderIsTheFilesOwnAndOnlyItsSegmentsAreRemoved) {
+  RunFolder dir("history_folder");
+  EXPECT_NE(history_folder(dir.file("r.h5")), history_folder(dir.file("r.hdf5")));
+  EXPECT_NE(history_folder(dir.file("r.h5")), history_folder(dir.file("r")));
+  const RunConfig config = parse_run_config(kConfig);
+  const fs::path folder = history_folder(dir.file("r.h5"));
+  fs::create_directories(folder);
+  { std::ofstream(folder / "notes.txt") << "mine"; }
+  { std::ofstream(folder / "segment_5_9_1_0.h5") << "a stale segment"; }
+  RunOptions first = options_for(dir.file("r.h5"));
+  first.abort_after_step = 450;
+  run_simulation(config, first);
+  EXPECT_TRUE(fs::exists(folder / "notes.txt"));
+  EXPECT_FALSE(fs::exists(folder / "segment_5_9_1_0.h5"));
+  RunOptions resume = options_for(dir.file("r.h5"));
+  resume.resume = true;
+  EXPECT_TRUE(run_simulation(config, resume).completed);
+  EXPECT_TRUE(fs::exists(folder / "notes.txt"));  // the folder stays for it, without segments
+  int segments = 0;
+  for (const auto& entry : fs::directory_iterator(folder)) segments += entry.path().extension() == ".h5";
+  EXPECT_EQ(segments, 0);
+  // A symlink or a plain file where the folder belongs: refused up front, nothing written.
+  fs::create_directory_symlink(dir.folder, history_folder(dir.file("s.h5")));
+  { std::ofstream(history_folder(dir.file("f.h5"))) << "not a folder"; }
+  for (const char* name : {"s.h5", "f.h5"}) {
+    EXPECT_THROW(run_simulation(config, options_for(dir.file(name))), ConfigError) << name;
+    EXPECT_FALSE(fs::exists(dir.file(name))) << name;
+  }
+}
+
 TEST(RunDriver, ANonFiniteEnergyStopsTheRunAndTheFileSaysWhy) {
   RunFolder dir("failure");
   RunConfig config = parse_run_config(kConfig);

@@ -2,9 +2,9 @@
 #include <cmath>
 #include <random>
 
-#include "geometry_fixture.hpp"
 #include "memtube/widom.hpp"
 #include "memtube/widom_insertion.hpp"
+#include "sampler_fixture.hpp"
 
 namespace memtube {
 namespace {
@@ -82,6 +82,35 @@ TYPED_TEST(Widom, OccupiedSitesWeighNothingAndBatchingChangesNothing) {
   // A test field next to an existing one costs more than on the bare membrane (field overlap).
   const auto far = insertion_energies(exec, flat_batch(exec, 0.8, {}), std::vector<int>{101, 101});
   EXPECT_GT(at[1], far[0]);
+}
+
+// Through the sampler's field columns an insertion with a cutoff visits only the vertices near its
+// site: the same energies as the sum over all N up to the order of the sum, on a rough membrane with
+// fields after some MC steps; without a cutoff the very same bits.
+TYPED_TEST(Widom, InsertionsThroughFieldColumnsEqualTheFullSum) {
+  const TypeParam exec;
+  for (const Real cutoff : {Real(0), Real(4.3 * std::sqrt(6.3))}) {
+    std::vector<ReplicaSetup> setups;
+    for (int r = 0; r < 2; ++r) {
+      ReplicaSetup s = testing_support::membrane(24, 24, 1.3, 6, 11 + r, 0.1);
+      s.parameters.c0 = 0.8;
+      s.parameters.field_cutoff = cutoff;
+      s.replica_id = r;
+      setups.push_back(s);
+    }
+    Sampler<TypeParam> sampler(exec, make_replica_batch(exec, setups), SamplerSettings{});
+    sampler.run(20);
+    const WidomSample full = widom_sample(exec, sampler.batch(), 5, 100, 0, 40);
+    const WidomSample near = widom_sample(sampler, 5, 100, 0, 40);
+    ASSERT_EQ(full.sites, near.sites);
+    EXPECT_EQ(full.occupied, near.occupied);
+    for (std::size_t i = 0; i < full.energy.size(); ++i) {
+      if (cutoff > 0)
+        EXPECT_NEAR(near.energy[i], full.energy[i], 1e-11 * (1 + std::fabs(full.energy[i]))) << i;
+      else
+        EXPECT_EQ(near.energy[i], full.energy[i]) << i;
+    }
+  }
 }
 
 TEST(WidomAccumulation, TinyWeightsAndTheCurvatureSplitIdentity) {

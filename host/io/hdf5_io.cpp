@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 namespace memtube::hdf5 {
 
@@ -33,12 +35,7 @@ void fsync_path(const std::string& path) {
 // FNV-1a of a text: stored next to every string dataset (strings are not chunked, so the
 // Fletcher-32 filter cannot guard them).
 std::uint64_t text_hash(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
+  return bytes_hash(reinterpret_cast<const unsigned char*>(text.data()), text.size());
 }
 
 // RAII for property lists and other plain hid_t handles.
@@ -297,6 +294,24 @@ std::int64_t Location::integer_attribute(const std::string& name) const {
   long long v = 0;
   check(H5LTget_attribute_long_long(id_, ".", name.c_str(), &v), name, "missing attribute");
   return v;
+}
+
+std::uint64_t bytes_hash(const unsigned char* data, std::size_t size) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t i = 0; i < size; ++i) {
+    h ^= data[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::uint64_t file_hash(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + " is not a regular file");
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                         std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) throw std::runtime_error("cannot read " + path);
+  return bytes_hash(bytes.data(), bytes.size());
 }
 
 void write_bytes_atomically(const std::string& path, const std::vector<unsigned char>& bytes) {

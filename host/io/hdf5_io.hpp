@@ -114,13 +114,18 @@ class Location {
 // Writes through `write` into an in-memory file, puts its image into path + ".tmp", flushes that
 // to disk and renames it over `path`, so a crash at any moment leaves either the old or the new
 // complete file. A failed write removes the ".tmp" and says why ("No space left on device", ...).
+// Returns the FNV-1a hash of the bytes written (bytes_hash), for a list that must notice a
+// damaged or replaced file.
 template <class Writer>
-void write_atomically(const std::string& path, Writer&& write);
+std::uint64_t write_atomically(const std::string& path, Writer&& write);
 void write_bytes_atomically(const std::string& path, const std::vector<unsigned char>& bytes);
+std::uint64_t bytes_hash(const unsigned char* data, std::size_t size);
+// bytes_hash of a whole file; throws std::runtime_error when it cannot be read.
+std::uint64_t file_hash(const std::string& path);
 void sync_and_rename(const std::string& temporary, const std::string& path);
 
 template <class Writer>
-void write_atomically(const std::string& path, Writer&& write) {
+std::uint64_t write_atomically(const std::string& path, Writer&& write) {
   std::vector<unsigned char> bytes;
   {
     Location file = Location::create_in_memory(path);
@@ -128,6 +133,7 @@ void write_atomically(const std::string& path, Writer&& write) {
     bytes = file.image();
   }
   write_bytes_atomically(path, bytes);
+  return bytes_hash(bytes.data(), bytes.size());
 }
 
 }  // namespace memtube::hdf5

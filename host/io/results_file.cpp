@@ -483,10 +483,6 @@ bool is_local_name(const std::string& f) {
   return !f.empty() && f.front() != '/' && f.find("..") == std::string::npos;
 }
 
-std::filesystem::path folder_of(const std::string& results_file) {
-  return std::filesystem::absolute(results_file).parent_path();
-}
-
 // Puts the rows of the segments listed in history/ before the file's own rows, each segment checked
 // against its listed row counts and the replica table.
 void assemble_history(const Location& file, const std::string& path, RunRecord& record) {
@@ -495,7 +491,9 @@ void assemble_history(const Location& file, const std::string& path, RunRecord& 
   const auto series_rows = g.read<std::int64_t>("series_rows");
   const auto staged_rows = g.read<std::int64_t>("staged_rows");
   const auto after_step = g.read<std::int64_t>("after_step"), up_to_step = g.read<std::int64_t>("up_to_step");
-  for (std::size_t n : {series_rows.size(), staged_rows.size(), after_step.size(), up_to_step.size()})
+  const auto content_hash = g.read<std::int64_t>("content_fnv1a64");
+  for (std::size_t n :
+       {series_rows.size(), staged_rows.size(), after_step.size(), up_to_step.size(), content_hash.size()})
     require(n == files.size(), "history", count_text(files.size()) + " files, " + count_text(n) + " entries");
   for (std::size_t i = 0; i < files.size(); ++i)
     require(after_step[i] == (i == 0 ? 0 : up_to_step[i - 1]) && up_to_step[i] > after_step[i],
@@ -507,14 +505,18 @@ void assemble_history(const Location& file, const std::string& path, RunRecord& 
   StagedRecord staged;
   staged.windows = record.staged.windows;
   for (std::size_t i = 0; i < files.size(); ++i) {
-    require(is_local_name(files[i]), "history/files",
-            "\"" + files[i] + "\" is not a name next to the results file");
-    const std::string segment_path = (folder_of(path) / files[i]).string();
+    require(is_local_name(files[i]) && files[i].find('/') == std::string::npos, "history/files",
+            "\"" + files[i] + "\" is not a segment name");
+    const std::string segment_path = (std::filesystem::path(history_folder(path)) / files[i]).string();
     std::unique_ptr<Location> segment;
     try {
+      // The whole file against the hash listed when it was written: damage anywhere in it (the
+      // chunk index included, which HDF5 does not checksum) or another run's segment is refused.
+      if (hdf5::file_hash(segment_path) != static_cast<std::uint64_t>(content_hash[i]))
+        throw std::runtime_error("its content differs from the one the results file lists");
       segment = std::make_unique<Location>(Location::open_file(segment_path));
     } catch (const std::exception& error) {
-      throw std::runtime_error("damaged results file: history segment " + files[i] + " cannot be read (" +
+      throw std::runtime_error("damaged results file: history segment " + segment_path + " cannot be read (" +
                                error.what() + ")");
     }
     require(segment->has("series") && H5Aexists(segment->id(), "format") > 0 &&
@@ -690,9 +692,10 @@ void write_results_file(const std::string& path, const RunRecord& record) {
     if (!record.history.empty()) {
       const Location g = file.create_group("history");
       std::vector<std::string> files;
-      std::vector<std::int64_t> series_rows, staged_rows, after_step, up_to_step;
+      std::vector<std::int64_t> series_rows, staged_rows, after_step, up_to_step, content_hash;
       for (const HistorySegment& h : record.history) {
         files.push_back(h.file);
+        content_hash.push_back(static_cast<std::int64_t>(h.content_hash));
         series_rows.push_back(h.series_rows);
         staged_rows.push_back(h.staged_rows);
         after_step.push_back(h.after_step);
@@ -703,12 +706,20 @@ void write_results_file(const std::string& path, const RunRecord& record) {
       g.write("staged_rows", staged_rows);
       g.write("after_step", after_step);
       g.write("up_to_step", up_to_step);
+      g.write("content_fnv1a64", content_hash);
     }
     {
       const Location g = file.create_group("checkpoint");
       const ChainState& c = record.chain;
       const hsize_t R = c.replica_count, N = c.vertex_count;
       g.set_attribute("step", c.step);
+      // Every row of the run, in segments and inline: a lost /history is noticed.
+      std::int64_t series_rows = static_cast<std::int64_t>(record.series.samples()),
+                   staged_rows = static_cast<std::int64_t>(record.staged.samples());
+      for (const HistorySegment& h : record.history)
+        series_rows += h.series_rows, staged_rows += h.staged_rows;
+      g.set_attribute("series_rows", series_rows);
+      g.set_attribute("staged_rows", staged_rows);
       g.write_string("move_counter_names", join_lines(record.move_counter_names));
       const hsize_t counters = record.move_counter_names.size();
       g.write("positions", c.positions, {R, N, 3});
@@ -729,14 +740,29 @@ int results_format_version() {
   return version;
 }
 
-std::string history_folder(const std::string& results_file) {
-  const std::filesystem::path p(results_file);
-  return (p.parent_path() / (p.stem().string() + ".history")).string();
+std::string history_folder(const std::string& results_file) { return results_file + ".history"; }
+
+bool lists_history_segments(const std::string& path) {
+  try {
+    return Location::open_file(path).has("history");
+  } catch (const std::exception&) {
+    return false;
+  }
 }
 
-namespace {
+void check_history_folder(const std::string& results_file) {
+  namespace fs = std::filesystem;
+  const fs::path folder = history_folder(results_file);
+  std::error_code error;
+  const fs::file_status status = fs::symlink_status(folder, error);
+  if (!fs::exists(status)) return;
+  if (fs::is_symlink(status) || !fs::is_directory(status))
+    throw std::invalid_argument(folder.string() +
+                                " exists and is not a folder (a symlink or another file): memtube keeps the "
+                                "history segments of " +
+                                results_file + " there; move it away");
+}
 
-// Removes the segment files (and temporaries) of `path`'s history folder that `keep` does not list.
 void remove_unlisted_segments(const std::string& path, const std::vector<HistorySegment>& keep) {
   namespace fs = std::filesystem;
   const fs::path folder = history_folder(path);
@@ -752,8 +778,6 @@ void remove_unlisted_segments(const std::string& path, const std::vector<History
   }
   if (keep.empty()) fs::remove(folder, error);  // only when empty
 }
-
-}  // namespace
 
 void write_checkpoint(const std::string& path, RunRecord& record, bool keep_staged_samples) {
   namespace fs = std::filesystem;
@@ -772,19 +796,21 @@ void write_checkpoint(const std::string& path, RunRecord& record, bool keep_stag
     segment.series_rows = static_cast<std::int64_t>(series.samples());
     segment.staged_rows = flush_staged ? static_cast<std::int64_t>(staged.samples()) : 0;
     std::ostringstream name;
-    name << fs::path(history_folder(path)).filename().string() << "/segment_" << first << "_" << last << "_"
-         << segment.series_rows << "_" << segment.staged_rows << ".h5";
+    name << "segment_" << first << "_" << last << "_" << segment.series_rows << "_" << segment.staged_rows
+         << ".h5";
     segment.file = name.str();
     const hsize_t R = record.replicas.size();
+    check_history_folder(path);
     fs::create_directories(history_folder(path));
-    hdf5::write_atomically((folder_of(path) / segment.file).string(), [&](const Location& file) {
-      file.set_attribute("format", std::string("memtube-history"));
-      file.set_attribute("format_version", std::int64_t(1));
-      file.set_attribute("after_step", segment.after_step);
-      file.set_attribute("up_to_step", segment.up_to_step);
-      write_series(file, series, R, record.test_area_epsilon, record.format_version);
-      if (flush_staged) write_staged_samples(file.create_group("staged"), staged, R);
-    });
+    segment.content_hash = hdf5::write_atomically(
+        (fs::path(history_folder(path)) / segment.file).string(), [&](const Location& file) {
+          file.set_attribute("format", std::string("memtube-history"));
+          file.set_attribute("format_version", std::int64_t(1));
+          file.set_attribute("after_step", segment.after_step);
+          file.set_attribute("up_to_step", segment.up_to_step);
+          write_series(file, series, R, record.test_area_epsilon, record.format_version);
+          if (flush_staged) write_staged_samples(file.create_group("staged"), staged, R);
+        });
     record.history.push_back(segment);
   }
   // The results file without the rows now in segments; on failure the record is as it was.
@@ -812,8 +838,9 @@ void write_checkpoint(const std::string& path, RunRecord& record, bool keep_stag
   remove_unlisted_segments(path, record.history);
 }
 
-void consolidate_results_file(const std::string& path) {
+void consolidate_results_file(const std::string& path, const std::string& status) {
   RunRecord record = read_results_file(path);
+  record.status = status;
   write_results_file(path, record);
   remove_unlisted_segments(path, {});
 }
@@ -983,6 +1010,17 @@ RunRecord read_results_file(const std::string& path) {
               record.equilibration_steps < record.total_steps,
           "total_steps, equilibration_steps", "out of range");
   if (file.has("history")) assemble_history(file, path, record);
+  if (record.format_version >= 2) {
+    const Location g = file.open_group("checkpoint");
+    require(g.integer_attribute("series_rows") == static_cast<std::int64_t>(record.series.samples()),
+            "checkpoint/series_rows",
+            "the run has " + std::to_string(g.integer_attribute("series_rows")) +
+                " series rows, the file and its history hold " + count_text(record.series.samples()));
+    require(g.integer_attribute("staged_rows") == static_cast<std::int64_t>(record.staged.samples()),
+            "checkpoint/staged_rows",
+            "the run has " + std::to_string(g.integer_attribute("staged_rows")) +
+                " staged rows, the file and its history hold " + count_text(record.staged.samples()));
+  }
   check_series_steps(record);
   for (std::size_t i = 1; i < record.staged.step.size(); ++i)
     require(record.staged.step[i] > record.staged.step[i - 1], "staged/step", "steps must increase");

@@ -25,12 +25,22 @@ void write_results_file(const std::string& path, const RunRecord& record);
 // the results file does not list (left by a crash between the two writes) are removed.
 void write_checkpoint(const std::string& path, RunRecord& record, bool keep_staged_samples = false);
 
-// Rewrites a results file with every row inline (segments read and removed): the form of a
-// completed run.
-void consolidate_results_file(const std::string& path);
+// Rewrites a results file with every row inline and the given status (segments read, then
+// removed): the form of a completed run.
+void consolidate_results_file(const std::string& path, const std::string& status);
 
-// The folder of a results file's history segments: <stem>.history next to it.
+// The folder of a results file's history segments: <file name>.history next to it (one per
+// results file, whatever its extension).
 std::string history_folder(const std::string& results_file);
+
+// Whether the results file lists history segments (reads only that).
+bool lists_history_segments(const std::string& path);
+
+// Refuses (std::invalid_argument naming it) a history-folder path that is a symlink or not a
+// directory; removes the segment files there that `keep` does not list (other files stay), and the
+// folder when it is left empty.
+void check_history_folder(const std::string& results_file);
+void remove_unlisted_segments(const std::string& results_file, const std::vector<HistorySegment>& keep);
 
 // Reads a file written by write_results_file or write_checkpoint, its history segments assembled
 // (the returned record lists no segments); throws std::runtime_error naming what is missing.

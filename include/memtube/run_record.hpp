@@ -83,10 +83,10 @@ struct StagedRecord {
 };
 
 // A history segment: the series and staged-insertion rows measured between two checkpoints of a
-// running file, in their own immutable file (results_file.hpp). `file` is relative to the results
-// file's folder.
+// running file, in their own immutable file in the history folder (results_file.hpp).
 struct HistorySegment {
-  std::string file;
+  std::string file;                // name inside the results file's history folder
+  std::uint64_t content_hash = 0;  // FNV-1a of the segment file's bytes
   std::int64_t series_rows = 0, staged_rows = 0;
   // Its rows have steps in (after_step, up_to_step]; segment k + 1 starts where k ends, the first at
   // 0, and the last ends at or after the checkpoint step, so a lost segment is noticed.

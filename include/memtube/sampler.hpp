@@ -115,6 +115,8 @@ class Sampler {
   void set_step(std::int64_t step) { step_ = step; }  // resuming from a checkpoint
   const ReplicaBatch<ExecutionSpace>& batch() const { return batch_; }
   const SamplerSettings& settings() const { return settings_; }
+  // The auxiliary state (view handles): kernels outside the sampler reuse its scratch lists.
+  const SamplerState<ExecutionSpace>& state() const { return state_; }
   const ExecutionSpace& execution_space() const { return exec_; }
 
  private:

@@ -18,6 +18,16 @@ template <class ExecutionSpace>
 WidomSample widom_sample(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch,
                          std::uint64_t seed, std::int64_t step, int sample, int insertions);
 
+template <class ExecutionSpace>
+class Sampler;
+
+// The same on a sampler's batch, through its field-column lists: with a field cutoff an insertion
+// visits only the vertices of the columns within r_c of its site (O(r_c^2) instead of O(N)); the
+// energies equal widom_sample's up to the order of the sum (bitwise without a cutoff).
+template <class ExecutionSpace>
+WidomSample widom_sample(const Sampler<ExecutionSpace>& sampler, std::uint64_t seed, std::int64_t step,
+                         int sample, int insertions);
+
 // dH of a test field at the given site of each replica (sites[r]), one insertion per replica.
 template <class ExecutionSpace>
 std::vector<Real> insertion_energies(const ExecutionSpace& exec, const ReplicaBatch<ExecutionSpace>& batch,

@@ -166,7 +166,7 @@ with open("long.toml", "w") as f:
 runner = subprocess.Popen([memtube, "run", "long.toml", "--output", "killed.h5", "--threads", "1"],
                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
 deadline = time.time() + 60
-while time.time() < deadline and not (os.path.isdir("killed.history") and len(os.listdir("killed.history")) >= 5):
+while time.time() < deadline and not (os.path.isdir("killed.h5.history") and len(os.listdir("killed.h5.history")) >= 5):
     time.sleep(0.05)
 runner.send_signal(signal.SIGKILL)
 runner.wait()
@@ -188,15 +188,11 @@ def probe_segmented(case):
 
 
 def damaged_copy():
-    """damaged.h5 listing copies of killed.h5's segments (damaged.history/...)."""
-    shutil.rmtree("damaged.history", ignore_errors=True)
-    shutil.copytree("killed.history", "damaged.history")
+    """damaged.h5 with a copy of killed.h5's history folder; the paths of its listed segments."""
+    shutil.rmtree("damaged.h5.history", ignore_errors=True)
+    shutil.copytree("killed.h5.history", "damaged.h5.history")
     shutil.copy("killed.h5", "damaged.h5")
-    with h5py.File("damaged.h5", "r+") as f:
-        names = f["history/files"][()].decode().replace("killed.history/", "damaged.history/")
-        del f["history/files"]
-        f["history/files"] = np.bytes_(names.encode())
-    return [n.replace("killed.history/", "damaged.history/") for n in listed]
+    return [os.path.join("damaged.h5.history", n) for n in listed]
 
 
 segment_cases = 0
@@ -228,7 +224,23 @@ for k, name in enumerate(damaged_copy()):
             f.create_dataset(member, data=data[:-1] if data.size > 1 else np.concatenate([data, data]))
         probe_segmented(f"segment {k} reshape {member}")
         segment_cases += 1
-for change in ("drop first", "swap", "duplicate", "rows"):
+# A segment of another run (same layout, another seed) in place of one of this run's.
+with open("other.toml", "w") as f:
+    f.write(open("long.toml").read().replace("seed = 5", "seed = 6"))
+runner = subprocess.Popen([memtube, "run", "other.toml", "--output", "other.h5", "--threads", "1"],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+deadline = time.time() + 60
+while time.time() < deadline and not (os.path.isdir("other.h5.history") and len(os.listdir("other.h5.history")) >= 5):
+    time.sleep(0.05)
+runner.send_signal(signal.SIGKILL)
+runner.wait()
+for name in sorted(os.listdir("other.h5.history")):
+    for k, mine in enumerate(damaged_copy()):
+        if os.path.basename(mine).split("_")[1:3] == name.split("_")[1:3]:
+            shutil.copy(os.path.join("other.h5.history", name), mine)
+            probe_segmented(f"segment {k} from another run")
+            segment_cases += 1
+for change in ("drop first", "swap", "duplicate", "rows", "no history"):
     damaged_copy()
     with h5py.File("damaged.h5", "r+") as f:
         names = f["history/files"][()].decode().split()
@@ -240,11 +252,14 @@ for change in ("drop first", "swap", "duplicate", "rows"):
             rows[0], rows[1] = rows[1], rows[0]
         elif change == "duplicate":
             names[1], rows[1] = names[0], rows[0]
-        else:
+        elif change == "rows":
             rows[0] += 1
-        for key, value in (("files", np.bytes_("\n".join(names).encode())), ("series_rows", rows)):
-            del f["history/" + key]
-            f["history/" + key] = value
+        if change == "no history":
+            del f["history"]
+        else:
+            for key, value in (("files", np.bytes_("\n".join(names).encode())), ("series_rows", rows)):
+                del f["history/" + key]
+                f["history/" + key] = value
         if change == "drop first":
             staged = f["history/staged_rows"][()][1:]
             del f["history/staged_rows"]
