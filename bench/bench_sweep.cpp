@@ -4,6 +4,7 @@
 // over all replicas.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -14,25 +15,27 @@ namespace {
 
 using Exec = Kokkos::DefaultExecutionSpace;
 
-void run_sweeps(benchmark::State& state, int proteins, double field_cutoff) {
+void run_sweeps(benchmark::State& state, int proteins, double field_cutoff, int side = 30) {
   const int replicas = static_cast<int>(state.range(0));
-  const auto setups = memtube::bench::benchmark_membranes(replicas, proteins, 0.05, field_cutoff);
+  const auto setups = memtube::bench::benchmark_membranes(replicas, proteins, 0.05, field_cutoff, side);
+  // About 18000 vertex attempts per replica per iteration, at least 2 steps.
+  const int chunk = std::max(2, 20 * 900 / (side * side));
   const Exec exec;
   memtube::SamplerSettings settings;
   settings.energy_check_interval = 0;
   memtube::Sampler<Exec> sampler(exec, memtube::make_replica_batch(exec, setups), settings);
-  sampler.run(200);  // leave the perfect lattice behind
+  sampler.run(std::max(20, 200 * 900 / (side * side)));  // leave the perfect lattice behind
   sampler.reset_statistics();
   std::int64_t steps = 0;
   double seconds = 0;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    sampler.run(20);
+    sampler.run(chunk);
     exec.fence();
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     state.SetIterationTime(elapsed);
     seconds += elapsed;
-    steps += 20;
+    steps += chunk;
   }
   const memtube::MoveStatistics stats = sampler.statistics();
   double vertex_exits = 0, flip_exits = 0, vertex_tries = 0, vertex_taken = 0, flip_tries = 0, flip_taken = 0,
@@ -62,6 +65,14 @@ void run_sweeps(benchmark::State& state, int proteins, double field_cutoff) {
 void Sweep(benchmark::State& state) { run_sweeps(state, 14, 0.0); }
 void SweepCutoff(benchmark::State& state) { run_sweeps(state, 14, 4.3 * std::sqrt(6.3)); }
 void SweepNoProteins(benchmark::State& state) { run_sweeps(state, 0, 0.0); }
+// One large membrane (issue "large membranes"): side x side vertices, 600 fields per 4e4
+// vertices (C0 0.8, eps^2 6.3, r_c = 4.3 eps), the default 2 x 2 checkerboard; per-attempt cost
+// against the 30 x 30 batch and bytes per vertex.
+void SweepLarge(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(1));
+  run_sweeps(state, static_cast<int>(600LL * side * side / 40000), 4.3 * std::sqrt(6.3), side);
+  state.counters["bytes_per_vertex"] = state.counters["bytes_per_replica"] / (double(side) * side);
+}
 
 BENCHMARK(Sweep)->Arg(1)->Arg(4)->Arg(16)->Arg(64)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(SweepCutoff)->Arg(1)->Arg(16)->Arg(64)->UseManualTime()->Unit(benchmark::kMillisecond);
@@ -77,5 +88,13 @@ BENCHMARK(SweepCutoff)
     ->Unit(benchmark::kMillisecond);
 #endif
 BENCHMARK(SweepNoProteins)->Arg(1)->Arg(16)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(SweepLarge)
+    ->Args({1, 30})
+    ->Args({1, 100})
+    ->Args({1, 200})
+    ->Args({1, 400})
+    ->Iterations(5)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
