@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <utility>
 
 #include "bench_membranes.hpp"
 #include "memtube/sampler.hpp"
@@ -45,22 +46,13 @@ void run_insertions(benchmark::State& state, bool near) {
 void WidomInsertions(benchmark::State& state) { run_insertions(state, false); }
 void WidomInsertionsCutoff(benchmark::State& state) { run_insertions(state, true); }
 
-BENCHMARK(WidomInsertions)
-    ->Args({1, 30})
-    ->Args({16, 30})
-    ->Args({64, 30})
-    ->Args({1, 100})
-    ->Args({1, 200})
-    ->UseManualTime()
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(WidomInsertionsCutoff)
-    ->Args({1, 30})
-    ->Args({16, 30})
-    ->Args({64, 30})
-    ->Args({1, 100})
-    ->Args({1, 200})
-    ->UseManualTime()
-    ->Unit(benchmark::kMillisecond);
+// Batches of 30 x 30 and single membranes of 1e4 and 4e4 vertices.
+void sizes(benchmark::internal::Benchmark* b) {
+  for (const auto& [replicas, side] : {std::pair{1, 30}, {16, 30}, {64, 30}, {1, 100}, {1, 200}})
+    b->Args({replicas, side});
+}
+BENCHMARK(WidomInsertions)->Apply(sizes)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(WidomInsertionsCutoff)->Apply(sizes)->UseManualTime()->Unit(benchmark::kMillisecond);
 #if defined(KOKKOS_ENABLE_CUDA)
 BENCHMARK(WidomInsertions)
     ->Args({1024, 30})

@@ -525,14 +525,19 @@ void assemble_history(const Location& file, const std::string& path, RunRecord& 
     require(segment->integer_attribute("after_step") == after_step[i] &&
                 segment->integer_attribute("up_to_step") == up_to_step[i],
             "history/files", files[i] + " holds other steps than the results file lists");
+    // Rows of one kind: inside the segment's steps, as many as the results file lists.
+    auto check_rows = [&](const std::vector<std::int64_t>& steps, std::int64_t listed,
+                          const std::string& kind) {
+      for (std::int64_t step : steps)
+        require(step > after_step[i] && step <= up_to_step[i], "history",
+                files[i] + ": a row outside its steps");
+      require(static_cast<std::int64_t>(steps.size()) == listed, "history/" + kind + "_rows",
+              files[i] + " holds " + count_text(steps.size()) + " " + kind + " rows, the file lists " +
+                  std::to_string(listed));
+    };
     Real epsilon = 0;
     const TimeSeries part = read_series(*segment, R, epsilon, record.format_version);
-    for (std::int64_t step : part.step)
-      require(step > after_step[i] && step <= up_to_step[i], "history",
-              files[i] + ": a row outside its steps");
-    require(static_cast<std::int64_t>(part.samples()) == series_rows[i], "history/series_rows",
-            files[i] + " holds " + count_text(part.samples()) + " series rows, the file lists " +
-                std::to_string(series_rows[i]));
+    check_rows(part.step, series_rows[i], "series");
     require(epsilon == record.test_area_epsilon || part.samples() == 0, "history",
             files[i] + ": test-area epsilon differs from the results file's");
     append_series(series, part);
@@ -540,12 +545,7 @@ void assemble_history(const Location& file, const std::string& path, RunRecord& 
     part_staged.windows = staged.windows;
     if (staged.windows > 0 && segment->has("staged"))
       read_staged_samples(segment->open_group("staged"), part_staged, R);
-    for (std::int64_t step : part_staged.step)
-      require(step > after_step[i] && step <= up_to_step[i], "history",
-              files[i] + ": a row outside its steps");
-    require(static_cast<std::int64_t>(part_staged.samples()) == staged_rows[i], "history/staged_rows",
-            files[i] + " holds " + count_text(part_staged.samples()) + " staged rows, the file lists " +
-                std::to_string(staged_rows[i]));
+    check_rows(part_staged.step, staged_rows[i], "staged");
     append_staged_samples(staged, part_staged);
   }
   const std::int64_t end = files.empty() ? 0 : up_to_step.back();

@@ -163,13 +163,20 @@ import time
 with open("long.toml", "w") as f:
     f.write(CONFIG.replace("steps = 200", "steps = 10000000\nequilibration_fraction = 0.00001")
             .replace("checkpoint_interval = 100", "checkpoint_interval = 60"))
-runner = subprocess.Popen([memtube, "run", "long.toml", "--output", "killed.h5", "--threads", "1"],
-                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-deadline = time.time() + 60
-while time.time() < deadline and not (os.path.isdir("killed.h5.history") and len(os.listdir("killed.h5.history")) >= 5):
-    time.sleep(0.05)
-runner.send_signal(signal.SIGKILL)
-runner.wait()
+
+
+def run_and_kill(config, output):
+    """Runs `config` into `output` and kills it with SIGKILL once five segments exist."""
+    runner = subprocess.Popen([memtube, "run", config, "--output", output, "--threads", "1"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    folder, deadline = output + ".history", time.time() + 60
+    while time.time() < deadline and not (os.path.isdir(folder) and len(os.listdir(folder)) >= 5):
+        time.sleep(0.05)
+    runner.send_signal(signal.SIGKILL)
+    runner.wait()
+
+
+run_and_kill("long.toml", "killed.h5")
 with h5py.File("killed.h5", "r") as f:
     listed = f["history/files"][()].decode().split()
 assert len(listed) >= 3, listed
@@ -227,13 +234,7 @@ for k, name in enumerate(damaged_copy()):
 # A segment of another run (same layout, another seed) in place of one of this run's.
 with open("other.toml", "w") as f:
     f.write(open("long.toml").read().replace("seed = 5", "seed = 6"))
-runner = subprocess.Popen([memtube, "run", "other.toml", "--output", "other.h5", "--threads", "1"],
-                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-deadline = time.time() + 60
-while time.time() < deadline and not (os.path.isdir("other.h5.history") and len(os.listdir("other.h5.history")) >= 5):
-    time.sleep(0.05)
-runner.send_signal(signal.SIGKILL)
-runner.wait()
+run_and_kill("other.toml", "other.h5")
 for name in sorted(os.listdir("other.h5.history")):
     for k, mine in enumerate(damaged_copy()):
         if os.path.basename(mine).split("_")[1:3] == name.split("_")[1:3]:
