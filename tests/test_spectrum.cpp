@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <complex>
+#include <random>
+
 #include <cmath>
 #include <numeric>
 
@@ -30,6 +33,36 @@ TEST(UndulationSpectrum, ProjectedAreasSumToTheBox) {
   const Mesh mesh = build_hexagonal_lattice(spec);
   const auto area = projected_vertex_areas(mesh);
   EXPECT_NEAR(std::accumulate(area.begin(), area.end(), 0.0), projected_area(spec), 1e-9);
+}
+
+// The separable evaluation equals the direct sum of f_v a_v exp(-i q.r_v) / A_p over the vertices,
+// on a rough, irregular periodic membrane and every wave vector up to q_max = 2.
+TEST(UndulationSpectrum, AmplitudesEqualTheDirectSum) {
+  LatticeSpec spec;
+  spec.nx = 24;
+  spec.ny = 20;
+  spec.z_noise = 0.3;
+  spec.seed = 3;
+  Mesh mesh = build_hexagonal_lattice(spec);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> shift(-0.3, 0.3);
+  for (auto& p : mesh.positions) p[0] += shift(rng), p[1] += shift(rng);
+  std::vector<Real> values;
+  for (int v = 0; v < mesh.vertex_count(); ++v) values.push_back(shift(rng));
+  const auto q = wave_vectors(mesh.box, 2.0);
+  ASSERT_GT(q.size(), 100u);
+  const auto fast = fourier_amplitudes(mesh, values, q);
+  const std::vector<Real> area = projected_vertex_areas(mesh);
+  const double projected = mesh.box.length[0] * mesh.box.length[1];
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    std::complex<double> direct = 0;
+    for (int v = 0; v < mesh.vertex_count(); ++v)
+      direct += area[v] * values[v] *
+                std::polar(1.0, -(q[i].qx * mesh.positions[v][0] + q[i].qy * mesh.positions[v][1]));
+    direct /= projected;
+    EXPECT_NEAR(fast[i].real(), direct.real(), 1e-12) << "mode " << q[i].n << ", " << q[i].m;
+    EXPECT_NEAR(fast[i].imag(), direct.imag(), 1e-12) << "mode " << q[i].n << ", " << q[i].m;
+  }
 }
 
 TEST(UndulationSpectrum, SingleModeIsRecovered) {

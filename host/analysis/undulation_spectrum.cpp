@@ -47,20 +47,42 @@ std::vector<Real> centred_heights(const Mesh& mesh) {
   return h;
 }
 
+// exp(-i q.r) = exp(-i n dqx x) exp(-i m dqy y): per vertex the powers of exp(-i dqx x) and
+// exp(-i dqy y) by recurrence (no trigonometry per mode), then every (n, m) of the bounding grid of
+// the wave vectors by one complex multiply-add each, in contiguous rows. The recurrence is exact up
+// to about n roundoffs (n <= L q_max / 2 pi).
 std::vector<std::complex<Real>> fourier_amplitudes(const Mesh& mesh, const std::vector<Real>& values,
                                                    const std::vector<WaveVector>& q) {
+  using Complex = std::complex<Real>;
   const std::vector<Real> area = projected_vertex_areas(mesh);
   const Real projected = mesh.box.length[0] * mesh.box.length[1];
-  std::vector<std::complex<Real>> out(q.size());
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    Real re = 0, im = 0;
-    for (int v = 0; v < mesh.vertex_count(); ++v) {
-      const Real phase = q[i].qx * mesh.positions[v][0] + q[i].qy * mesh.positions[v][1];
-      re += area[v] * values[v] * std::cos(phase);
-      im -= area[v] * values[v] * std::sin(phase);
+  int n_max = 0, m_max = 0;
+  for (const WaveVector& w : q) n_max = std::max(n_max, std::abs(w.n)), m_max = std::max(m_max, w.m);
+  const int row = 2 * n_max + 1;
+  const Real dqx = 2 * kPi / mesh.box.length[0], dqy = 2 * kPi / mesh.box.length[1];
+  std::vector<Complex> grid(static_cast<std::size_t>(row) * (m_max + 1), Complex(0, 0));
+  std::vector<Complex> ex(row), ey(m_max + 1);
+  for (int v = 0; v < mesh.vertex_count(); ++v) {
+    const Real weight = area[v] * values[v];
+    if (weight == 0) continue;
+    const Complex step_x = std::polar(Real(1), -dqx * mesh.positions[v][0]);
+    const Complex step_y = std::polar(Real(1), -dqy * mesh.positions[v][1]);
+    ex[n_max] = 1;
+    for (int n = 1; n <= n_max; ++n) {
+      ex[n_max + n] = ex[n_max + n - 1] * step_x;
+      ex[n_max - n] = std::conj(ex[n_max + n]);
     }
-    out[i] = {re / projected, im / projected};
+    ey[0] = weight;
+    for (int m = 1; m <= m_max; ++m) ey[m] = ey[m - 1] * step_y;
+    for (int m = 0; m <= m_max; ++m) {
+      Complex* out = grid.data() + static_cast<std::size_t>(m) * row;
+      const Complex t = ey[m];
+      for (int k = 0; k < row; ++k) out[k] += t * ex[k];
+    }
   }
+  std::vector<Complex> out(q.size());
+  for (std::size_t i = 0; i < q.size(); ++i)
+    out[i] = grid[static_cast<std::size_t>(q[i].m) * row + q[i].n + n_max] / projected;
   return out;
 }
 
