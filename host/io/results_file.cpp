@@ -8,6 +8,7 @@
 #include <memory>
 #include <random>
 #include <sstream>
+#include <utility>
 
 #include "hdf5_io.hpp"
 #include "memtube/autocorrelation.hpp"
@@ -386,6 +387,16 @@ void read_staged_samples(const Location& g, StagedRecord& s, std::size_t R) {
     if (w < 0 || w >= s.windows) throw std::runtime_error("staged/window is inconsistent");
 }
 
+// Moves the sample arrays of `from` into `to` (the ladders stay); `from` keeps no samples.
+void move_staged_samples(StagedRecord& to, StagedRecord& from) {
+  to.step = std::exchange(from.step, {});
+  to.window = std::exchange(from.window, {});
+  to.a = std::exchange(from.a, {});
+  to.b = std::exchange(from.b, {});
+  to.host_curvature = std::exchange(from.host_curvature, {});
+  to.tubular_fraction = std::exchange(from.tubular_fraction, {});
+}
+
 void append_staged_samples(StagedRecord& to, const StagedRecord& from) {
   append_to(to.step, from.step);
   append_to(to.window, from.window);
@@ -556,13 +567,7 @@ void assemble_history(const Location& file, const std::string& path, RunRecord& 
   append_series(series, record.series);
   record.series = std::move(series);
   append_staged_samples(staged, record.staged);
-  StagedRecord& s = record.staged;
-  s.step = std::move(staged.step);
-  s.window = std::move(staged.window);
-  s.a = std::move(staged.a);
-  s.b = std::move(staged.b);
-  s.host_curvature = std::move(staged.host_curvature);
-  s.tubular_fraction = std::move(staged.tubular_fraction);
+  move_staged_samples(record.staged, staged);
   record.history.clear();
 }
 
@@ -817,16 +822,7 @@ void write_checkpoint(const std::string& path, RunRecord& record, bool keep_stag
   TimeSeries rows = std::move(series);
   series = TimeSeries{};
   StagedRecord staged_rows;
-  if (flush_staged) {
-    staged_rows.step = std::move(staged.step);
-    staged_rows.window = std::move(staged.window);
-    staged_rows.a = std::move(staged.a);
-    staged_rows.b = std::move(staged.b);
-    staged_rows.host_curvature = std::move(staged.host_curvature);
-    staged_rows.tubular_fraction = std::move(staged.tubular_fraction);
-    staged.step.clear(), staged.window.clear(), staged.a.clear(), staged.b.clear();
-    staged.host_curvature.clear(), staged.tubular_fraction.clear();
-  }
+  if (flush_staged) move_staged_samples(staged_rows, staged);
   try {
     write_results_file(path, record);
   } catch (...) {
