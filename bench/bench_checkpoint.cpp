@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <string>
 
 #include "memtube/results_file.hpp"
 #include "memtube/run_config.hpp"
@@ -19,7 +20,10 @@ namespace {
 namespace fs = std::filesystem;
 constexpr std::int64_t kCheckpointInterval = 2000, kSeriesInterval = 500, kStagedInterval = 10;
 
-const char* kConfig = R"(
+// The staged batch: 2 ladders of 14 windows. Without staged insertion: the issue's case, 64 plain
+// replicas (their rows are spaced every 100 steps below).
+std::string config_text(bool staged) {
+  const std::string common = R"(
 [membrane]
 nx = 30
 ny = 30
@@ -28,40 +32,23 @@ link_length = 1.292
 c0 = 0.8
 epsilon2 = 6.3
 count = [0]
+[output]
+sample_interval = 10
+checkpoint_interval = 0
 [run]
 steps = 20
 equilibration_fraction = 0
-replicas = 2
 seed = 3
+)";
+  const std::string staged_part = R"(replicas = 2
 [insertion]
 method = "staged"
 windows = 14
 interval = 10
 exchange_interval = 10
-[output]
-sample_interval = 10
-checkpoint_interval = 0
 )";
-
-// The issue's case: 64 replicas of 30 x 30 without staged insertion, a sample every 100 steps.
-const char* kPlainConfig = R"(
-[membrane]
-nx = 30
-ny = 30
-link_length = 1.292
-[proteins]
-c0 = 0.8
-epsilon2 = 6.3
-count = [0]
-[run]
-steps = 20
-equilibration_fraction = 0
-replicas = 64
-seed = 3
-[output]
-sample_interval = 10
-checkpoint_interval = 0
-)";
+  return common + (staged ? staged_part : "replicas = 64\n");
+}
 
 fs::path bench_folder() {
   return fs::temp_directory_path() / ("memtube_bench_checkpoint_" + std::to_string(::getpid()));
@@ -72,7 +59,7 @@ memtube::RunRecord base_record(bool staged) {
   fs::create_directories(bench_folder());
   memtube::RunOptions options;
   options.output_file = (bench_folder() / (staged ? "base_staged.h5" : "base_plain.h5")).string();
-  memtube::run_simulation(memtube::parse_run_config(staged ? kConfig : kPlainConfig), options);
+  memtube::run_simulation(memtube::parse_run_config(config_text(staged)), options);
   return memtube::read_results_file(options.output_file);
 }
 
@@ -123,7 +110,7 @@ void run_checkpoints(benchmark::State& state, bool segments) {
   if (segments)
     for (std::int64_t end = kCheckpointInterval; end < step; end += kCheckpointInterval)
       record.history.push_back(
-          {"segment.history/listed_" + std::to_string(end) + ".h5", 4, 200, end - kCheckpointInterval, end});
+          {"listed_" + std::to_string(end) + ".h5", 4, 200, end - kCheckpointInterval, end});
   const memtube::TimeSeries rows = record.series;
   const memtube::StagedRecord staged = record.staged;
   const auto history = record.history;
@@ -141,7 +128,8 @@ void run_checkpoints(benchmark::State& state, bool segments) {
     state.SetIterationTime(elapsed);
     seconds += elapsed;
     bytes += fs::file_size(path);
-    if (segments) bytes += fs::file_size(bench_folder() / record.history.back().file);
+    if (segments)
+      bytes += fs::file_size(fs::path(memtube::history_folder(path)) / record.history.back().file);
   }
   state.counters["bytes_per_checkpoint"] = bytes / state.iterations();
   state.counters["checkpoints_per_s"] = state.iterations() / seconds;

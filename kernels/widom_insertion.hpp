@@ -18,49 +18,73 @@ KOKKOS_INLINE_FUNCTION int widom_site(const RandomStream& random, int n, int sam
   return uniform_index(bits[0], n);
 }
 
-// visit((kappa/2) A_v, h_v, m_v) for every vertex: h_v of a unit-strength field centred on `site`
-// (same shape and cutoff as the sampler's fields), m_v = C1 + C2 - H0_v of the current state.
-template <class Batch, class Visit>
-KOKKOS_INLINE_FUNCTION void visit_test_field(const Batch& batch, int replica, int site, const Visit& visit) {
+// The vertices an insertion visits: all of them in index order ...
+struct AllVertices {
+  int vertex_count;
+  template <class F>
+  KOKKOS_INLINE_FUNCTION void operator()(const F& visit) const {
+    for (int v = 0; v < vertex_count; ++v) visit(v);
+  }
+};
+
+// ... or those of the field columns within `reach` of `centre` (every vertex within the cutoff is
+// among them; the others contribute exactly zero, so only the order of the sum differs).
+template <class Columns>
+struct VerticesNear {
+  Columns columns;
+  Vec3 centre;
+  Real reach;
+  template <class F>
+  KOKKOS_INLINE_FUNCTION void operator()(const F& visit) const {
+    columns.for_each_near(centre, centre, reach, visit);
+  }
+};
+
+// visit((kappa/2) A_v, h_v, m_v) for every vertex of `vertices`: h_v of a unit-strength field
+// centred on `site` (same shape and cutoff as the sampler's fields), m_v = C1 + C2 - H0_v of the
+// current state.
+template <class Batch, class Vertices, class Visit>
+KOKKOS_INLINE_FUNCTION void visit_test_field(const Batch& batch, int replica, int site,
+                                             const Vertices& vertices, const Visit& visit) {
   const PeriodicBox box = replica_box(batch, replica);
   const FieldShape shape = field_shape_of(batch, replica);
   const Real half_kappa = 0.5 * batch.kappa(replica);
   const Vec3 centre = vertex_position(batch, replica, site);
-  for (int v = 0; v < batch.vertex_count; ++v) {
+  vertices([&](int v) {
     const Real h = field_contribution(
         shape, norm_squared(box.minimum_image(vertex_position(batch, replica, v) - centre)));
     const Real mismatch = batch.principal_curvatures(replica, v, 0) +
                           batch.principal_curvatures(replica, v, 1) - batch.spontaneous_curvature(replica, v);
     visit(half_kappa * batch.vertex_area(replica, v), h, mismatch);
-  }
+  });
 }
 
-// The same over the vertices of `columns` near the site (every vertex within r_c is among them;
-// the others contribute exactly zero, so only the order of the sum differs from the full loop).
-template <class Batch, class Columns>
-KOKKOS_INLINE_FUNCTION Real insertion_energy_near(const Batch& batch, const Columns& columns, int replica,
-                                                  int site) {
-  const FieldShape shape = field_shape_of(batch, replica);
-  const Real half_kappa = 0.5 * batch.kappa(replica);
-  const Vec3 centre = vertex_position(batch, replica, site);
-  const Real reach = batch.field_cutoff(replica);
+template <class Batch, class Visit>
+KOKKOS_INLINE_FUNCTION void visit_test_field(const Batch& batch, int replica, int site, const Visit& visit) {
+  visit_test_field(batch, replica, site, AllVertices{batch.vertex_count}, visit);
+}
+
+template <class Batch, class Vertices>
+KOKKOS_INLINE_FUNCTION Real insertion_energy(const Batch& batch, int replica, int site,
+                                             const Vertices& vertices) {
   Real cost = 0;
-  columns.for_each_near(centre, centre, reach, [&](int v) {
-    const Real h = field_contribution(
-        shape, norm_squared(columns.box.minimum_image(vertex_position(batch, replica, v) - centre)));
-    const Real mismatch = batch.principal_curvatures(replica, v, 0) +
-                          batch.principal_curvatures(replica, v, 1) - batch.spontaneous_curvature(replica, v);
-    cost += half_kappa * batch.vertex_area(replica, v) * (h * h - 2 * h * mismatch);
-  });
+  visit_test_field(batch, replica, site, vertices,
+                   [&](Real weight, Real h, Real mismatch) { cost += weight * (h * h - 2 * h * mismatch); });
   return cost;
 }
 
 template <class Batch>
 KOKKOS_INLINE_FUNCTION Real insertion_energy(const Batch& batch, int replica, int site) {
-  Real cost = 0;
-  visit_test_field(batch, replica, site,
-                   [&](Real weight, Real h, Real mismatch) { cost += weight * (h * h - 2 * h * mismatch); });
-  return cost;
+  return insertion_energy(batch, replica, site, AllVertices{batch.vertex_count});
+}
+
+// Through the field columns of replica `replica` (built for the current positions).
+template <class Batch, class Columns>
+KOKKOS_INLINE_FUNCTION Real insertion_energy_near(const Batch& batch, const Columns& columns, int replica,
+                                                  int site) {
+  const VerticesNear<Columns> near{columns, vertex_position(batch, replica, site),
+                                   batch.field_cutoff(replica)};
+  return insertion_energy(batch, replica, site, near);
 }
 
 // out_sites(r, i), out_energy(r, i), out_curvature(r, i) (H at the site before insertion) and
