@@ -835,6 +835,22 @@ RunSummary Run::execute() {
   last_log_step_ = options_.resume ? record_.chain.step : 0;
   sampler_ =
       std::make_unique<Sampler<Exec>>(exec_, make_replica_batch(exec_, setups), sampler_settings(config_));
+  // The decomposition is part of the trajectory: recorded, and a resume must find the same.
+  const auto decomposition = sampler_->decomposition();
+  for (std::size_t r = 0; r < decomposition.size(); ++r) {
+    ReplicaInfo& info = record_.replicas[r];
+    const auto& d = decomposition[r];
+    if (options_.resume && info.cells_x > 0 &&
+        (info.cells_x != d.cells_x || info.cells_y != d.cells_y ||
+         info.protein_checkerboard != d.protein_checkerboard))
+      throw ConfigError("--resume: replica " + std::to_string(r) + " ran on a " +
+                        std::to_string(info.cells_x) + " x " + std::to_string(info.cells_y) +
+                        " checkerboard, this build would use " + std::to_string(d.cells_x) + " x " +
+                        std::to_string(d.cells_y) + ", so it cannot continue the same chain");
+    info.cells_x = d.cells_x;
+    info.cells_y = d.cells_y;
+    info.protein_checkerboard = d.protein_checkerboard;
+  }
   std::int64_t step = 0;
   if (options_.resume) {
     step = record_.chain.step;

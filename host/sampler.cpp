@@ -38,7 +38,10 @@ void check_settings(const SamplerSettings& s) {
   if (!(s.min_cell_width > 0)) fail("min_cell_width must be > 0");
   if (s.bead_bucket_capacity < 1 || s.bead_bucket_capacity > kMaxBeadBucketCapacity)
     fail("bead_bucket_capacity must be in [1, " + std::to_string(kMaxBeadBucketCapacity) + "]");
-  if (s.max_cells_per_axis < 0 || s.max_cells_per_axis % 2 != 0) fail("max_cells_per_axis must be 0 or even");
+  if (s.max_cells_per_axis != kAutoCells && (s.max_cells_per_axis < 0 || s.max_cells_per_axis % 2 != 0))
+    fail("max_cells_per_axis must be kAutoCells, 0 or even");
+  if (!(s.auto_cell_width > 0)) fail("auto_cell_width must be > 0");
+  if (s.team_size < 0) fail("team_size must be >= 0");
 }
 
 TopologyRules mesh_rules(const SamplerSettings& s) {
@@ -77,6 +80,9 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
   state_.field_columns_per_axis = typename S::template View<int* [2]>("memtube::field_columns_per_axis", R);
   auto columns = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.field_columns_per_axis);
   const Real bead_width = std::sqrt(settings_.bead_diameter_squared);
+  state_.protein_checkerboard = typename S::template View<int*>("memtube::protein_checkerboard", R);
+  auto protein_checkerboard = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.protein_checkerboard);
+  const auto protein_count = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.protein_count);
   for (int r = 0; r < R; ++r) {
     if (!box_periodic(r, 0) || !box_periodic(r, 1)) {
       throw std::invalid_argument("replica " + std::to_string(r) +
@@ -87,10 +93,29 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
       throw std::invalid_argument("replica " + std::to_string(r) +
                                   " does not start from a valid mesh: " + problems);
     }
+    // Field moves in same-colour cells are independent when a cell is wider than two field
+    // ranges plus the reach of a move; the automatic decomposition widens its cells to that where
+    // two cells per axis still fit (else the protein phase stays serial).
+    const bool cut_fields = protein_count(r) > 0 && field_cutoff(r) > 0;
+    const Real field_cell_width = 2 * field_cutoff(r) + settings_.min_cell_width;
+    const bool automatic = settings_.max_cells_per_axis == kAutoCells;
+    const bool widen = automatic && cut_fields &&
+                       checkerboard_cells(box_length(r, 0), true, field_cell_width) >= 2 &&
+                       checkerboard_cells(box_length(r, 1), true, field_cell_width) >= 2;
+    protein_checkerboard(r) = cut_fields ? 1 : 0;
     for (int axis = 0; axis < 2; ++axis) {
-      cells(r, axis) = checkerboard_cells(box_length(r, axis), true, settings_.min_cell_width);
-      if (settings_.max_cells_per_axis > 0)
-        cells(r, axis) = std::min(cells(r, axis), settings_.max_cells_per_axis);
+      const Real length = box_length(r, axis);
+      const int fitting = checkerboard_cells(length, true, settings_.min_cell_width);
+      cells(r, axis) = fitting;
+      if (settings_.max_cells_per_axis > 0) cells(r, axis) = std::min(fitting, settings_.max_cells_per_axis);
+      if (automatic) {  // cells auto_cell_width wide, but two where two fit (small membranes)
+        cells(r, axis) = std::max(
+            checkerboard_cells(length, true, std::max(settings_.min_cell_width, settings_.auto_cell_width)),
+            std::min(2, fitting));
+        if (widen)
+          cells(r, axis) = std::min(cells(r, axis), checkerboard_cells(length, true, field_cell_width));
+      }
+      if (cells(r, axis) < 2 || length / cells(r, axis) < field_cell_width) protein_checkerboard(r) = 0;
       buckets(r, axis) =
           std::max(1, static_cast<int>(std::floor(box_length(r, axis) / (kBucketWidthFactor * bead_width))));
       columns(r, axis) = field_columns_per_axis(box_length(r, axis), field_cutoff(r));
@@ -100,6 +125,13 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
     state_.max_buckets = std::max(state_.max_buckets, buckets(r, 0) * buckets(r, 1) * S::z_buckets);
   }
   Kokkos::deep_copy(exec_, state_.cells_per_axis, cells);
+  Kokkos::deep_copy(exec_, state_.protein_checkerboard, protein_checkerboard);
+  for (int r = 0; r < R; ++r)
+    if (protein_checkerboard(r)) state_.visited_lists = replica_team_threads(exec_, R, settings_.team_size);
+  state_.protein_cell_offsets =
+      typename S::template View<int**>("memtube::protein_cell_offsets", R, state_.max_cells + 1);
+  state_.protein_cell_members =
+      typename S::template View<int**>("memtube::protein_cell_members", R, std::max(batch_.max_proteins, 1));
   Kokkos::deep_copy(exec_, state_.buckets_per_axis, buckets);
   Kokkos::deep_copy(exec_, state_.field_columns_per_axis, columns);
 
@@ -119,10 +151,16 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
   state_.column_offsets =
       typename S::template View<int**>("memtube::column_offsets", R, state_.max_field_columns + 1);
   state_.column_members = typename S::template View<int**>("memtube::column_members", R, N);
-  state_.visited_vertices = typename S::template View<int**>("memtube::visited_vertices", R, N);
+  state_.host_offsets =
+      typename S::template View<int**>("memtube::host_offsets", R, state_.max_field_columns + 1);
+  state_.host_members =
+      typename S::template View<int**>("memtube::host_members", R, std::max(batch_.max_proteins, 1));
+  state_.host_drift =
+      typename S::template View<Real**>("memtube::host_drift", R, std::max(batch_.max_proteins, 1));
+  state_.visited_vertices =
+      typename S::template View<int**>("memtube::visited_vertices", R * state_.visited_lists, N);
   state_.trial_field = typename S::template View<Real**>("memtube::trial_field", R, N);
   state_.trial_energy = typename S::template View<Real**>("memtube::trial_energy", R, N);
-  state_.trial_contribution = typename S::template View<Real**>("memtube::trial_contribution", R, N);
   state_.move_counts =
       typename S::template View<std::int64_t**>("memtube::move_counts", R, move_counter_count);
   state_.cached_energy_sum = typename S::template View<Real*>("memtube::cached_energy_sum", R);
@@ -132,7 +170,8 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
 
 template <class ExecutionSpace>
 void Sampler<ExecutionSpace>::build_cell_and_bucket_lists() {
-  Kokkos::parallel_for("memtube::cell_lists", replica_team_policy(exec_, batch_.replica_count),
+  Kokkos::parallel_for("memtube::cell_lists",
+                       replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
                        CellLists<ReplicaBatch<ExecutionSpace>, SamplerState<ExecutionSpace>>{
                            batch_, state_, settings_.seed, step_});
 }
@@ -140,7 +179,8 @@ void Sampler<ExecutionSpace>::build_cell_and_bucket_lists() {
 template <class ExecutionSpace>
 void Sampler<ExecutionSpace>::vertex_phase() {
   if (settings_.vertex_moves_per_vertex <= 0) return;
-  Kokkos::parallel_for("memtube::vertex_sweep", replica_team_policy(exec_, batch_.replica_count),
+  Kokkos::parallel_for("memtube::vertex_sweep",
+                       replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
                        VertexSweep<ReplicaBatch<ExecutionSpace>, SamplerState<ExecutionSpace>>{
                            batch_, state_, MoveConstraints::from(settings_), settings_.seed, step_,
                            settings_.vertex_moves_per_vertex});
@@ -149,7 +189,8 @@ void Sampler<ExecutionSpace>::vertex_phase() {
 template <class ExecutionSpace>
 void Sampler<ExecutionSpace>::flip_phase() {
   if (settings_.link_flips_per_vertex <= 0) return;
-  Kokkos::parallel_for("memtube::flip_sweep", replica_team_policy(exec_, batch_.replica_count),
+  Kokkos::parallel_for("memtube::flip_sweep",
+                       replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
                        FlipSweep<ReplicaBatch<ExecutionSpace>, SamplerState<ExecutionSpace>>{
                            batch_, state_, MoveConstraints::from(settings_), settings_.seed, step_,
                            settings_.link_flips_per_vertex});
@@ -158,7 +199,8 @@ void Sampler<ExecutionSpace>::flip_phase() {
 template <class ExecutionSpace>
 void Sampler<ExecutionSpace>::protein_phase() {
   if (batch_.max_proteins == 0) return;
-  Kokkos::parallel_for("memtube::protein_sweep", replica_team_policy(exec_, batch_.replica_count),
+  Kokkos::parallel_for("memtube::protein_sweep",
+                       replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
                        ProteinSweep<ReplicaBatch<ExecutionSpace>, SamplerState<ExecutionSpace>>{
                            batch_, state_, MoveConstraints::from(settings_), settings_.seed, step_,
                            settings_.host_moves_per_protein, settings_.protein_exchanges_per_vertex,
@@ -198,7 +240,7 @@ std::vector<double> Sampler<ExecutionSpace>::test_area_energies(Real epsilon) {
   build_cell_and_bucket_lists();
   using S = SamplerState<ExecutionSpace>;
   typename S::template View<Real* [2]> changes("memtube::test_area_changes", R);
-  Kokkos::parallel_for("memtube::test_area", replica_team_policy(exec_, R),
+  Kokkos::parallel_for("memtube::test_area", replica_team_policy(exec_, R, settings_.team_size),
                        TestAreaEnergies<ReplicaBatch<ExecutionSpace>, S, decltype(changes)>{
                            batch_, state_, MoveConstraints::from(settings_), epsilon, changes});
   const auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), changes);
@@ -299,13 +341,28 @@ std::size_t Sampler<ExecutionSpace>::memory_bytes() const {
   add(b.positions, b.neighbors, b.degree, b.protein_vertex, b.protein_count, b.vertex_protein,
       b.protein_strength, b.test_field, b.replica_id, b.kappa, b.sigma_bare, b.c0, b.epsilon2, b.field_cutoff,
       b.link_length, b.box_length, b.box_periodic, b.vertex_area, b.vertex_normal, b.principal_curvatures,
-      b.mean_curvature, b.spontaneous_curvature, b.field_contributions, b.vertex_energy, b.total_energy);
+      b.mean_curvature, b.spontaneous_curvature, b.vertex_energy, b.total_energy);
   const auto& s = state_;
   add(s.vertex_step, s.cells_per_axis, s.grid_shift, s.colour_order, s.vertex_cell, s.cell_offsets,
       s.cell_members, s.buckets_per_axis, s.bucket_size, s.bucket_members, s.vertex_bucket, s.grid_error,
-      s.field_columns_per_axis, s.column_offsets, s.column_members, s.trial_field, s.trial_energy,
-      s.trial_contribution, s.visited_vertices, s.move_counts, s.cached_energy_sum);
+      s.field_columns_per_axis, s.column_offsets, s.column_members, s.host_offsets, s.host_members,
+      s.host_drift, s.protein_checkerboard, s.protein_cell_offsets, s.protein_cell_members, s.trial_field,
+      s.trial_energy, s.visited_vertices, s.move_counts, s.cached_energy_sum);
   return total;
+}
+
+template <class ExecutionSpace>
+std::vector<typename Sampler<ExecutionSpace>::Decomposition> Sampler<ExecutionSpace>::decomposition() const {
+  const auto cells = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.cells_per_axis);
+  const auto fields = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.protein_checkerboard);
+  std::vector<Decomposition> out(batch_.replica_count);
+  for (int r = 0; r < batch_.replica_count; ++r) out[r] = {cells(r, 0), cells(r, 1), fields(r)};
+  return out;
+}
+
+template <class ExecutionSpace>
+int Sampler<ExecutionSpace>::team_threads() const {
+  return replica_team_threads(exec_, batch_.replica_count, settings_.team_size);
 }
 
 template <class ExecutionSpace>

@@ -6,12 +6,15 @@
 // before the exchanges (free vertices do not move in the protein phase); a host that moves
 // after a build stays listed in its old column, and the queries widen by `slack`, the summed xy
 // displacement of such moves.
+// The same columns also index the fields by their host's position (built at the start of each
+// step: hosts do not move in the vertex and flip phases), so H0 at a point sums only the fields
+// whose hosts come within r_c of it: O(r_c^2) per vertex move instead of O(n_P).
 #include "counting_sort.hpp"
 #include "periodic_box.hpp"
 
 namespace memtube {
 
-inline constexpr int kMaxColumnsPerAxis = 64;
+inline constexpr int kMaxColumnsPerAxis = 256;
 
 // Columns per axis for a box side and a field cutoff (<= 0: exact sums, one column). A quarter
 // of r_c: the visited columns cover about 1.4 times the area of the field's disc.
@@ -41,6 +44,54 @@ struct FieldColumns {
     group_vertices(
         state.column_offsets, state.column_members, replica, batch.vertex_count, columns_x * columns_y,
         [&](int v) { return column_of(batch.positions(replica, v, 0), batch.positions(replica, v, 1)); });
+  }
+
+  // Fields grouped by the column of their host, in field order inside a column.
+  template <class Batch>
+  KOKKOS_INLINE_FUNCTION void build_hosts(const Batch& batch) const {
+    group_vertices(state.host_offsets, state.host_members, replica, batch.protein_count(replica),
+                   columns_x * columns_y, [&](int p) {
+                     const int host = batch.protein_vertex(replica, p);
+                     return column_of(batch.positions(replica, host, 0), batch.positions(replica, host, 1));
+                   });
+  }
+
+  // Calls visit(p) for every field whose host column comes within `radius` of (x, y) along both
+  // axes (every host within `radius` of the point is among them); one column: all fields in
+  // field order.
+  template <class Visit>
+  KOKKOS_INLINE_FUNCTION void for_each_field_near(Real x, Real y, Real radius, const Visit& visit) const {
+    int first_x, last_x, first_y, last_y;
+    axis_range(x, radius, width_x, columns_x, first_x, last_x);
+    axis_range(y, radius, width_y, columns_y, first_y, last_y);
+    for (int b = first_y; b <= last_y; ++b) {
+      const int j = wrapped(b, columns_y);
+      for (int a = first_x; a <= last_x; ++a) {
+        const int column = wrapped(a, columns_x) + columns_x * j;
+        const int end = state.host_offsets(replica, column + 1);
+        for (int m = state.host_offsets(replica, column); m < end; ++m) visit(state.host_members(replica, m));
+      }
+    }
+  }
+
+  // Column indices (unwrapped, first <= last, at most `columns` of them) that hold the points of
+  // (x - radius, x + radius); the margin covers the rounding of column_of.
+  KOKKOS_INLINE_FUNCTION static void axis_range(Real x, Real radius, Real width, int columns, int& first,
+                                                int& last) {
+    const Real margin = 1e-9 * (radius + width);
+    const Real low = Kokkos::floor((x - radius - margin) / width),
+               high = Kokkos::floor((x + radius + margin) / width);
+    if (columns == 1 || high - low + 1 >= columns) {
+      first = 0;
+      last = columns - 1;
+      return;
+    }
+    first = static_cast<int>(low);
+    last = static_cast<int>(high);
+  }
+  KOKKOS_INLINE_FUNCTION static int wrapped(int index, int columns) {
+    const int i = index % columns;
+    return i < 0 ? i + columns : i;
   }
 
   // Distance along a periodic axis from x to the column [index w, (index + 1) w).

@@ -24,8 +24,8 @@ struct GeometrySweep {
 
     const Real cutoff = batch.field_cutoff(replica);
     const FieldShape shape{batch.c0(replica), batch.epsilon2(replica), cutoff * cutoff};
-    const Real h0 = store_field_contributions(
-        batch.field_contributions, replica, vertex, centre, shape, box, batch.protein_count(replica),
+    const Real h0 = spontaneous_curvature_at(
+        centre, shape, box, batch.protein_count(replica),
         [&](int p) { return vertex_position(batch, replica, batch.protein_vertex(replica, p)); },
         [&](int p) { return batch.protein_strength(replica, p); });
     const BendingParameters bending{batch.kappa(replica), batch.sigma_bare(replica)};

@@ -47,18 +47,6 @@ KOKKOS_INLINE_FUNCTION FieldShape field_shape_of(const Batch& batch, int replica
   return {batch.c0(replica), batch.epsilon2(replica), cutoff * cutoff};
 }
 
-// H0 at point r from every field, the host of each taken with `moved` at `moved_position`.
-template <class Batch>
-KOKKOS_INLINE_FUNCTION Real trial_field_at(const Batch& batch, const PeriodicBox& box, int replica,
-                                           const Vec3& r, int moved, const Vec3& moved_position) {
-  return spontaneous_curvature_at(
-      r, field_shape_of(batch, replica), box, batch.protein_count(replica),
-      [&](int p) {
-        return trial_position(batch, replica, batch.protein_vertex(replica, p), moved, moved_position);
-      },
-      [&](int p) { return batch.protein_strength(replica, p); });
-}
-
 // Stores a vertex's geometry, field and energy in the batch caches.
 template <class Batch>
 KOKKOS_INLINE_FUNCTION void store_vertex(const Batch& batch, int replica, int vertex, const VertexGeometry& g,

@@ -81,6 +81,9 @@ struct CellLists {
     group_vertices(state.cell_offsets, state.cell_members, r, n, cells,
                    [&](int v) { return state.vertex_cell(r, v); });
 
+    // Hosts stay put until the protein phase: the field index of the vertex moves.
+    if (batch.protein_count(r) > 0) field_columns_of(state, r, replica_box(batch, r)).build_hosts(batch);
+
     const auto beads = bead_grid_of(state, r, replica_box(batch, r));
     const int buckets = beads.buckets_x * beads.buckets_y * State::z_buckets;
     for (int b = 0; b < buckets; ++b) state.bucket_size(r, b) = 0;
@@ -124,6 +127,8 @@ struct VertexSweep {
     if (members == 0) return;
     const int trials = static_cast<int>(moves_per_vertex * members + 0.5);
     const Real delta = state.vertex_step(r);
+    const auto columns = field_columns_of(state, r, box);  // its host index is current (CellLists)
+    const Real reach = field_reach(batch, r);
     std::int64_t attempts = 0, accepts = 0, overflows = 0, exits = 0;
     for (int trial = 0; trial < trials; ++trial) {
       const auto bits = random.words(RandomPhase::vertex_moves, cell, trial, 0);
@@ -144,9 +149,7 @@ struct VertexSweep {
         beads.report_full_bucket();
       }
       if (!t.allowed) continue;
-      Real contributions[kLocalFields];
-      const Real centre_field =
-          trial_field_keeping_contributions(batch, box, r, trial_position, contributions);
+      const Real centre_field = field_near(batch, columns, box, r, trial_position, reach, -1, trial_position);
       Real centre_energy, neighbour_energies[kMaxDegree];
       const Real change =
           free_vertex_energy_change(batch, r, v, t, centre_field, centre_energy, neighbour_energies);
@@ -154,7 +157,6 @@ struct VertexSweep {
       if (!metropolis_accepts(change, uniform_open(accept_bits[0]))) continue;
       commit_vertex_move(batch, beads, r, v, trial_position, t, centre_field, centre_energy,
                          neighbour_energies);
-      store_kept_contributions(batch, box, r, v, contributions);
       ++accepts;
     }
     Kokkos::atomic_add(&state.move_counts(r, vertex_attempts), attempts);
@@ -226,105 +228,173 @@ struct ProteinSweep {
   using Scratch =
       FieldMoveScratch<typename State::template View<Real**>, typename State::template View<int**>>;
 
+  // Serial per replica (exact sums, or cells too narrow for fields), or on the checkerboard:
+  // host moves and exchanges of the fields of same-colour cells at once, cells at least 2 r_c +
+  // the reach of a move wide so that two field moves never touch the same vertex.
   template <class Member>
   KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
     const int r = member.league_rank();
+    if (batch.protein_count(r) == 0) return;
+    const auto columns = field_columns_of(state, r, replica_box(batch, r));
+    const auto everywhere = [](const Vec3&) { return true; };
+    if (!state.protein_checkerboard(r)) {
+      Kokkos::single(Kokkos::PerTeam(member), [&]() {
+        const int proteins = batch.protein_count(r), n = batch.vertex_count;
+        for (int p = 0; p < proteins; ++p) state.host_drift(r, p) = 0;
+        columns.build(batch);
+        host_moves(
+            r, columns, scratch(r, member.team_rank()), 0, proteins, [](int i) { return i; }, everywhere);
+        columns.build(batch);  // hosts moved; the exchanges move no vertex
+        exchanges(
+            r, columns, scratch(r, member.team_rank()), 0, n, [](int i) { return i; },
+            [](int) { return true; });
+        if (batch.test_field(r) >= 0) teleport_test_field(r, columns, scratch(r, member.team_rank()));
+      });
+      return;
+    }
+    const CheckerboardGrid grid = checkerboard_of(batch, state, r);
     Kokkos::single(Kokkos::PerTeam(member), [&]() {
-      if (batch.protein_count(r) == 0) return;
-      const auto columns = field_columns_of(state, r, replica_box(batch, r));
+      const int proteins = batch.protein_count(r);
+      for (int p = 0; p < proteins; ++p) state.host_drift(r, p) = 0;
       columns.build(batch);
-      host_moves(r, columns);
-      columns.build(batch);  // hosts moved; the exchanges move no vertex
-      exchanges(r, columns);
-      if (batch.test_field(r) >= 0) teleport_test_field(r, columns);
+      group_vertices(state.protein_cell_offsets, state.protein_cell_members, r, proteins, grid.cell_count(),
+                     [&](int p) { return state.vertex_cell(r, batch.protein_vertex(r, p)); });
     });
+    member.team_barrier();
+    for_each_colour_cell(member, r, grid, [&](int cell) {
+      const int first = state.protein_cell_offsets(r, cell);
+      host_moves(
+          r, columns, scratch(r, member.team_rank()), cell, state.protein_cell_offsets(r, cell + 1) - first,
+          [&](int i) { return state.protein_cell_members(r, first + i); },
+          [&](const Vec3& x) { return grid.cell_of(x.x, x.y) == cell; });
+    });
+    Kokkos::single(Kokkos::PerTeam(member), [&]() { columns.build(batch); });
+    member.team_barrier();
+    for_each_colour_cell(member, r, grid, [&](int cell) {
+      const int first = state.cell_offsets(r, cell);
+      exchanges(
+          r, columns, scratch(r, member.team_rank()), cell, state.cell_offsets(r, cell + 1) - first,
+          [&](int i) { return state.cell_members(r, first + i); },
+          [&](int u) { return state.vertex_cell(r, u) == cell; });
+    });
+    if (batch.test_field(r) >= 0)
+      Kokkos::single(Kokkos::PerTeam(member),
+                     [&]() { teleport_test_field(r, columns, scratch(r, member.team_rank())); });
   }
 
-  KOKKOS_INLINE_FUNCTION Scratch scratch() const {
-    return {state.trial_field, state.trial_energy, state.trial_contribution, state.visited_vertices};
+  // The cells of each colour in the step's colour order, in parallel over the team.
+  template <class Member, class Sweep>
+  KOKKOS_INLINE_FUNCTION void for_each_colour_cell(const Member& member, int r, const CheckerboardGrid& grid,
+                                                   const Sweep& sweep) const {
+    for (int phase = 0; phase < 4; ++phase) {
+      const int colour = state.colour_order(r, phase);
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(member, cells_in_colour(grid, colour)),
+                           [&](int index) { sweep(cell_in_colour(grid, colour, index)); });
+      member.team_barrier();
+    }
   }
 
-  template <class Columns>
-  KOKKOS_INLINE_FUNCTION void host_moves(int r, const Columns& columns) const {
-    const int proteins = batch.protein_count(r);
+  // Field-move scratch of replica r for team thread `rank` (its own visited list).
+  KOKKOS_INLINE_FUNCTION Scratch scratch(int r, int rank) const {
+    return {state.trial_field, state.trial_energy, state.visited_vertices, r * state.visited_lists + rank};
+  }
+
+  // Host moves of the `hosts` fields pick(0 .. hosts - 1) (all fields, or those of one cell; the
+  // set stays fixed because a move that leaves the cell is rejected), random numbers of stream
+  // `cell`; `in_cell(position)` says whether a trial position stays in the set's cell.
+  template <class Columns, class Pick, class InCell>
+  KOKKOS_INLINE_FUNCTION void host_moves(int r, const Columns& columns, const Scratch& scratch, int cell,
+                                         int hosts, const Pick& pick, const InCell& in_cell) const {
+    if (hosts == 0) return;
     const RandomStream random = random_stream(batch, seed, r, step);
     const PeriodicBox box = replica_box(batch, r);
     const auto beads = bead_grid_of(state, r, box);
     const Real delta = state.vertex_step(r);
-    const int trials = static_cast<int>(host_moves_per_protein * proteins + 0.5);
-    std::int64_t accepts = 0;
-    Real slack = 0;  // xy displacement of hosts since the columns were built
+    const int trials = static_cast<int>(host_moves_per_protein * hosts + 0.5);
+    std::int64_t accepts = 0, overflows = 0;
+    // Largest xy path of one host since the columns were built: a moved host is still listed in
+    // its old column, so the queries widen by this (the sum over all hosts would grow with n_P).
+    Real slack = 0;
     for (int trial = 0; trial < trials; ++trial) {
-      const auto bits = random.words(RandomPhase::host_vertex_moves, 0, trial, 0);
-      const int v = batch.protein_vertex(r, uniform_index(bits[0], proteins));
+      const auto bits = random.words(RandomPhase::host_vertex_moves, cell, trial, 0);
+      const int protein = pick(uniform_index(bits[0], hosts));
+      const int v = batch.protein_vertex(r, protein);
       const Vec3 old_position = vertex_position(batch, r, v);
       const Vec3 trial_position = wrap_into_box(
           box, old_position + delta * Vec3{2 * uniform_open(bits[1]) - 1, 2 * uniform_open(bits[2]) - 1,
                                            2 * uniform_open(bits[3]) - 1});
+      if (!in_cell(trial_position)) continue;
       const VertexMoveTrial t = evaluate_vertex_move(batch, box, beads, limits, r, v, trial_position);
       if (t.bucket_full) {
-        state.move_counts(r, bucket_overflows) += 1;
+        ++overflows;
         beads.report_full_bucket();
       }
       if (!t.allowed) continue;
       const FieldMoveChange change =
-          host_move_energy_change(batch, scratch(), columns, box, r, v, trial_position, t, slack);
-      const auto accept_bits = random.words(RandomPhase::host_vertex_moves, 0, trial, 1);
+          host_move_energy_change(batch, scratch, columns, box, r, v, trial_position, t, slack);
+      const auto accept_bits = random.words(RandomPhase::host_vertex_moves, cell, trial, 1);
       if (!metropolis_accepts(change.energy_change, uniform_open(accept_bits[0]))) continue;
-      commit_host_move(batch, beads, scratch(), box, r, v, trial_position, t, change.visited);
-      slack += xy_distance(box, trial_position, old_position);
+      commit_host_move(batch, beads, scratch, r, v, trial_position, t, change.visited);
+      state.host_drift(r, protein) += xy_distance(box, trial_position, old_position);
+      slack = state.host_drift(r, protein) > slack ? state.host_drift(r, protein) : slack;
       ++accepts;
     }
-    state.move_counts(r, host_move_attempts) += trials;
-    state.move_counts(r, host_move_accepts) += accepts;
+    Kokkos::atomic_add(&state.move_counts(r, host_move_attempts), static_cast<std::int64_t>(trials));
+    Kokkos::atomic_add(&state.move_counts(r, host_move_accepts), accepts);
+    Kokkos::atomic_add(&state.move_counts(r, bucket_overflows), overflows);
   }
 
-  template <class Columns>
-  KOKKOS_INLINE_FUNCTION void exchanges(int r, const Columns& columns) const {
+  // Kawasaki exchanges: exchanges_per_vertex x `vertices` picks of a vertex pick(0 .. vertices -
+  // 1) and one of its links; `in_cell(u)` rejects a partner outside the pick set's cell.
+  template <class Columns, class Pick, class InCell>
+  KOKKOS_INLINE_FUNCTION void exchanges(int r, const Columns& columns, const Scratch& scratch, int cell,
+                                        int vertices, const Pick& pick, const InCell& in_cell) const {
+    if (vertices == 0) return;
     const RandomStream random = random_stream(batch, seed, r, step);
     const PeriodicBox box = replica_box(batch, r);
     const Real reach = field_reach(batch, r);
-    const int n = batch.vertex_count;
-    const int trials = static_cast<int>(exchanges_per_vertex * n + 0.5);
+    const int trials = static_cast<int>(exchanges_per_vertex * vertices + 0.5);
     std::int64_t attempts = 0, accepts = 0;
     ExchangeMemo memo;
     for (int trial = 0; trial < trials; ++trial) {
       // A uniformly chosen vertex and one of its links: the hop does not change the topology, so
       // the pick is the same for the move and its reverse (no Hastings factor).
-      const auto bits = random.words(RandomPhase::protein_hops, 0, trial, 0);
-      const int v = uniform_index(bits[0], n);
+      const auto bits = random.words(RandomPhase::protein_hops, cell, trial, 0);
+      const int v = pick(uniform_index(bits[0], vertices));
       const int u = batch.neighbors(r, v, uniform_index(bits[1], batch.degree(r, v)));
       const int protein_v = batch.vertex_protein(r, v), protein_u = batch.vertex_protein(r, u);
       if ((protein_v >= 0) == (protein_u >= 0)) continue;
       ++attempts;
+      if (!in_cell(u)) continue;
       const int from = protein_v >= 0 ? v : u, to = protein_v >= 0 ? u : v;
       const int protein = batch.vertex_protein(r, from);
       const Vec3 to_position = vertex_position(batch, r, to);
       Real energy_change;
       FieldMoveChange change{0, -1};  // visited = -1: scratch not filled for this pick
       if (!memo.find(protein, to, energy_change)) {
-        change = field_move_energy_change(batch, scratch(), columns, box, r, protein, to_position, reach);
+        change = field_move_energy_change(batch, scratch, columns, box, r, protein, to_position, reach);
         energy_change = change.energy_change;
         memo.remember(protein, to, energy_change);
       }
       if (!metropolis_accepts(energy_change, uniform_open(bits[2]))) continue;
       if (change.visited < 0)  // a remembered pick: the commit needs its scratch values
-        change = field_move_energy_change(batch, scratch(), columns, box, r, protein, to_position, reach);
+        change = field_move_energy_change(batch, scratch, columns, box, r, protein, to_position, reach);
       batch.protein_vertex(r, protein) = to;
       batch.vertex_protein(r, to) = protein;
       batch.vertex_protein(r, from) = -1;
-      commit_field_change(batch, scratch(), r, protein, change.visited);
+      commit_field_change(batch, scratch, r, change.visited);
       memo.clear();
       ++accepts;
     }
-    state.move_counts(r, exchange_attempts) += attempts;
-    state.move_counts(r, exchange_accepts) += accepts;
+    Kokkos::atomic_add(&state.move_counts(r, exchange_attempts), attempts);
+    Kokkos::atomic_add(&state.move_counts(r, exchange_accepts), accepts);
   }
 
   // The test field to a uniformly drawn vertex: the pick does not depend on where it is, so the
   // proposal is symmetric; an occupied target is rejected (one field per vertex).
   template <class Columns>
-  KOKKOS_INLINE_FUNCTION void teleport_test_field(int r, const Columns& columns) const {
+  KOKKOS_INLINE_FUNCTION void teleport_test_field(int r, const Columns& columns,
+                                                  const Scratch& scratch) const {
     const RandomStream random = random_stream(batch, seed, r, step);
     const PeriodicBox box = replica_box(batch, r);
     const Real reach = field_reach(batch, r);
@@ -336,13 +406,13 @@ struct ProteinSweep {
       const int to = uniform_index(bits[0], batch.vertex_count);
       if (batch.vertex_protein(r, to) >= 0) continue;
       const int from = batch.protein_vertex(r, protein);
-      const FieldMoveChange change = field_move_energy_change(batch, scratch(), columns, box, r, protein,
+      const FieldMoveChange change = field_move_energy_change(batch, scratch, columns, box, r, protein,
                                                               vertex_position(batch, r, to), reach);
       if (!metropolis_accepts(change.energy_change, uniform_open(bits[1]))) continue;
       batch.protein_vertex(r, protein) = to;
       batch.vertex_protein(r, to) = protein;
       batch.vertex_protein(r, from) = -1;
-      commit_field_change(batch, scratch(), r, protein, change.visited);
+      commit_field_change(batch, scratch, r, change.visited);
       ++accepts;
     }
     state.move_counts(r, teleport_attempts) += trials;
@@ -360,8 +430,8 @@ struct TrialMoveEvaluation {
   Results trial_positions;  // (M, 3)
   Results results;          // (M, 2): allowed, energy change
 
-  KOKKOS_INLINE_FUNCTION typename ProteinSweep<Batch, State>::Scratch scratch() const {
-    return {state.trial_field, state.trial_energy, state.trial_contribution, state.visited_vertices};
+  KOKKOS_INLINE_FUNCTION typename ProteinSweep<Batch, State>::Scratch scratch(int r) const {
+    return {state.trial_field, state.trial_energy, state.visited_vertices, r * state.visited_lists};
   }
 
   KOKKOS_INLINE_FUNCTION void operator()(const int) const {
@@ -372,7 +442,10 @@ struct TrialMoveEvaluation {
     const int kind = moves(m, 0), r = moves(m, 1), v = moves(m, 2), slot = moves(m, 3), target = moves(m, 4);
     const PeriodicBox box = replica_box(batch, r);
     const auto columns = field_columns_of(state, r, box);
-    if (batch.protein_count(r) > 0) columns.build(batch);
+    if (batch.protein_count(r) > 0) {
+      columns.build(batch);
+      columns.build_hosts(batch);
+    }
     results(m, 0) = 0;
     results(m, 1) = 0;
     if (kind == 0) {
@@ -384,10 +457,10 @@ struct TrialMoveEvaluation {
       results(m, 0) = 1;
       if (batch.vertex_protein(r, v) >= 0) {
         results(m, 1) =
-            host_move_energy_change(batch, scratch(), columns, box, r, v, trial, t, 0).energy_change;
+            host_move_energy_change(batch, scratch(r), columns, box, r, v, trial, t, 0).energy_change;
       } else {
         Real centre_energy, neighbour_energies[kMaxDegree];
-        const Real centre_field = trial_field_at(batch, box, r, trial, -1, trial);
+        const Real centre_field = field_near(batch, columns, box, r, trial, field_reach(batch, r), -1, trial);
         results(m, 1) =
             free_vertex_energy_change(batch, r, v, t, centre_field, centre_energy, neighbour_energies);
       }
@@ -401,7 +474,7 @@ struct TrialMoveEvaluation {
     } else {
       if (batch.vertex_protein(r, v) < 0 || batch.vertex_protein(r, target) >= 0) return;
       results(m, 0) = 1;
-      results(m, 1) = field_move_energy_change(batch, scratch(), columns, box, r, batch.vertex_protein(r, v),
+      results(m, 1) = field_move_energy_change(batch, scratch(r), columns, box, r, batch.vertex_protein(r, v),
                                                vertex_position(batch, r, target), field_reach(batch, r))
                           .energy_change;
     }

@@ -35,22 +35,4 @@ KOKKOS_INLINE_FUNCTION Real spontaneous_curvature_at(const Vec3& r, const FieldS
   return h0;
 }
 
-// Recomputes the contribution of every field at `vertex` (position r) into
-// contributions(replica, p, vertex) and returns their sum H0 in protein order.
-template <class Contributions, class HostPositionOf, class StrengthOf>
-KOKKOS_INLINE_FUNCTION Real store_field_contributions(const Contributions& contributions, int replica,
-                                                      int vertex, const Vec3& r, const FieldShape& shape,
-                                                      const PeriodicBox& box, int protein_count,
-                                                      const HostPositionOf& host_position,
-                                                      const StrengthOf& strength) {
-  Real h0 = 0;
-  for (int p = 0; p < protein_count; ++p) {
-    const Real g =
-        strength(p) * field_contribution(shape, norm_squared(box.minimum_image(r - host_position(p))));
-    contributions(replica, p, vertex) = g;
-    h0 += g;
-  }
-  return h0;
-}
-
 }  // namespace memtube

@@ -32,6 +32,7 @@ add_executable(memtube_tests
   test_sampler.cpp
   test_field_columns.cpp
   test_detailed_balance.cpp
+  test_team_checkerboard.cpp
   test_widom.cpp
   test_test_area.cpp
   test_staged_insertion.cpp
@@ -42,7 +43,7 @@ memtube_kokkos_target(memtube_tests)
 # (RUN_SERIAL): under ctest -j2 two 2-thread OpenMP processes on 2 cores wait out each other's
 # time slices at every barrier, which took those tests from 0.2 s to minutes (OMP_WAIT_POLICY=
 # PASSIVE does not help: it slows every other OpenMP test tenfold).
-set(memtube_serial_tests "DetailedBalance*:StagedInsertion*:RunDriver.StagedInsertion*:RunDriver.Checkpoints*")
+set(memtube_serial_tests "DetailedBalance*:TeamCheckerboard*:StagedInsertion*:RunDriver.StagedInsertion*:RunDriver.Checkpoints*")
 foreach(threads 1 2)
   gtest_discover_tests(memtube_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "threads${threads}."
                        TEST_FILTER "-${memtube_serial_tests}" EXTRA_ARGS --kokkos-num-threads=${threads}

@@ -1,6 +1,7 @@
 // Detailed balance on exactly solvable cases: protein fields hopping on a frozen membrane must
 // visit site configurations with the Boltzmann weights of the full energy (chi-square at a fixed
-// seed), for one field and for two (exclusion included).
+// seed), for one field and for two (exclusion included), and for one field whose exchanges run
+// on a 4 x 4 protein checkerboard with teams of two threads.
 #include <cmath>
 #include <map>
 
@@ -46,13 +47,17 @@ double chi_square_critical(int k) {
 // Runs Kawasaki exchanges only (vertices and links frozen) and compares the histogram of field
 // configurations with exp(-E) from full recomputations of every configuration. `teleport_strength`
 // >= 0: the first field is instead a staged-insertion test field of that strength moved only by
-// teleports (the others stay put).
+// teleports (the others stay put). `cell_width` > 0: fields cut off at 1.5, cells that wide
+// (the protein phase on the checkerboard, teams of two), exchanges and teleports together.
 template <class Space>
-void check_boltzmann_occupancy(int nx, int ny, int fields, std::uint64_t seed, Real teleport_strength = -1) {
+void check_boltzmann_occupancy(int nx, int ny, int fields, std::uint64_t seed, Real teleport_strength = -1,
+                               Real cell_width = 0) {
   ReplicaSetup frozen = testing_support::membrane(nx, ny, 1.3, 0, 17, 0.35);
   frozen.parameters.kappa = 4.0;
   frozen.parameters.c0 = 0.4;
   frozen.parameters.epsilon2 = 1.5;
+  const bool checkerboard = cell_width > 0;
+  if (checkerboard) frozen.parameters.field_cutoff = 1.5;
   const int n = nx * ny;
   // Every configuration (sorted site tuple) and its energy.
   std::vector<std::vector<int>> configurations;
@@ -98,11 +103,19 @@ void check_boltzmann_occupancy(int nx, int ny, int fields, std::uint64_t seed, R
   settings.vertex_moves_per_vertex = 0;
   settings.link_flips_per_vertex = 0;
   settings.host_moves_per_protein = 0;
-  settings.protein_exchanges_per_vertex = teleports ? 0.0 : 1.0;
+  settings.protein_exchanges_per_vertex = teleports && !checkerboard ? 0.0 : 1.0;
   settings.test_field_teleports = teleports ? 3.0 : 0.0;
   settings.energy_check_interval = 1000;
+  if (checkerboard) {
+    settings.auto_cell_width = cell_width;
+    settings.team_size = 2;
+  }
   const Space exec;
   Sampler<Space> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{start}), settings);
+  if (checkerboard) {
+    ASSERT_EQ(sampler.decomposition()[0].protein_checkerboard, 1);
+    ASSERT_EQ(sampler.decomposition()[0].cells_x, 4);
+  }
   const int samples = 6000, thinning = 4;
   std::vector<double> observed(configurations.size(), 0.0);
   sampler.run(200);
@@ -125,6 +138,11 @@ TYPED_TEST(DetailedBalance, OneFieldVisitsSitesWithBoltzmannWeights) {
 // intermediate coupling: the same Boltzmann weights, now of E at lambda = 0.9.
 TYPED_TEST(DetailedBalance, TeleportsOfATestFieldVisitSitesWithBoltzmannWeights) {
   check_boltzmann_occupancy<TypeParam>(6, 6, 1, 271, 0.9);
+}
+
+// Exchanges in the four cells of a colour at once (the teleports, serial, mix the 672 sites fast).
+TYPED_TEST(DetailedBalance, ExchangesOnTheProteinCheckerboardKeepBoltzmannWeights) {
+  check_boltzmann_occupancy<TypeParam>(24, 28, 1, 1618, 1.0, 7.5);
 }
 
 TYPED_TEST(DetailedBalance, TwoFieldsVisitPairsWithBoltzmannWeights) {

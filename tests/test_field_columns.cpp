@@ -1,6 +1,7 @@
 // The column queries of the field moves: every vertex within the radius of either centre is
 // visited exactly once, across the periodic boundaries, and a small radius visits a small part of
-// the membrane.
+// the membrane; the index of the fields by their host's column finds every field whose host lies
+// within the radius of a point, once.
 #include "kernels/field_columns.hpp"
 #include "kernels/vertex_move.hpp"
 #include "sampler_fixture.hpp"
@@ -11,7 +12,8 @@ namespace {
 template <class Space>
 struct ColumnViews {
   using memory_space = typename Space::memory_space;
-  Kokkos::View<int**, Kokkos::LayoutRight, memory_space> column_offsets, column_members;
+  Kokkos::View<int**, Kokkos::LayoutRight, memory_space> column_offsets, column_members, host_offsets,
+      host_members;
 };
 
 template <class Space>
@@ -30,7 +32,9 @@ void check_column_queries() {
   ASSERT_GT(cx, 20);  // about r / 4 wide
   const int n = batch.vertex_count;
   ColumnViews<Space> views{decltype(views.column_offsets)("offsets", 1, cx * cy + 1),
-                           decltype(views.column_members)("members", 1, n)};
+                           decltype(views.column_members)("members", 1, n),
+                           {},
+                           {}};
   const PeriodicBox box(lx, ly, true, true);
   const FieldColumns<ColumnViews<Space>> columns{views, 0, cx, cy, lx / cx, ly / cy, box};
   Kokkos::parallel_for(
@@ -74,6 +78,56 @@ void check_column_queries() {
 
 TYPED_TEST(FieldColumnQueries, VisitEveryVertexInReachOnceAcrossTheBoundaries) {
   check_column_queries<TypeParam>();
+}
+
+template <class Space>
+void check_field_index_queries() {
+  const Space exec;
+  const int fields = 150;
+  const ReplicaSetup setup = testing_support::membrane(24, 24, 1.3, fields, 23, 0.6);
+  const auto batch = make_replica_batch(exec, std::vector<ReplicaSetup>{setup});
+  const Real radius = 4.5;
+  const Real lx = setup.mesh.box.length[0], ly = setup.mesh.box.length[1];
+  const int cx = field_columns_per_axis(lx, radius), cy = field_columns_per_axis(ly, radius);
+  using Index = Kokkos::View<int**, Kokkos::LayoutRight, typename Space::memory_space>;
+  ColumnViews<Space> views{Index("offsets", 1, cx * cy + 1), Index("members", 1, batch.vertex_count),
+                           Index("host_offsets", 1, cx * cy + 1), Index("host_members", 1, fields)};
+  const PeriodicBox box(lx, ly, true, true);
+  const FieldColumns<ColumnViews<Space>> columns{views, 0, cx, cy, lx / cx, ly / cy, box};
+  Kokkos::parallel_for(
+      "build", Kokkos::RangePolicy<Space>(exec, 0, 1), KOKKOS_LAMBDA(int) { columns.build_hosts(batch); });
+  // Query points on a grid over the box, also right at the edges (wrapping both ways).
+  const int per_axis = 9, queries = per_axis * per_axis;
+  Kokkos::View<int**, typename Space::memory_space> visits("visits", queries, fields);
+  auto point = KOKKOS_LAMBDA(int q) {
+    return Vec3{lx * (q % per_axis) / (per_axis - 1) * 0.999999,
+                ly * (q / per_axis) / (per_axis - 1) * 0.999999, 0};
+  };
+  Kokkos::parallel_for(
+      "query", Kokkos::RangePolicy<Space>(exec, 0, queries), KOKKOS_LAMBDA(int q) {
+        const Vec3 a = point(q);
+        columns.for_each_field_near(a.x, a.y, radius, [&](int p) { visits(q, p) += 1; });
+      });
+  int missing = 0, repeated = 0, visited = 0;
+  Kokkos::parallel_reduce(
+      "check", Kokkos::RangePolicy<Space>(exec, 0, queries * fields),
+      KOKKOS_LAMBDA(int i, int& miss, int& again, int& seen) {
+        const int q = i / fields, p = i % fields;
+        Vec3 d = box.minimum_image(vertex_position(batch, 0, batch.protein_vertex(0, p)) - point(q));
+        d.z = 0;
+        if (norm(d) < radius && visits(q, p) == 0) ++miss;
+        if (visits(q, p) > 1) ++again;
+        seen += visits(q, p) > 0;
+      },
+      missing, repeated, visited);
+  EXPECT_EQ(missing, 0);
+  EXPECT_EQ(repeated, 0);
+  EXPECT_GT(visited, 0);
+  EXPECT_LT(static_cast<double>(visited) / (queries * fields), 0.35);  // a disc is ~8 % of the box
+}
+
+TYPED_TEST(FieldColumnQueries, FieldIndexFindsEveryHostInReachOnce) {
+  check_field_index_queries<TypeParam>();
 }
 
 }  // namespace

@@ -42,6 +42,9 @@ RunRecord sample_record() {
     info.protein_count = 3 * k;
     info.box_x = 39;
     info.box_y = 33.77;
+    info.cells_x = 2 + 2 * k;
+    info.cells_y = 2;
+    info.protein_checkerboard = k;
     r.replicas.push_back(info);
   }
   r.series.step = {5, 10};
@@ -177,6 +180,10 @@ TEST(ResultsFile, RoundTripIsExact) {
   EXPECT_EQ(read.replicas[1].replica_id, 11u);
   EXPECT_EQ(read.replicas[1].parameters.c0, 1.5);
   EXPECT_EQ(read.replicas[1].protein_count, 3);
+  EXPECT_EQ(read.replicas[1].cells_x, 4);
+  EXPECT_EQ(read.replicas[1].cells_y, 2);
+  EXPECT_EQ(read.replicas[1].protein_checkerboard, 1);
+  EXPECT_EQ(read.replicas[0].protein_checkerboard, 0);
   EXPECT_EQ(read.series.step, written.series.step);
   EXPECT_EQ(read.series.column("energy"), written.series.column("energy"));
   EXPECT_EQ(read.curvature_counts, written.curvature_counts);

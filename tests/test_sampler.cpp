@@ -73,8 +73,8 @@ TYPED_TEST(SamplerRuns, CutoffFieldMovesKeepCachesExact) {
   EXPECT_GT(stats.count(0, host_move_accepts), 300);
 }
 
-// More fields than a free-vertex move keeps on its stack (kLocalFields = 32): the accepted move
-// refreshes the vertex's contributions instead, and the caches stay exact.
+// Many fields with exact sums: the field at a moved vertex sums every field, the field moves
+// recompute each old contribution, and the caches stay exact.
 TYPED_TEST(SamplerRuns, ManyFieldsKeepCachesExact) {
   const TypeParam exec;
   const ReplicaSetup setup = membrane(12, 12, 1.3, 40, 9);
@@ -197,8 +197,22 @@ TYPED_TEST(SamplerMemory, FootprintIsLinearInTheReplicaCount) {
   const Sampler<TypeParam> triple(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{one, one, one}),
                                   {});
   EXPECT_EQ(triple.memory_bytes(), 3 * single.memory_bytes());
-  // At least positions, rings and the field contributions of 3 fields.
-  EXPECT_GT(single.memory_bytes(), 144u * (3 * 8 + kMaxDegree * 4 + 3 * 8));
+  // At least positions and rings.
+  EXPECT_GT(single.memory_bytes(), 144u * (3 * 8 + kMaxDegree * 4));
+}
+
+// Fields cost O(n_P) bytes, not O(N n_P): no per-vertex, per-field cache (linear in N at a fixed
+// field density).
+TYPED_TEST(SamplerMemory, FieldsAddBytesPerFieldNotPerVertexAndField) {
+  const TypeParam exec;
+  auto bytes = [&](int fields) {
+    const ReplicaSetup setup = testing_support::membrane(20, 20, 1.3, fields, 1);
+    return Sampler<TypeParam>(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setup}), {})
+        .memory_bytes();
+  };
+  const double per_field = (static_cast<double>(bytes(100)) - static_cast<double>(bytes(4))) / 96;
+  EXPECT_GT(per_field, 0);
+  EXPECT_LT(per_field, 64);  // a few ints and reals per field; a per-vertex cache would be 400 x 8
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "memtube/run_config.hpp"
 
+#include "memtube/sampler_settings.hpp"
+
 #include <toml++/toml.h>
 #include <algorithm>
 #include <cmath>
@@ -275,7 +277,18 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.run.vertex_step = run.real("vertex_step", c.run.vertex_step);
   c.run.energy_check_interval =
       static_cast<int>(run.integer("energy_check_interval", c.run.energy_check_interval));
-  c.run.max_cells_per_axis = static_cast<int>(run.integer("max_cells_per_axis", c.run.max_cells_per_axis));
+  if (const toml::node* cells = run.find("max_cells_per_axis"); cells && cells->is_string()) {
+    if (*cells->value<std::string>() != "auto")
+      fail("run.max_cells_per_axis", describe(*cells), "\"auto\", 0 or an even number");
+    c.run.max_cells_per_axis = kAutoCells;
+  } else {
+    const std::int64_t cells_given = run.integer("max_cells_per_axis", 2);
+    if (run.find("max_cells_per_axis")) {
+      if (cells_given < 0 || cells_given > 4096 || cells_given % 2 != 0)
+        fail("run.max_cells_per_axis", std::to_string(cells_given), "\"auto\", 0 or an even number");
+      c.run.max_cells_per_axis = static_cast<int>(cells_given);
+    }
+  }
   run.reject_unknown_keys();
 
   Section widom(table("widom"), "widom");
@@ -363,8 +376,9 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   check_range("run.replicas", c.run.replicas, 1, 1 << 20, "[1, 2^20]");
   check_range("run.vertex_step", c.run.vertex_step, 1e-4, 0.5, "[1e-4, 0.5] a0");
   check_range("run.energy_check_interval", c.run.energy_check_interval, 0, 1 << 30, "[0, 2^30] (0: off)");
-  if (c.run.max_cells_per_axis < 0 || c.run.max_cells_per_axis % 2 != 0)
-    fail("run.max_cells_per_axis", std::to_string(c.run.max_cells_per_axis), "0 or an even number");
+  if (c.run.max_cells_per_axis != kAutoCells &&
+      (c.run.max_cells_per_axis < 0 || c.run.max_cells_per_axis % 2 != 0))
+    fail("run.max_cells_per_axis", std::to_string(c.run.max_cells_per_axis), "\"auto\", 0 or an even number");
   check_range("widom.interval", c.widom.interval, 1, 1 << 30, "[1, 2^30] steps");
   check_range("widom.insertions", c.widom.insertions, 0, vertices,
               "[0, nx * ny = " + std::to_string(vertices) + "] (0: no Widom)");

@@ -658,6 +658,11 @@ void write_results_file(const std::string& path, const RunRecord& record) {
       g.write("box_x", column<double>(rs, [](auto& r) { return r.box_x; }));
       g.write("box_y", column<double>(rs, [](auto& r) { return r.box_y; }));
       g.write("projected_area", column<double>(rs, [](auto& r) { return r.box_x * r.box_y; }));
+      if (std::all_of(rs.begin(), rs.end(), [](const ReplicaInfo& r) { return r.cells_x > 0; })) {
+        g.write("checkerboard_cells_x", column<int>(rs, [](auto& r) { return r.cells_x; }));
+        g.write("checkerboard_cells_y", column<int>(rs, [](auto& r) { return r.cells_y; }));
+        g.write("protein_checkerboard", column<int>(rs, [](auto& r) { return r.protein_checkerboard; }));
+      }
       if (record.staged.windows > 0) {
         g.write("ladder", column<int>(rs, [](auto& r) { return r.ladder; }));
         g.write("window", column<int>(rs, [](auto& r) { return r.window; }));
@@ -904,6 +909,20 @@ RunRecord read_results_file(const std::string& path) {
       info.box_x = bx[r];
       info.box_y = by[r];
       record.replicas.push_back(info);
+    }
+    if (g.has("checkerboard_cells_x")) {
+      const auto cx = g.read<int>("checkerboard_cells_x"), cy = g.read<int>("checkerboard_cells_y"),
+                 fields = g.read<int>("protein_checkerboard");
+      require(cx.size() == R && cy.size() == R && fields.size() == R, "replicas/checkerboard_cells_x",
+              "not one entry per replica");
+      for (std::size_t r = 0; r < R; ++r) {
+        require(
+            cx[r] >= 1 && cy[r] >= 1 && cx[r] <= 4096 && cy[r] <= 4096 && (fields[r] == 0 || fields[r] == 1),
+            "replicas/checkerboard_cells_x", "replica " + count_text(r) + ": not a checkerboard");
+        record.replicas[r].cells_x = cx[r];
+        record.replicas[r].cells_y = cy[r];
+        record.replicas[r].protein_checkerboard = fields[r];
+      }
     }
     if (g.has("window")) {
       const auto ladder = g.read<int>("ladder"), window = g.read<int>("window");

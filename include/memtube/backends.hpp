@@ -18,16 +18,28 @@ using EnabledExecutionSpaces = std::tuple<Kokkos::Serial
 #endif
                                           >;
 
-// One team per replica: a single thread on host backends (replicas give the parallelism and the
-// cell order inside a replica stays sequential), a warp-sized team over cells on CUDA.
+// Threads per replica team on a host backend: `requested`, or (0) the threads the replicas leave
+// over, concurrency / replicas, at least 1 and at most the concurrency.
+inline int host_team_size(int concurrency, int replicas, int requested) {
+  const int size = requested > 0 ? requested : concurrency / (replicas > 0 ? replicas : 1);
+  return size < 1 ? 1 : (size > concurrency ? concurrency : size);
+}
+
+// Threads of the team of one replica: on host backends host_team_size (one per replica when the
+// replicas fill the threads), a warp on CUDA. The team size never changes the trajectory.
 template <class ExecutionSpace>
-Kokkos::TeamPolicy<ExecutionSpace> replica_team_policy(const ExecutionSpace& exec, int replicas) {
+int replica_team_threads(const ExecutionSpace& exec, int replicas, int team_size = 0) {
 #if defined(KOKKOS_ENABLE_CUDA)
-  if constexpr (std::is_same_v<ExecutionSpace, Kokkos::Cuda>) {
-    return Kokkos::TeamPolicy<ExecutionSpace>(exec, replicas, 32);
-  }
+  if constexpr (std::is_same_v<ExecutionSpace, Kokkos::Cuda>) return 32;
 #endif
-  return Kokkos::TeamPolicy<ExecutionSpace>(exec, replicas, 1);
+  return host_team_size(exec.concurrency(), replicas, team_size);
+}
+
+// One team per replica, whose threads share the same-colour cells.
+template <class ExecutionSpace>
+Kokkos::TeamPolicy<ExecutionSpace> replica_team_policy(const ExecutionSpace& exec, int replicas,
+                                                       int team_size = 0) {
+  return Kokkos::TeamPolicy<ExecutionSpace>(exec, replicas, replica_team_threads(exec, replicas, team_size));
 }
 
 }  // namespace memtube

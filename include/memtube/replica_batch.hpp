@@ -44,7 +44,6 @@ struct ReplicaBatch {
   View<Real** [2]> principal_curvatures;  // (R, N, 2) C1 >= C2
   View<Real**> mean_curvature;            // (R, N) H = (C1 + C2)/2
   View<Real**> spontaneous_curvature;     // (R, N) H0 of the protein fields
-  View<Real***> field_contributions;      // (R, max_proteins, N) field p at vertex w; H0 = sum over p
   View<Real**> vertex_energy;             // (R, N)
   View<Real*> total_energy;               // (R) sum of vertex_energy in vertex order
 };

@@ -46,7 +46,7 @@ struct RunLength {
   bool tune_vertex_step = true;      // adapt delta in the first half of equilibration
   Real vertex_step = 0.1;            // initial delta
   int energy_check_interval = 1000;  // full recomputation and mesh validation
-  int max_cells_per_axis = 2;        // checkerboard cells (see SamplerSettings)
+  int max_cells_per_axis = -1;  // -1: "auto" (kAutoCells)        // checkerboard cells (see SamplerSettings)
 };
 
 struct OutputConfig {

@@ -25,6 +25,9 @@ struct ReplicaInfo {
   // whichever batch replica holds it; the chain state and replica_id follow the batch replica
   // that started there.
   int ladder = -1, window = -1;
+  // Checkerboard of the chain (part of its trajectory, Sampler::decomposition): cells along x and
+  // y, protein phase on it (1) or serial (0). cells_x = 0: not recorded (results format < 3).
+  int cells_x = 0, cells_y = 0, protein_checkerboard = 0;
 };
 
 // Samples every output.sample_interval steps; per-replica arrays are (samples, R) row-major.

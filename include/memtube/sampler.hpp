@@ -70,13 +70,21 @@ struct SamplerState {
   View<int*> grid_error;               // (R) a GridError code (kernels/bead_grid.hpp), 0 if none
   // Field columns for the range queries of the field moves (kernels/field_columns.hpp).
   int max_field_columns = 0;
-  View<int* [2]> field_columns_per_axis;                       // (R, 2)
-  View<int**> column_offsets;                                  // (R, max_field_columns + 1)
-  View<int**> column_members;                                  // (R, N) vertices grouped by column
-  View<Real**> trial_field, trial_energy, trial_contribution;  // (R, N) scratch of the field moves
-  View<int**> visited_vertices;                                // (R, N) vertices those hold
-  View<std::int64_t**> move_counts;                            // (R, move_counter_count)
-  View<Real*> cached_energy_sum;                               // (R) scratch for the drift check
+  View<int* [2]> field_columns_per_axis;  // (R, 2)
+  View<int**> column_offsets;             // (R, max_field_columns + 1)
+  View<int**> column_members;             // (R, N) vertices grouped by column
+  View<int**> host_offsets;  // (R, max_field_columns + 1) the fields grouped by their host's column
+  View<int**> host_members;  // (R, max_proteins) field indices grouped by column
+  View<Real**> host_drift;   // (R, max_proteins) xy path of each host since the last build
+  View<Real**> trial_field, trial_energy;  // (R, N) scratch of the field moves
+  int visited_lists = 1;                   // per replica: one per team thread on the checkerboard
+  View<int**> visited_vertices;            // (R x visited_lists, N) vertices those hold
+  // Protein phase on the checkerboard (1) or serial (0), per replica; fields grouped by cell.
+  View<int*> protein_checkerboard;   // (R)
+  View<int**> protein_cell_offsets;  // (R, max_cells + 1)
+  View<int**> protein_cell_members;  // (R, max_proteins)
+  View<std::int64_t**> move_counts;  // (R, move_counter_count)
+  View<Real*> cached_energy_sum;     // (R) scratch for the drift check
 };
 
 template <class ExecutionSpace>
@@ -102,6 +110,15 @@ class Sampler {
   // when x, y and the box are scaled by 1 + epsilon and by 1 - epsilon (0 < epsilon <=
   // kMaxTestAreaEpsilon), +inf where the scaled state breaks a hard constraint; (R, 2) row-major.
   std::vector<double> test_area_energies(Real epsilon);
+
+  // The checkerboard of each replica, part of its trajectory: cells along x and y, and whether
+  // the protein phase runs on it (1) or serially (0).
+  struct Decomposition {
+    int cells_x = 1, cells_y = 1, protein_checkerboard = 0;
+  };
+  std::vector<Decomposition> decomposition() const;
+  // Threads of each replica's team (not part of the trajectory).
+  int team_threads() const;
 
   // Device memory held by the batch and the sampler state (all replicas), in bytes.
   std::size_t memory_bytes() const;

@@ -13,6 +13,9 @@ constexpr int kMaxBeadBucketCapacity = 16;
 // shrink by up to 1 % can bring into contact (kernels/bead_grid.hpp).
 constexpr Real kMaxTestAreaEpsilon = 0.005;
 
+// SamplerSettings::max_cells_per_axis: cells at least auto_cell_width wide.
+constexpr int kAutoCells = -1;
+
 struct SamplerSettings {
   std::uint64_t seed = 1;
   Real vertex_step = 0.1;  // delta: vertex displacements uniform in [-delta, delta]^3 (initial value)
@@ -41,13 +44,21 @@ struct SamplerSettings {
 
   // Checkerboard cells must be wider than the reach of a move: the 2-ring (2 sqrt 3) plus a bead.
   Real min_cell_width = 2.0 * 1.7320508075688772 + 1.0;
-  // At most this many cells per axis (even; 0 = as many as min_cell_width allows). Moves that
-  // would leave their cell and flips with a corner outside it are rejected, so small cells cost
-  // mobility (at 8 x 6 cells of the 30 x 30 membrane over half of the link picks of flips are
-  // rejected by the cell rule, at 2 x 2 about a fifth). Replicas already fill host threads, so the
-  // default is 2; a GPU run with few replicas may want more cells for parallelism inside a replica.
+  // At most this many cells per axis (even; 0 = as many as min_cell_width allows; kAutoCells =
+  // cells at least auto_cell_width wide). Moves that would leave their cell and flips with a
+  // corner outside it are rejected, so small cells cost mobility (at 8 x 6 cells of the 30 x 30
+  // membrane over half of the link picks of flips are rejected by the cell rule, at 2 x 2 about a
+  // fifth). The automatic width gives today's 2 x 2 cells up to about 45 x 45 vertices and many
+  // cells per colour for the threads of a team on large membranes (16 x 14 at 200 x 200), and it
+  // depends on the box only, so the trajectory does not depend on the thread count.
   // The decomposition is part of the trajectory: keep it the same to compare backends bitwise.
-  int max_cells_per_axis = 2;
+  int max_cells_per_axis = kAutoCells;
+  Real auto_cell_width = 16.0;
+
+  // Threads of the team that works through the cells of one replica on host backends (0: the
+  // backend's concurrency / replicas, at least 1; CUDA teams are a warp). Not part of the
+  // trajectory: cells of one colour are independent.
+  int team_size = 0;
 
   // Every this many steps, recompute all energies and fail if the cached ones drifted by more
   // than energy_tolerance (relative to max(|E|, 1)). 0 disables the periodic check.
