@@ -31,17 +31,21 @@ endfunction()
 
 set(MEMTUBE_WARNINGS -Wall -Wextra)
 
-# Pure C++ host library: meshes, lattice, topology validation (no Kokkos headers).
+# Pure C++ host library: meshes, lattice, topology validation, spectra (no Kokkos headers; FFTW).
 add_library(memtube_host STATIC
   host/mesh.cpp
   host/lattice.cpp
   host/closed_meshes.cpp
   host/topology_validator.cpp
   host/analysis/autocorrelation.cpp
+  host/analysis/nonuniform_fft.cpp
   host/analysis/undulation_spectrum.cpp
   host/analysis/widom.cpp)
 target_include_directories(memtube_host PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(memtube_host PRIVATE ${MEMTUBE_WARNINGS})
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+target_link_libraries(memtube_host PRIVATE PkgConfig::FFTW3)
 
 # Pure C++ configs and files: TOML run configs (toml++), HDF5 results and snapshots, XDMF.
 find_package(tomlplusplus CONFIG REQUIRED)
@@ -59,8 +63,6 @@ target_compile_options(memtube_io PRIVATE ${MEMTUBE_WARNINGS})
 
 # Pure C++ analysis of results files (Eigen, FFTW): memtube analyze.
 find_package(Eigen3 3.4 CONFIG REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 add_library(memtube_analysis STATIC
   host/analysis/analyze.cpp
   host/analysis/curvature_modes.cpp

@@ -4,6 +4,7 @@
 #include <random>
 
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 
 #include "memtube/lattice.hpp"
@@ -63,6 +64,48 @@ TEST(UndulationSpectrum, AmplitudesEqualTheDirectSum) {
     EXPECT_NEAR(fast[i].real(), direct.real(), 1e-12) << "mode " << q[i].n << ", " << q[i].m;
     EXPECT_NEAR(fast[i].imag(), direct.imag(), 1e-12) << "mode " << q[i].n << ", " << q[i].m;
   }
+}
+
+// The gridded nonuniform FFT (large membranes) against the direct sum on every mode of a rough,
+// sheared 60 x 52 membrane up to q = 2.5 (1134 modes in a bounding grid of 2900, past kDirectSpectrumModes).
+TEST(UndulationSpectrum, GriddedAmplitudesEqualTheDirectSum) {
+  LatticeSpec spec;
+  spec.nx = 60;
+  spec.ny = 52;
+  spec.z_noise = 0.3;
+  spec.seed = 8;
+  Mesh mesh = build_hexagonal_lattice(spec);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> shift(-0.4, 0.4);
+  for (auto& p : mesh.positions) {
+    p[0] = std::fmod(p[0] + shift(rng) + mesh.box.length[0], mesh.box.length[0]);
+    p[1] = std::fmod(p[1] + shift(rng) + mesh.box.length[1], mesh.box.length[1]);
+  }
+  std::vector<Real> values;
+  double scale = 0;
+  for (int v = 0; v < mesh.vertex_count(); ++v) values.push_back(shift(rng));
+  const auto q = wave_vectors(mesh.box, 2.5);
+  const std::vector<Real> area = projected_vertex_areas(mesh);
+  for (int v = 0; v < mesh.vertex_count(); ++v) scale += std::abs(area[v] * values[v]);
+  scale /= mesh.box.length[0] * mesh.box.length[1];
+  const auto direct = fourier_amplitudes_direct(mesh, values, q);
+  const auto gridded = fourier_amplitudes_gridded(mesh, values, q);
+  const auto chosen = fourier_amplitudes(mesh, values, q);
+  ASSERT_GT(q.size(), 1000u);
+  double worst = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    worst = std::max(worst, std::abs(gridded[i] - direct[i]) / scale);
+    EXPECT_EQ(chosen[i], gridded[i]);  // this many modes take the gridded path
+  }
+  EXPECT_LT(worst, 1e-9) << "largest error over sum |a f| / A_p";
+  std::printf("gridded vs direct: largest error %.2e of sum |a f| / A_p over %zu modes\n", worst, q.size());
+  // A single mode in heights that are exactly cos(q.r) comes out at 1/2 in the gridded path too.
+  std::vector<Real> wave;
+  const WaveVector w = q[q.size() / 2];
+  for (const auto& p : mesh.positions) wave.push_back(std::cos(w.qx * p[0] + w.qy * p[1]));
+  const auto single = fourier_amplitudes_gridded(mesh, wave, q);
+  const auto single_direct = fourier_amplitudes_direct(mesh, wave, q);
+  EXPECT_NEAR(std::abs(single[q.size() / 2] - single_direct[q.size() / 2]), 0, 1e-9);
 }
 
 TEST(UndulationSpectrum, SingleModeIsRecovered) {

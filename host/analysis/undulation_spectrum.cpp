@@ -5,6 +5,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "memtube/nonuniform_fft.hpp"
+
 namespace memtube {
 
 std::vector<WaveVector> wave_vectors(const Box& box, Real q_max) {
@@ -47,17 +49,65 @@ std::vector<Real> centred_heights(const Mesh& mesh) {
   return h;
 }
 
+namespace {
+
+// Bounding grid of the wave vectors: |n| <= n_max, 0 <= m <= m_max.
+void mode_bounds(const std::vector<WaveVector>& q, int& n_max, int& m_max) {
+  n_max = m_max = 0;
+  for (const WaveVector& w : q) n_max = std::max(n_max, std::abs(w.n)), m_max = std::max(m_max, w.m);
+}
+
+// The amplitudes of q from the bounding grid (row-major, n + n_max fastest), over A_p.
+std::vector<std::complex<Real>> amplitudes_of(const std::vector<std::complex<Real>>& grid,
+                                              const std::vector<WaveVector>& q, int n_max, Real projected) {
+  std::vector<std::complex<Real>> out(q.size());
+  const int row = 2 * n_max + 1;
+  for (std::size_t i = 0; i < q.size(); ++i)
+    out[i] = grid[static_cast<std::size_t>(q[i].m) * row + q[i].n + n_max] / projected;
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::complex<Real>> fourier_amplitudes(const Mesh& mesh, const std::vector<Real>& values,
+                                                   const std::vector<WaveVector>& q) {
+  int n_max, m_max;
+  mode_bounds(q, n_max, m_max);
+  // The direct sum costs N per mode, the gridded one about (2 x 10)^2 per vertex plus the FFT.
+  const std::size_t modes = static_cast<std::size_t>(2 * n_max + 1) * (m_max + 1);
+  return modes > kDirectSpectrumModes ? fourier_amplitudes_gridded(mesh, values, q)
+                                      : fourier_amplitudes_direct(mesh, values, q);
+}
+
+std::vector<std::complex<Real>> fourier_amplitudes_gridded(const Mesh& mesh, const std::vector<Real>& values,
+                                                           const std::vector<WaveVector>& q) {
+  int n_max, m_max;
+  mode_bounds(q, n_max, m_max);
+  const std::vector<Real> area = projected_vertex_areas(mesh);
+  const int n = mesh.vertex_count();
+  std::vector<Real> theta_x(n), theta_y(n), weights(n);
+  for (int v = 0; v < n; ++v) {
+    for (int axis = 0; axis < 2; ++axis) {
+      Real t = std::fmod(2 * kPi * mesh.positions[v][axis] / mesh.box.length[axis], 2 * kPi);
+      (axis == 0 ? theta_x : theta_y)[v] = t < 0 ? t + 2 * kPi : t;
+    }
+    weights[v] = area[v] * values[v];
+  }
+  return amplitudes_of(nonuniform_fourier_sums(theta_x, theta_y, weights, n_max, m_max), q, n_max,
+                       mesh.box.length[0] * mesh.box.length[1]);
+}
+
 // exp(-i q.r) = exp(-i n dqx x) exp(-i m dqy y): per vertex the powers of exp(-i dqx x) and
 // exp(-i dqy y) by recurrence (no trigonometry per mode), then every (n, m) of the bounding grid of
 // the wave vectors by one complex multiply-add each, in contiguous rows. The recurrence is exact up
 // to about n roundoffs (n <= L q_max / 2 pi).
-std::vector<std::complex<Real>> fourier_amplitudes(const Mesh& mesh, const std::vector<Real>& values,
-                                                   const std::vector<WaveVector>& q) {
+std::vector<std::complex<Real>> fourier_amplitudes_direct(const Mesh& mesh, const std::vector<Real>& values,
+                                                          const std::vector<WaveVector>& q) {
   using Complex = std::complex<Real>;
   const std::vector<Real> area = projected_vertex_areas(mesh);
   const Real projected = mesh.box.length[0] * mesh.box.length[1];
-  int n_max = 0, m_max = 0;
-  for (const WaveVector& w : q) n_max = std::max(n_max, std::abs(w.n)), m_max = std::max(m_max, w.m);
+  int n_max, m_max;
+  mode_bounds(q, n_max, m_max);
   const int row = 2 * n_max + 1;
   const Real dqx = 2 * kPi / mesh.box.length[0], dqy = 2 * kPi / mesh.box.length[1];
   std::vector<Complex> grid(static_cast<std::size_t>(row) * (m_max + 1), Complex(0, 0));
@@ -80,10 +130,7 @@ std::vector<std::complex<Real>> fourier_amplitudes(const Mesh& mesh, const std::
       for (int k = 0; k < row; ++k) out[k] += t * ex[k];
     }
   }
-  std::vector<Complex> out(q.size());
-  for (std::size_t i = 0; i < q.size(); ++i)
-    out[i] = grid[static_cast<std::size_t>(q[i].m) * row + q[i].n + n_max] / projected;
-  return out;
+  return amplitudes_of(grid, q, n_max, projected);
 }
 
 SpectrumAccumulator::SpectrumAccumulator(const Box& box, Real q_max)

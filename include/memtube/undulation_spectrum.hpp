@@ -1,5 +1,5 @@
 #pragma once
-// Undulation spectrum of a planar membrane by direct Fourier sums (docs/method.md section 6):
+// Undulation spectrum of a planar membrane by Fourier sums (docs/method.md section 6):
 // h_q = (1/A_p) sum_v a_v h_v exp(-i q . r_v), a_v the projected area share of vertex v
 // (sums to A_p), h_v = z_v - mean z, q = 2 pi (n/Lx, m/Ly) != 0 on a half plane.
 // The same operator on H0 gives h0_q. Pure C++.
@@ -21,9 +21,17 @@ std::vector<WaveVector> wave_vectors(const Box& box, Real q_max);
 // Projected (xy) area share of each vertex: a third of the signed projected area of each face.
 std::vector<Real> projected_vertex_areas(const Mesh& mesh);
 
-// Fourier amplitudes of a per-vertex field f_v (heights: z - mean z) on the given wave vectors.
+// Fourier amplitudes of a per-vertex field f_v (heights: z - mean z) on the given wave vectors:
+// the direct sum up to kDirectSpectrumModes modes of the bounding (n, m) grid (every 30 x 30
+// spectrum of the paper), else the gridded nonuniform FFT, O(N + M log M) (large membranes;
+// equal to the direct sum within about 1e-10 of sum |a_v f_v| / A_p).
+inline constexpr std::size_t kDirectSpectrumModes = 800;
 std::vector<std::complex<Real>> fourier_amplitudes(const Mesh& mesh, const std::vector<Real>& values,
                                                    const std::vector<WaveVector>& q);
+std::vector<std::complex<Real>> fourier_amplitudes_direct(const Mesh& mesh, const std::vector<Real>& values,
+                                                          const std::vector<WaveVector>& q);
+std::vector<std::complex<Real>> fourier_amplitudes_gridded(const Mesh& mesh, const std::vector<Real>& values,
+                                                           const std::vector<WaveVector>& q);
 
 // Running sums of |h_q|^2, Re(h_q h0_q*), |h0_q|^2 over frames.
 struct SpectrumAccumulator {
