@@ -5,8 +5,10 @@
 // geometry and field are recomputed at the scaled positions (the same formulas as the sampler);
 // a scaled state that breaks a hard constraint (tether, bead overlap, fold) gets dE = +inf
 // (weight 0). Read-only; one team per replica, vertices in order (the same bits on any thread
-// count).
+// count). The field at a scaled vertex sums the fields whose hosts the unscaled host index puts
+// within r_c / (1 - epsilon) of it (all fields in field order for exact sums): O(N r_c^2).
 #include "bead_grid.hpp"
+#include "field_columns.hpp"
 #include "helfrich_energy.hpp"
 #include "local_geometry.hpp"
 #include "move_constraints.hpp"
@@ -32,7 +34,9 @@ struct TestAreaEnergies {
     const auto beads = bead_grid_of(state, r, box);
     const FieldShape shape = field_shape_of(batch, r);
     const BendingParameters bending = bending_of(batch, r);
-    const int proteins = batch.protein_count(r);
+    const auto columns = field_columns_of(state, r, box);  // host index built with the cell lists
+    const Real cutoff = batch.field_cutoff(r);
+    const Real reach = cutoff > 0 ? cutoff / (1 - kMaxTestAreaEpsilon) + 1e-6 : Real(1e30);
     energy = 0;
     for (int v = 0; v < batch.vertex_count; ++v) {
       const Vec3 centre = vertex_position(batch, r, v);
@@ -49,12 +53,13 @@ struct TestAreaEnergies {
         return false;
       const VertexGeometry g = shape_operator_geometry(ring_vectors, degree);
       if (g.min_face_dot < limits.fold_limit) return false;
-      const Real h0 = spontaneous_curvature_at(
-          scaled_in_plane(centre, scale), shape, scaled_box, proteins,
-          [&](int p) {
-            return scaled_in_plane(vertex_position(batch, r, batch.protein_vertex(r, p)), scale);
-          },
-          [&](int p) { return batch.protein_strength(r, p); });
+      const Vec3 scaled_centre = scaled_in_plane(centre, scale);
+      Real h0 = 0;
+      columns.for_each_field_near(centre.x, centre.y, reach, [&](int p) {
+        const Vec3 host = scaled_in_plane(vertex_position(batch, r, batch.protein_vertex(r, p)), scale);
+        h0 += batch.protein_strength(r, p) *
+              field_contribution(shape, norm_squared(scaled_box.minimum_image(scaled_centre - host)));
+      });
       energy += vertex_energy(bending, g.curvature_sum(), h0, g.area);
     }
     return true;

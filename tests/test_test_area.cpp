@@ -42,10 +42,12 @@ TYPED_TEST(TestArea, AFlatMembraneHasItsBareTension) {
 
 // On a fluctuating membrane with fields, each change equals the full energy of the scaled mesh
 // (geometry and fields recomputed from scratch) minus that of the mesh.
-TYPED_TEST(TestArea, ChangesEqualTheFullEnergyOfTheScaledMembrane) {
+template <class TypeParam>
+void check_scaled_energies(Real cutoff) {
   const TypeParam exec;
   ReplicaSetup setup = membrane(12, 12, 1.3, 6, 3);
   setup.parameters.sigma_bare = 0.2;
+  setup.parameters.field_cutoff = cutoff;
   SamplerSettings settings;
   settings.seed = 5;
   Sampler<TypeParam> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setup}), settings);
@@ -61,15 +63,16 @@ TYPED_TEST(TestArea, ChangesEqualTheFullEnergyOfTheScaledMembrane) {
     ReplicaSetup scaled = now;
     scaled.mesh = scaled_in_plane(now.mesh, k == 0 ? 1 + epsilon : 1 - epsilon);
     // A bond the shrink takes to length <= 1 (a tether) gives weight 0, checked independently.
-    double shortest = INFINITY;
+    double shortest = INFINITY, longest = 0;
     for (int v = 0; v < scaled.mesh.vertex_count(); ++v)
       for (int u : scaled.mesh.rings[v]) {
         const auto d =
             minimum_image_difference(scaled.mesh.box, scaled.mesh.positions[u], scaled.mesh.positions[v]);
         shortest = std::min(shortest, d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        longest = std::max(longest, d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       }
-    if (!(shortest > 1.0)) {
-      EXPECT_TRUE(std::isinf(changes[k])) << "a bond of length^2 " << shortest;
+    if (!(shortest > 1.0) || !(longest < 3.0)) {  // a grow can stretch a bond past sqrt 3 as well
+      EXPECT_TRUE(std::isinf(changes[k])) << "a bond of length^2 " << shortest << " or " << longest;
       continue;
     }
     const double expected = testing_support::total_energy<TypeParam>(scaled) - reference;
@@ -85,6 +88,11 @@ TYPED_TEST(TestArea, ChangesEqualTheFullEnergyOfTheScaledMembrane) {
   twin.run(50);
   EXPECT_EQ(testing_support::state_hash(exec, sampler.batch()),
             testing_support::state_hash(exec, twin.batch()));
+}
+
+// Exact field sums, and a cutoff (the fields then come from the host index).
+TYPED_TEST(TestArea, ChangesEqualTheFullEnergyOfTheScaledMembrane) {
+  for (const Real cutoff : {0.0, 3.0}) check_scaled_energies<TypeParam>(cutoff);
 }
 
 // A shrink that takes a bond below its tether length has weight 0 (dE = +inf); growing is fine.
