@@ -64,6 +64,11 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   b.principal_curvatures = typename B::template View<Real** [2]>("memtube::principal_curvatures", R, N);
   b.mean_curvature = typename B::template View<Real**>("memtube::mean_curvature", R, N);
   b.spontaneous_curvature = typename B::template View<Real**>("memtube::spontaneous_curvature", R, N);
+  b.cached_field_contributions =
+      max_proteins > 0 && static_cast<long>(max_proteins) * N <= kCachedFieldEntries;
+  if (b.cached_field_contributions)
+    b.field_contributions =
+        typename B::template View<Real***>("memtube::field_contributions", R, max_proteins, N);
   b.vertex_energy = typename B::template View<Real**>("memtube::vertex_energy", R, N);
   b.total_energy = typename B::template View<Real*>("memtube::total_energy", R);
 

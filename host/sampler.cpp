@@ -142,6 +142,7 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
   state_.vertex_cell = typename S::template View<int**>("memtube::vertex_cell", R, N);
   state_.cell_offsets = typename S::template View<int**>("memtube::cell_offsets", R, state_.max_cells + 1);
   state_.cell_members = typename S::template View<int**>("memtube::cell_members", R, N);
+  state_.next_cell = typename S::template View<int*>("memtube::next_cell", R);
   state_.bucket_size = typename S::template View<int**>("memtube::bucket_size", R, state_.max_buckets);
   state_.bucket_members =
       typename S::template View<int***>("memtube::bucket_members", R, state_.max_buckets, S::bucket_capacity);
@@ -157,6 +158,8 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
       typename S::template View<int**>("memtube::host_members", R, std::max(batch_.max_proteins, 1));
   state_.host_drift =
       typename S::template View<Real**>("memtube::host_drift", R, std::max(batch_.max_proteins, 1));
+  state_.trial_contribution = typename S::template View<Real**>("memtube::trial_contribution", R,
+                                                                batch_.cached_field_contributions ? N : 0);
   state_.visited_vertices =
       typename S::template View<int**>("memtube::visited_vertices", R * state_.visited_lists, N);
   state_.trial_field = typename S::template View<Real**>("memtube::trial_field", R, N);
@@ -341,13 +344,14 @@ std::size_t Sampler<ExecutionSpace>::memory_bytes() const {
   add(b.positions, b.neighbors, b.degree, b.protein_vertex, b.protein_count, b.vertex_protein,
       b.protein_strength, b.test_field, b.replica_id, b.kappa, b.sigma_bare, b.c0, b.epsilon2, b.field_cutoff,
       b.link_length, b.box_length, b.box_periodic, b.vertex_area, b.vertex_normal, b.principal_curvatures,
-      b.mean_curvature, b.spontaneous_curvature, b.vertex_energy, b.total_energy);
+      b.mean_curvature, b.spontaneous_curvature, b.field_contributions, b.vertex_energy, b.total_energy);
   const auto& s = state_;
   add(s.vertex_step, s.cells_per_axis, s.grid_shift, s.colour_order, s.vertex_cell, s.cell_offsets,
-      s.cell_members, s.buckets_per_axis, s.bucket_size, s.bucket_members, s.vertex_bucket, s.grid_error,
-      s.field_columns_per_axis, s.column_offsets, s.column_members, s.host_offsets, s.host_members,
-      s.host_drift, s.protein_checkerboard, s.protein_cell_offsets, s.protein_cell_members, s.trial_field,
-      s.trial_energy, s.visited_vertices, s.move_counts, s.cached_energy_sum);
+      s.cell_members, s.next_cell, s.buckets_per_axis, s.bucket_size, s.bucket_members, s.vertex_bucket,
+      s.grid_error, s.field_columns_per_axis, s.column_offsets, s.column_members, s.host_offsets,
+      s.host_members, s.host_drift, s.protein_checkerboard, s.protein_cell_offsets, s.protein_cell_members,
+      s.trial_field, s.trial_energy, s.trial_contribution, s.visited_vertices, s.move_counts,
+      s.cached_energy_sum);
   return total;
 }
 

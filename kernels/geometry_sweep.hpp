@@ -3,6 +3,7 @@
 #include "cotangent_curvature.hpp"
 #include "helfrich_energy.hpp"
 #include "protein_field.hpp"
+#include "protein_moves.hpp"
 #include "ring_access.hpp"
 #include "vertex_geometry.hpp"
 
@@ -28,6 +29,7 @@ struct GeometrySweep {
         centre, shape, box, batch.protein_count(replica),
         [&](int p) { return vertex_position(batch, replica, batch.protein_vertex(replica, p)); },
         [&](int p) { return batch.protein_strength(replica, p); });
+    if (batch.cached_field_contributions) refresh_contributions_at(batch, box, replica, vertex);
     const BendingParameters bending{batch.kappa(replica), batch.sigma_bare(replica)};
 
     batch.vertex_area(replica, vertex) = g.area;

@@ -36,6 +36,29 @@ KOKKOS_INLINE_FUNCTION int cell_in_colour(const CheckerboardGrid& grid, int colo
   return i + grid.cells_x * j;
 }
 
+// sweep(cell) for the cells of each colour in the step's colour order, colour after colour. A
+// team of several threads takes the cells of a colour one at a time from a shared counter (the
+// work per cell varies with the fields in it; cells of a colour are independent and keyed by
+// their index, so who takes which never changes the trajectory).
+template <class Member, class State, class Sweep>
+KOKKOS_INLINE_FUNCTION void for_each_colour_cell(const Member& member, const State& state, int r,
+                                                 const CheckerboardGrid& grid, const Sweep& sweep) {
+  for (int phase = 0; phase < 4; ++phase) {
+    const int colour = state.colour_order(r, phase);
+    const int cells = cells_in_colour(grid, colour);
+    if (member.team_size() == 1) {
+      for (int index = 0; index < cells; ++index) sweep(cell_in_colour(grid, colour, index));
+      continue;
+    }
+    Kokkos::single(Kokkos::PerTeam(member), [&]() { state.next_cell(r) = 0; });
+    member.team_barrier();
+    for (int index = Kokkos::atomic_fetch_add(&state.next_cell(r), 1); index < cells;
+         index = Kokkos::atomic_fetch_add(&state.next_cell(r), 1))
+      sweep(cell_in_colour(grid, colour, index));
+    member.team_barrier();
+  }
+}
+
 template <class Batch>
 KOKKOS_INLINE_FUNCTION RandomStream random_stream(const Batch& batch, std::uint64_t seed, int replica,
                                                   std::int64_t step) {
@@ -111,12 +134,7 @@ struct VertexSweep {
   KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
     const int r = member.league_rank();
     const CheckerboardGrid grid = checkerboard_of(batch, state, r);
-    for (int phase = 0; phase < 4; ++phase) {
-      const int colour = state.colour_order(r, phase);
-      Kokkos::parallel_for(Kokkos::TeamThreadRange(member, cells_in_colour(grid, colour)),
-                           [&](int index) { sweep_cell(r, grid, cell_in_colour(grid, colour, index)); });
-      member.team_barrier();
-    }
+    for_each_colour_cell(member, state, r, grid, [&](int cell) { sweep_cell(r, grid, cell); });
   }
 
   KOKKOS_INLINE_FUNCTION void sweep_cell(int r, const CheckerboardGrid& grid, int cell) const {
@@ -149,7 +167,8 @@ struct VertexSweep {
         beads.report_full_bucket();
       }
       if (!t.allowed) continue;
-      const Real centre_field = field_near(batch, columns, box, r, trial_position, reach, -1, trial_position);
+      Real kept[kLocalFields];
+      const Real centre_field = free_vertex_field(batch, columns, box, r, trial_position, reach, kept);
       Real centre_energy, neighbour_energies[kMaxDegree];
       const Real change =
           free_vertex_energy_change(batch, r, v, t, centre_field, centre_energy, neighbour_energies);
@@ -157,6 +176,7 @@ struct VertexSweep {
       if (!metropolis_accepts(change, uniform_open(accept_bits[0]))) continue;
       commit_vertex_move(batch, beads, r, v, trial_position, t, centre_field, centre_energy,
                          neighbour_energies);
+      store_kept_contributions(batch, box, r, v, kept);
       ++accepts;
     }
     Kokkos::atomic_add(&state.move_counts(r, vertex_attempts), attempts);
@@ -179,12 +199,7 @@ struct FlipSweep {
   KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
     const int r = member.league_rank();
     const CheckerboardGrid grid = checkerboard_of(batch, state, r);
-    for (int phase = 0; phase < 4; ++phase) {
-      const int colour = state.colour_order(r, phase);
-      Kokkos::parallel_for(Kokkos::TeamThreadRange(member, cells_in_colour(grid, colour)),
-                           [&](int index) { sweep_cell(r, cell_in_colour(grid, colour, index)); });
-      member.team_barrier();
-    }
+    for_each_colour_cell(member, state, r, grid, [&](int cell) { sweep_cell(r, cell); });
   }
 
   KOKKOS_INLINE_FUNCTION void sweep_cell(int r, int cell) const {
@@ -261,7 +276,7 @@ struct ProteinSweep {
                      [&](int p) { return state.vertex_cell(r, batch.protein_vertex(r, p)); });
     });
     member.team_barrier();
-    for_each_colour_cell(member, r, grid, [&](int cell) {
+    for_each_colour_cell(member, state, r, grid, [&](int cell) {
       const int first = state.protein_cell_offsets(r, cell);
       host_moves(
           r, columns, scratch(r, member.team_rank()), cell, state.protein_cell_offsets(r, cell + 1) - first,
@@ -270,7 +285,7 @@ struct ProteinSweep {
     });
     Kokkos::single(Kokkos::PerTeam(member), [&]() { columns.build(batch); });
     member.team_barrier();
-    for_each_colour_cell(member, r, grid, [&](int cell) {
+    for_each_colour_cell(member, state, r, grid, [&](int cell) {
       const int first = state.cell_offsets(r, cell);
       exchanges(
           r, columns, scratch(r, member.team_rank()), cell, state.cell_offsets(r, cell + 1) - first,
@@ -282,21 +297,10 @@ struct ProteinSweep {
                      [&]() { teleport_test_field(r, columns, scratch(r, member.team_rank())); });
   }
 
-  // The cells of each colour in the step's colour order, in parallel over the team.
-  template <class Member, class Sweep>
-  KOKKOS_INLINE_FUNCTION void for_each_colour_cell(const Member& member, int r, const CheckerboardGrid& grid,
-                                                   const Sweep& sweep) const {
-    for (int phase = 0; phase < 4; ++phase) {
-      const int colour = state.colour_order(r, phase);
-      Kokkos::parallel_for(Kokkos::TeamThreadRange(member, cells_in_colour(grid, colour)),
-                           [&](int index) { sweep(cell_in_colour(grid, colour, index)); });
-      member.team_barrier();
-    }
-  }
-
   // Field-move scratch of replica r for team thread `rank` (its own visited list).
   KOKKOS_INLINE_FUNCTION Scratch scratch(int r, int rank) const {
-    return {state.trial_field, state.trial_energy, state.visited_vertices, r * state.visited_lists + rank};
+    return {state.trial_field, state.trial_energy, state.trial_contribution, state.visited_vertices,
+            r * state.visited_lists + rank};
   }
 
   // Host moves of the `hosts` fields pick(0 .. hosts - 1) (all fields, or those of one cell; the
@@ -334,7 +338,7 @@ struct ProteinSweep {
           host_move_energy_change(batch, scratch, columns, box, r, v, trial_position, t, slack);
       const auto accept_bits = random.words(RandomPhase::host_vertex_moves, cell, trial, 1);
       if (!metropolis_accepts(change.energy_change, uniform_open(accept_bits[0]))) continue;
-      commit_host_move(batch, beads, scratch, r, v, trial_position, t, change.visited);
+      commit_host_move(batch, beads, scratch, box, r, v, trial_position, t, change.visited);
       state.host_drift(r, protein) += xy_distance(box, trial_position, old_position);
       slack = state.host_drift(r, protein) > slack ? state.host_drift(r, protein) : slack;
       ++accepts;
@@ -382,7 +386,7 @@ struct ProteinSweep {
       batch.protein_vertex(r, protein) = to;
       batch.vertex_protein(r, to) = protein;
       batch.vertex_protein(r, from) = -1;
-      commit_field_change(batch, scratch, r, change.visited);
+      commit_field_change(batch, scratch, r, protein, change.visited);
       memo.clear();
       ++accepts;
     }
@@ -412,7 +416,7 @@ struct ProteinSweep {
       batch.protein_vertex(r, protein) = to;
       batch.vertex_protein(r, to) = protein;
       batch.vertex_protein(r, from) = -1;
-      commit_field_change(batch, scratch, r, change.visited);
+      commit_field_change(batch, scratch, r, protein, change.visited);
       ++accepts;
     }
     state.move_counts(r, teleport_attempts) += trials;
@@ -431,7 +435,8 @@ struct TrialMoveEvaluation {
   Results results;          // (M, 2): allowed, energy change
 
   KOKKOS_INLINE_FUNCTION typename ProteinSweep<Batch, State>::Scratch scratch(int r) const {
-    return {state.trial_field, state.trial_energy, state.visited_vertices, r * state.visited_lists};
+    return {state.trial_field, state.trial_energy, state.trial_contribution, state.visited_vertices,
+            r * state.visited_lists};
   }
 
   KOKKOS_INLINE_FUNCTION void operator()(const int) const {
@@ -460,7 +465,9 @@ struct TrialMoveEvaluation {
             host_move_energy_change(batch, scratch(r), columns, box, r, v, trial, t, 0).energy_change;
       } else {
         Real centre_energy, neighbour_energies[kMaxDegree];
-        const Real centre_field = field_near(batch, columns, box, r, trial, field_reach(batch, r), -1, trial);
+        Real kept[kLocalFields];
+        const Real centre_field =
+            free_vertex_field(batch, columns, box, r, trial, field_reach(batch, r), kept);
         results(m, 1) =
             free_vertex_energy_change(batch, r, v, t, centre_field, centre_energy, neighbour_energies);
       }

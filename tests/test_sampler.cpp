@@ -201,18 +201,22 @@ TYPED_TEST(SamplerMemory, FootprintIsLinearInTheReplicaCount) {
   EXPECT_GT(single.memory_bytes(), 144u * (3 * 8 + kMaxDegree * 4));
 }
 
-// Fields cost O(n_P) bytes, not O(N n_P): no per-vertex, per-field cache (linear in N at a fixed
-// field density).
+// Fields cost O(n_P) bytes, not O(N n_P), past the small-batch per-field cache (at most
+// kCachedFieldEntries values per replica): memory linear in N at a fixed field density.
 TYPED_TEST(SamplerMemory, FieldsAddBytesPerFieldNotPerVertexAndField) {
   const TypeParam exec;
-  auto bytes = [&](int fields) {
-    const ReplicaSetup setup = testing_support::membrane(20, 20, 1.3, fields, 1);
-    return Sampler<TypeParam>(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setup}), {})
-        .memory_bytes();
+  auto bytes = [&](int side, int fields) {
+    const ReplicaSetup setup = testing_support::membrane(side, side, 1.3, fields, 1);
+    return static_cast<double>(
+        Sampler<TypeParam>(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setup}), {})
+            .memory_bytes());
   };
-  const double per_field = (static_cast<double>(bytes(100)) - static_cast<double>(bytes(4))) / 96;
+  const double per_field = (bytes(60, 300) - bytes(60, 100)) / 200;  // 3600 x 100 > 2^18: no cache
   EXPECT_GT(per_field, 0);
-  EXPECT_LT(per_field, 64);  // a few ints and reals per field; a per-vertex cache would be 400 x 8
+  EXPECT_LT(per_field, 64);  // a few ints and reals per field; a per-vertex cache would be 3600 x 8
+  // The cache of a small batch stays within its bound (values and the trial copy).
+  EXPECT_LT(bytes(20, 100) - bytes(20, 0), 8.0 * (kCachedFieldEntries + 400) + 64 * 100);
+  EXPECT_GT(bytes(20, 100) - bytes(20, 0), 8.0 * 100 * 400);  // ... and is there
 }
 
 }  // namespace

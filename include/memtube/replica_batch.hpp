@@ -10,6 +10,9 @@
 
 namespace memtube {
 
+// Largest max_proteins x N with a per-field cache (2 MB per replica).
+inline constexpr long kCachedFieldEntries = 1L << 18;
+
 template <class ExecutionSpace>
 struct ReplicaBatch {
   using execution_space = ExecutionSpace;
@@ -44,8 +47,14 @@ struct ReplicaBatch {
   View<Real** [2]> principal_curvatures;  // (R, N, 2) C1 >= C2
   View<Real**> mean_curvature;            // (R, N) H = (C1 + C2)/2
   View<Real**> spontaneous_curvature;     // (R, N) H0 of the protein fields
-  View<Real**> vertex_energy;             // (R, N)
-  View<Real*> total_energy;               // (R) sum of vertex_energy in vertex order
+  // Small batches keep the value of each field at each vertex, (R, max_proteins, N), so a field
+  // move needs one exponential per vertex instead of two (the same bits either way); above
+  // kCachedFieldEntries per replica (large membranes) it is empty and the old values are
+  // recomputed, which keeps memory linear in N.
+  bool cached_field_contributions = false;
+  View<Real***> field_contributions;
+  View<Real**> vertex_energy;  // (R, N)
+  View<Real*> total_energy;    // (R) sum of vertex_energy in vertex order
 };
 
 // Allocates a batch and copies the replicas in. All meshes must have the same vertex count and

@@ -58,6 +58,7 @@ struct SamplerState {
   View<int**> vertex_cell;   // (R, N)
   View<int**> cell_offsets;  // (R, max_cells + 1)
   View<int**> cell_members;  // (R, N) vertices grouped by cell
+  View<int*> next_cell;      // (R) the next cell of the colour a team takes
   // Bead grid for self-avoidance: buckets of width >= 1 in x, y and z (z hashed modulo its count).
   static constexpr int bucket_capacity = kMaxBeadBucketCapacity;
   static constexpr int z_buckets = 8;
@@ -77,6 +78,7 @@ struct SamplerState {
   View<int**> host_members;  // (R, max_proteins) field indices grouped by column
   View<Real**> host_drift;   // (R, max_proteins) xy path of each host since the last build
   View<Real**> trial_field, trial_energy;  // (R, N) scratch of the field moves
+  View<Real**> trial_contribution;         // (R, N) with the per-field cache, else (R, 0)
   int visited_lists = 1;                   // per replica: one per team thread on the checkerboard
   View<int**> visited_vertices;            // (R x visited_lists, N) vertices those hold
   // Protein phase on the checkerboard (1) or serial (0), per replica; fields grouped by cell.
