@@ -66,11 +66,18 @@ void Sweep(benchmark::State& state) { run_sweeps(state, 14, 0.0); }
 void SweepCutoff(benchmark::State& state) { run_sweeps(state, 14, 4.3 * std::sqrt(6.3)); }
 void SweepNoProteins(benchmark::State& state) { run_sweeps(state, 0, 0.0); }
 // One large membrane (issue "large membranes"): side x side vertices, 600 fields per 4e4
-// vertices (C0 0.8, eps^2 6.3, r_c = 4.3 eps), the default 2 x 2 checkerboard; per-attempt cost
-// against the 30 x 30 batch and bytes per vertex.
+// vertices (C0 0.8, eps^2 6.3, r_c = 4.3 eps), the automatic checkerboard (8 x 8 cells at 200 x
+// 200, protein phase on it) and a team of all threads; per-attempt cost against the 30 x 30
+// batch and bytes per vertex. SweepLargeNoProteins: the same membrane without fields (16 x 14
+// cells at 200 x 200). bench/thread_scaling.sh gives the 2-thread / 1-thread ratio.
 void SweepLarge(benchmark::State& state) {
   const int side = static_cast<int>(state.range(1));
   run_sweeps(state, static_cast<int>(600LL * side * side / 40000), 4.3 * std::sqrt(6.3), side);
+  state.counters["bytes_per_vertex"] = state.counters["bytes_per_replica"] / (double(side) * side);
+}
+void SweepLargeNoProteins(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(1));
+  run_sweeps(state, 0, 0.0, side);
   state.counters["bytes_per_vertex"] = state.counters["bytes_per_replica"] / (double(side) * side);
 }
 
@@ -93,6 +100,12 @@ BENCHMARK(SweepLarge)
     ->Args({1, 100})
     ->Args({1, 200})
     ->Args({1, 400})
+    ->Iterations(5)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(SweepLargeNoProteins)
+    ->Args({1, 30})
+    ->Args({1, 200})
     ->Iterations(5)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
