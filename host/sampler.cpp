@@ -156,6 +156,7 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
       typename S::template View<int**>("memtube::host_offsets", R, state_.max_field_columns + 1);
   state_.host_members =
       typename S::template View<int**>("memtube::host_members", R, std::max(batch_.max_proteins, 1));
+  state_.colour_slack = typename S::template View<Real*>("memtube::colour_slack", R);
   state_.host_drift =
       typename S::template View<Real**>("memtube::host_drift", R, std::max(batch_.max_proteins, 1));
   state_.trial_contribution = typename S::template View<Real**>("memtube::trial_contribution", R,
@@ -349,9 +350,9 @@ std::size_t Sampler<ExecutionSpace>::memory_bytes() const {
   add(s.vertex_step, s.cells_per_axis, s.grid_shift, s.colour_order, s.vertex_cell, s.cell_offsets,
       s.cell_members, s.next_cell, s.buckets_per_axis, s.bucket_size, s.bucket_members, s.vertex_bucket,
       s.grid_error, s.field_columns_per_axis, s.column_offsets, s.column_members, s.host_offsets,
-      s.host_members, s.host_drift, s.protein_checkerboard, s.protein_cell_offsets, s.protein_cell_members,
-      s.trial_field, s.trial_energy, s.trial_contribution, s.visited_vertices, s.move_counts,
-      s.cached_energy_sum);
+      s.host_members, s.host_drift, s.colour_slack, s.protein_checkerboard, s.protein_cell_offsets,
+      s.protein_cell_members, s.trial_field, s.trial_energy, s.trial_contribution, s.visited_vertices,
+      s.move_counts, s.cached_energy_sum);
   return total;
 }
 

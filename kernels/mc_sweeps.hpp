@@ -39,18 +39,28 @@ KOKKOS_INLINE_FUNCTION int cell_in_colour(const CheckerboardGrid& grid, int colo
 // sweep(cell) for the cells of each colour in the step's colour order, colour after colour. A
 // team of several threads takes the cells of a colour one at a time from a shared counter (the
 // work per cell varies with the fields in it; cells of a colour are independent and keyed by
-// their index, so who takes which never changes the trajectory).
-template <class Member, class State, class Sweep>
+// their index, so who takes which never changes the trajectory). before_colour() runs once
+// (one thread) before each colour.
+struct NothingBeforeColour {
+  KOKKOS_INLINE_FUNCTION void operator()() const {}
+};
+
+template <class Member, class State, class Sweep, class BeforeColour = NothingBeforeColour>
 KOKKOS_INLINE_FUNCTION void for_each_colour_cell(const Member& member, const State& state, int r,
-                                                 const CheckerboardGrid& grid, const Sweep& sweep) {
+                                                 const CheckerboardGrid& grid, const Sweep& sweep,
+                                                 const BeforeColour& before_colour = {}) {
   for (int phase = 0; phase < 4; ++phase) {
     const int colour = state.colour_order(r, phase);
     const int cells = cells_in_colour(grid, colour);
     if (member.team_size() == 1) {
+      before_colour();
       for (int index = 0; index < cells; ++index) sweep(cell_in_colour(grid, colour, index));
       continue;
     }
-    Kokkos::single(Kokkos::PerTeam(member), [&]() { state.next_cell(r) = 0; });
+    Kokkos::single(Kokkos::PerTeam(member), [&]() {
+      before_colour();
+      state.next_cell(r) = 0;
+    });
     member.team_barrier();
     for (int index = Kokkos::atomic_fetch_add(&state.next_cell(r), 1); index < cells;
          index = Kokkos::atomic_fetch_add(&state.next_cell(r), 1))
@@ -258,7 +268,7 @@ struct ProteinSweep {
         for (int p = 0; p < proteins; ++p) state.host_drift(r, p) = 0;
         columns.build(batch);
         host_moves(
-            r, columns, scratch(r, member.team_rank()), 0, proteins, [](int i) { return i; }, everywhere);
+            r, columns, scratch(r, member.team_rank()), 0, proteins, [](int i) { return i; }, everywhere, 0);
         columns.build(batch);  // hosts moved; the exchanges move no vertex
         exchanges(
             r, columns, scratch(r, member.team_rank()), 0, n, [](int i) { return i; },
@@ -276,13 +286,24 @@ struct ProteinSweep {
                      [&](int p) { return state.vertex_cell(r, batch.protein_vertex(r, p)); });
     });
     member.team_barrier();
-    for_each_colour_cell(member, state, r, grid, [&](int cell) {
-      const int first = state.protein_cell_offsets(r, cell);
-      host_moves(
-          r, columns, scratch(r, member.team_rank()), cell, state.protein_cell_offsets(r, cell + 1) - first,
-          [&](int i) { return state.protein_cell_members(r, first + i); },
-          [&](const Vec3& x) { return grid.cell_of(x.x, x.y) == cell; });
-    });
+    // Hosts of the cells of earlier colours moved since the indices were built, also those next
+    // to this cell: every cell's queries start from the longest path of any host so far.
+    for_each_colour_cell(
+        member, state, r, grid,
+        [&](int cell) {
+          const int first = state.protein_cell_offsets(r, cell);
+          host_moves(
+              r, columns, scratch(r, member.team_rank()), cell,
+              state.protein_cell_offsets(r, cell + 1) - first,
+              [&](int i) { return state.protein_cell_members(r, first + i); },
+              [&](const Vec3& x) { return grid.cell_of(x.x, x.y) == cell; }, state.colour_slack(r));
+        },
+        [&]() {
+          Real longest = 0;
+          for (int p = 0; p < batch.protein_count(r); ++p)
+            longest = state.host_drift(r, p) > longest ? state.host_drift(r, p) : longest;
+          state.colour_slack(r) = longest;
+        });
     Kokkos::single(Kokkos::PerTeam(member), [&]() { columns.build(batch); });
     member.team_barrier();
     for_each_colour_cell(member, state, r, grid, [&](int cell) {
@@ -305,10 +326,12 @@ struct ProteinSweep {
 
   // Host moves of the `hosts` fields pick(0 .. hosts - 1) (all fields, or those of one cell; the
   // set stays fixed because a move that leaves the cell is rejected), random numbers of stream
-  // `cell`; `in_cell(position)` says whether a trial position stays in the set's cell.
+  // `cell`; `in_cell(position)` says whether a trial position stays in the set's cell;
+  // `initial_slack`: the longest path of a host moved before (other cells) since the builds.
   template <class Columns, class Pick, class InCell>
   KOKKOS_INLINE_FUNCTION void host_moves(int r, const Columns& columns, const Scratch& scratch, int cell,
-                                         int hosts, const Pick& pick, const InCell& in_cell) const {
+                                         int hosts, const Pick& pick, const InCell& in_cell,
+                                         Real initial_slack) const {
     if (hosts == 0) return;
     const RandomStream random = random_stream(batch, seed, r, step);
     const PeriodicBox box = replica_box(batch, r);
@@ -318,7 +341,7 @@ struct ProteinSweep {
     std::int64_t accepts = 0, overflows = 0;
     // Largest xy path of one host since the columns were built: a moved host is still listed in
     // its old column, so the queries widen by this (the sum over all hosts would grow with n_P).
-    Real slack = 0;
+    Real slack = initial_slack;
     for (int trial = 0; trial < trials; ++trial) {
       const auto bits = random.words(RandomPhase::host_vertex_moves, cell, trial, 0);
       const int protein = pick(uniform_index(bits[0], hosts));

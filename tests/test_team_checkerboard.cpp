@@ -69,6 +69,24 @@ TYPED_TEST(TeamCheckerboard, SameBitsForEveryTeamSizeAndExactCaches) {
   EXPECT_EQ(final_hash(TypeParam(), 0), serial);
 }
 
+// Hosts moved in the cells of earlier colours are still listed where the indices were built; the
+// queries of the next colour's cells must widen by their paths. A stress test of the caches with
+// dense fields and big host steps (energy check after every step). The miss it guards against
+// is rare: this test also passed with the widening removed, so it checks exactness, not the fix.
+TYPED_TEST(TeamCheckerboard, HostsMovedByEarlierColoursAreFoundByTheNext) {
+  const TypeParam exec;
+  SamplerSettings settings = many_cells(9, 2);
+  settings.vertex_step = 0.3;
+  settings.energy_check_interval = 1;
+  settings.vertex_moves_per_vertex = 0;  // host moves and exchanges only
+  settings.host_moves_per_protein = 4;
+  Sampler<TypeParam> sampler(
+      exec, make_replica_batch(exec, std::vector<ReplicaSetup>{wide_membrane(21, 160)}), settings);
+  ASSERT_EQ(sampler.decomposition()[0].protein_checkerboard, 1);
+  EXPECT_NO_THROW(sampler.run(150));
+  EXPECT_GT(sampler.statistics().count(0, host_move_accepts), 2000);
+}
+
 // Mean energy, A/A_p and the acceptances of the moves that stay in their cell agree between the
 // 2 x 2 and the 4 x 4 decomposition within 4 combined standard errors (replica means; fixed seeds).
 TYPED_TEST(TeamCheckerboard, ManyCellsSampleTheSameEquilibriumAsTwoByTwo) {

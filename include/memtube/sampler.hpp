@@ -77,6 +77,7 @@ struct SamplerState {
   View<int**> host_offsets;  // (R, max_field_columns + 1) the fields grouped by their host's column
   View<int**> host_members;  // (R, max_proteins) field indices grouped by column
   View<Real**> host_drift;   // (R, max_proteins) xy path of each host since the last build
+  View<Real*> colour_slack;  // (R) longest host_drift before the current colour
   View<Real**> trial_field, trial_energy;  // (R, N) scratch of the field moves
   View<Real**> trial_contribution;         // (R, N) with the per-field cache, else (R, 0)
   int visited_lists = 1;                   // per replica: one per team thread on the checkerboard
