@@ -25,11 +25,14 @@ struct GeometrySweep {
 
     const Real cutoff = batch.field_cutoff(replica);
     const FieldShape shape{batch.c0(replica), batch.epsilon2(replica), cutoff * cutoff};
-    const Real h0 = spontaneous_curvature_at(
-        centre, shape, box, batch.protein_count(replica),
-        [&](int p) { return vertex_position(batch, replica, batch.protein_vertex(replica, p)); },
-        [&](int p) { return batch.protein_strength(replica, p); });
-    if (batch.cached_field_contributions) refresh_contributions_at(batch, box, replica, vertex);
+    // With the per-field cache one pass stores each field's value and sums them (same order).
+    const Real h0 =
+        batch.cached_field_contributions
+            ? refresh_contributions_at(batch, box, replica, vertex)
+            : spontaneous_curvature_at(
+                  centre, shape, box, batch.protein_count(replica),
+                  [&](int p) { return vertex_position(batch, replica, batch.protein_vertex(replica, p)); },
+                  [&](int p) { return batch.protein_strength(replica, p); });
     const BendingParameters bending{batch.kappa(replica), batch.sigma_bare(replica)};
 
     batch.vertex_area(replica, vertex) = g.area;

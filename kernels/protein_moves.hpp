@@ -170,16 +170,21 @@ KOKKOS_INLINE_FUNCTION void commit_field_change(const Batch& batch,
   }
 }
 
-// Cached contributions of every field at `vertex` after it moved (its own H0 is already stored).
+// Cached contributions of every field at `vertex` (after it moved, or in a full recomputation);
+// returns their sum H0 in field order.
 template <class Batch>
-KOKKOS_INLINE_FUNCTION void refresh_contributions_at(const Batch& batch, const PeriodicBox& box, int replica,
+KOKKOS_INLINE_FUNCTION Real refresh_contributions_at(const Batch& batch, const PeriodicBox& box, int replica,
                                                      int vertex) {
   const FieldShape shape = field_shape_of(batch, replica);
   const Vec3 position = vertex_position(batch, replica, vertex);
-  for (int p = 0; p < batch.protein_count(replica); ++p)
-    batch.field_contributions(replica, p, vertex) =
-        field_value(shape, box, batch.protein_strength(replica, p), position,
-                    vertex_position(batch, replica, batch.protein_vertex(replica, p)));
+  Real h0 = 0;
+  for (int p = 0; p < batch.protein_count(replica); ++p) {
+    const Real g = field_value(shape, box, batch.protein_strength(replica, p), position,
+                               vertex_position(batch, replica, batch.protein_vertex(replica, p)));
+    batch.field_contributions(replica, p, vertex) = g;
+    h0 += g;
+  }
+  return h0;
 }
 
 // H0 at the trial position of a free vertex: with the per-field cache every field in field order,

@@ -36,18 +36,29 @@ TEST(UndulationSpectrum, ProjectedAreasSumToTheBox) {
   EXPECT_NEAR(std::accumulate(area.begin(), area.end(), 0.0), projected_area(spec), 1e-9);
 }
 
+// A rough hexagonal membrane with every vertex shifted in x and y by up to +-shift (wrapped into
+// the box): irregular vertex areas and positions off the lattice.
+Mesh rough_irregular_membrane(int nx, int ny, std::uint64_t seed, double shift) {
+  LatticeSpec spec;
+  spec.nx = nx;
+  spec.ny = ny;
+  spec.z_noise = 0.3;
+  spec.seed = seed;
+  Mesh mesh = build_hexagonal_lattice(spec);
+  std::mt19937_64 rng(seed + 2);
+  std::uniform_real_distribution<double> offset(-shift, shift);
+  for (auto& p : mesh.positions)
+    for (int axis = 0; axis < 2; ++axis)
+      p[axis] = std::fmod(p[axis] + offset(rng) + mesh.box.length[axis], mesh.box.length[axis]);
+  return mesh;
+}
+
 // The separable evaluation equals the direct sum of f_v a_v exp(-i q.r_v) / A_p over the vertices,
 // on a rough, irregular periodic membrane and every wave vector up to q_max = 2.
 TEST(UndulationSpectrum, AmplitudesEqualTheDirectSum) {
-  LatticeSpec spec;
-  spec.nx = 24;
-  spec.ny = 20;
-  spec.z_noise = 0.3;
-  spec.seed = 3;
-  Mesh mesh = build_hexagonal_lattice(spec);
+  const Mesh mesh = rough_irregular_membrane(24, 20, 3, 0.3);
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> shift(-0.3, 0.3);
-  for (auto& p : mesh.positions) p[0] += shift(rng), p[1] += shift(rng);
   std::vector<Real> values;
   for (int v = 0; v < mesh.vertex_count(); ++v) values.push_back(shift(rng));
   const auto q = wave_vectors(mesh.box, 2.0);
@@ -69,18 +80,9 @@ TEST(UndulationSpectrum, AmplitudesEqualTheDirectSum) {
 // The gridded nonuniform FFT (large membranes) against the direct sum on every mode of a rough,
 // sheared 60 x 52 membrane up to q = 2.5 (1134 modes in a bounding grid of 2900, past kDirectSpectrumModes).
 TEST(UndulationSpectrum, GriddedAmplitudesEqualTheDirectSum) {
-  LatticeSpec spec;
-  spec.nx = 60;
-  spec.ny = 52;
-  spec.z_noise = 0.3;
-  spec.seed = 8;
-  Mesh mesh = build_hexagonal_lattice(spec);
+  const Mesh mesh = rough_irregular_membrane(60, 52, 8, 0.4);
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> shift(-0.4, 0.4);
-  for (auto& p : mesh.positions) {
-    p[0] = std::fmod(p[0] + shift(rng) + mesh.box.length[0], mesh.box.length[0]);
-    p[1] = std::fmod(p[1] + shift(rng) + mesh.box.length[1], mesh.box.length[1]);
-  }
   std::vector<Real> values;
   double scale = 0;
   for (int v = 0; v < mesh.vertex_count(); ++v) values.push_back(shift(rng));
