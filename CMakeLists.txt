@@ -11,6 +11,7 @@ endif()
 include(GNUInstallDirs)
 option(MEMTUBE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MEMTUBE_BUILD_BENCH "Build memtube_bench (Google Benchmark)" ON)
+option(MEMTUBE_ENABLE_MPI "Build memtube run across MPI ranks when MPI is found" ON)
 set(MEMTUBE_SANITIZE "" CACHE STRING "Sanitizers for a debug build, e.g. address,undefined")
 
 find_package(Kokkos 5.0 REQUIRED)
@@ -37,6 +38,7 @@ add_library(memtube_host STATIC
   host/lattice.cpp
   host/closed_meshes.cpp
   host/topology_validator.cpp
+  host/run_communicator.cpp
   host/analysis/autocorrelation.cpp
   host/analysis/nonuniform_fft.cpp
   host/analysis/undulation_spectrum.cpp
@@ -53,6 +55,7 @@ find_package(HDF5 REQUIRED COMPONENTS C HL)
 add_library(memtube_io STATIC
   host/config/run_config.cpp
   host/io/hdf5_io.cpp
+  host/io/record_partition.cpp
   host/io/results_file.cpp
   host/io/series_observables.cpp
   host/io/snapshot_file.cpp)
@@ -94,11 +97,30 @@ target_link_libraries(memtube_core PUBLIC memtube_io memtube_analysis Kokkos::ko
 target_compile_definitions(memtube_core PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")
 memtube_kokkos_target(memtube_core)
 
+# MPI for `memtube run` across ranks (docs/mpi.md): ON when MPI is found; without it the same
+# session class refuses a launch with several ranks.
+if(MEMTUBE_ENABLE_MPI)
+  find_package(MPI COMPONENTS C)
+endif()
+if(MPI_C_FOUND)
+  add_library(memtube_mpi STATIC host/mpi/launcher.cpp host/mpi/mpi_session.cpp)
+  target_link_libraries(memtube_mpi PUBLIC memtube_host PRIVATE MPI::MPI_C)
+  # The C API only (Open MPI and MPICH would otherwise pull in their deprecated C++ bindings).
+  target_compile_definitions(memtube_mpi PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+  message(STATUS "memtube: MPI ${MPI_C_VERSION} (memtube run across ranks)")
+else()
+  add_library(memtube_mpi STATIC host/mpi/launcher.cpp host/mpi/mpi_session_none.cpp)
+  target_link_libraries(memtube_mpi PUBLIC memtube_host)
+  message(STATUS "memtube: without MPI")
+endif()
+target_compile_options(memtube_mpi PRIVATE ${MEMTUBE_WARNINGS})
+set(MEMTUBE_HAS_MPI ${MPI_C_FOUND})
+
 # Command line: pure C++, reaches Kokkos only through memtube/runtime.hpp.
 find_package(CLI11 CONFIG REQUIRED)
 add_library(memtube_cli STATIC host/cli/cli.cpp host/cli/output_guard.cpp)
 target_include_directories(memtube_cli PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(memtube_cli PUBLIC memtube_analysis PRIVATE memtube_core CLI11::CLI11)
+target_link_libraries(memtube_cli PUBLIC memtube_analysis PRIVATE memtube_core memtube_mpi CLI11::CLI11)
 target_compile_definitions(memtube_cli PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")
 target_compile_options(memtube_cli PRIVATE ${MEMTUBE_WARNINGS})
 

@@ -28,6 +28,14 @@ Real projected_area(const LatticeSpec& spec) {
   return spec.nx * spec.ny * spec.link_length * spec.link_length * std::sqrt(3.0) / 2.0;
 }
 
+Box hexagonal_lattice_box(const LatticeSpec& spec) {
+  const Real l = spec.link_length;
+  Box box;
+  box.length = {spec.nx * l, spec.ny * (l * std::sqrt(3.0) / 2.0)};
+  box.periodic = {true, true};
+  return box;
+}
+
 Mesh build_hexagonal_lattice(const LatticeSpec& spec) {
   if (spec.nx < 3) throw std::invalid_argument("lattice nx must be >= 3, got " + std::to_string(spec.nx));
   if (spec.ny < 4 || spec.ny % 2 != 0) {
@@ -39,8 +47,7 @@ Mesh build_hexagonal_lattice(const LatticeSpec& spec) {
   const Real l = spec.link_length;
   const Real row_height = l * std::sqrt(3.0) / 2.0;
   Mesh mesh;
-  mesh.box.length = {nx * l, ny * row_height};
-  mesh.box.periodic = {true, true};
+  mesh.box = hexagonal_lattice_box(spec);
   mesh.positions.resize(static_cast<std::size_t>(nx) * ny);
   mesh.rings.resize(mesh.positions.size());
 

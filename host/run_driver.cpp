@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -15,11 +16,15 @@
 #include <memory>
 #include <ostream>
 #include <sstream>
+#include <utility>
 
+#include "memtube/byte_codec.hpp"
 #include "memtube/geometry.hpp"
 #include "memtube/ladder_spacing.hpp"
 #include "memtube/lattice.hpp"
+#include "memtube/record_partition.hpp"
 #include "memtube/results_file.hpp"
+#include "memtube/run_communicator.hpp"
 #include "memtube/runtime.hpp"
 #include "memtube/sampler.hpp"
 #include "memtube/series_observables.hpp"
@@ -74,6 +79,8 @@ struct Action {
   std::function<void(std::int64_t)> run;
   double* seconds = nullptr;
   std::int64_t until = std::numeric_limits<std::int64_t>::max();
+  // Run by every rank together (it exchanges messages); other actions are a rank's own work.
+  bool collective = false;
 
   bool fires(std::int64_t step) const {
     const bool scheduled = (period > 0 && step % period == 0 && step <= until) ||
@@ -104,9 +111,10 @@ int windows_per_ladder(const RunConfig& c) { return c.insertion.staged() ? c.ins
 // The replica table and starting configurations of a fresh run: replica id = (point * replicas +
 // k) * windows + window keys the lattice noise, the protein placement and every random number of
 // the chain (windows = 1 without staged insertion). A staged-insertion window gets its test field
-// as one more field, at a random free vertex, with the window's coupling.
+// as one more field, at a random free vertex, with the window's coupling. Every row gets its
+// table entry; only the rows in `rows` (this rank's) get a starting configuration.
 std::vector<ReplicaSetup> fresh_replicas(const RunConfig& c, const std::vector<SweepPoint>& points,
-                                         std::vector<ReplicaInfo>& infos) {
+                                         std::vector<ReplicaInfo>& infos, RowRange rows) {
   const int windows = windows_per_ladder(c);
   const std::vector<double> lambdas = c.insertion.initial_lambdas();
   std::vector<ReplicaSetup> setups;
@@ -115,6 +123,8 @@ std::vector<ReplicaSetup> fresh_replicas(const RunConfig& c, const std::vector<S
       for (int w = 0; w < windows; ++w) {
         const int ladder = static_cast<int>(p) * c.run.replicas + k;
         const std::uint32_t id = static_cast<std::uint32_t>(ladder * windows + w);
+        const int row = static_cast<int>(infos.size());
+        const bool built = row >= rows.first && row < rows.first + rows.count;
         std::uint64_t stream = c.run.seed ^ (0xD1B54A32D192ED03ull * (id + 1));
         LatticeSpec spec;
         spec.nx = c.membrane.nx;
@@ -122,12 +132,14 @@ std::vector<ReplicaSetup> fresh_replicas(const RunConfig& c, const std::vector<S
         spec.link_length = points[p].parameters.link_length;
         spec.z_noise = c.membrane.initial_noise;
         spec.seed = split_mix(stream);
-        ReplicaSetup setup{build_hexagonal_lattice(spec), points[p].parameters, {}, id};
+        // The box of a row without a configuration here: that of its lattice (lattice.hpp).
+        ReplicaSetup setup{built ? build_hexagonal_lattice(spec) : Mesh{}, points[p].parameters, {}, id};
+        if (!built) setup.mesh.box = hexagonal_lattice_box(spec);
         // Distinct random host vertices (partial Fisher-Yates).
         const int fields = points[p].protein_count + (c.insertion.staged() ? 1 : 0);
-        std::vector<int> sites(setup.mesh.vertex_count());
+        std::vector<int> sites(built ? setup.mesh.vertex_count() : 0);
         for (std::size_t v = 0; v < sites.size(); ++v) sites[v] = static_cast<int>(v);
-        for (int f = 0; f < fields; ++f) {
+        for (int f = 0; f < fields && built; ++f) {
           const std::size_t j = f + split_mix(stream) % (sites.size() - f);
           std::swap(sites[f], sites[j]);
           setup.protein_vertices.push_back(sites[f]);
@@ -149,7 +161,7 @@ std::vector<ReplicaSetup> fresh_replicas(const RunConfig& c, const std::vector<S
         info.box_x = setup.mesh.box.length[0];
         info.box_y = setup.mesh.box.length[1];
         infos.push_back(info);
-        setups.push_back(std::move(setup));
+        if (built) setups.push_back(std::move(setup));
       }
     }
   }
@@ -195,12 +207,16 @@ std::vector<ReplicaSetup> checkpointed_replicas(const RunRecord& record) {
 }
 
 // Window ladders <-> their record (checkpointed with the chain).
-std::vector<WindowLadder> ladders_of(const StagedRecord& s) {
+// A ladder's random numbers are keyed by its number in the whole run (replicas/ladder), so a rank
+// holding some ladders draws what one process holding all would.
+std::vector<WindowLadder> ladders_of(const RunRecord& record) {
+  const StagedRecord& s = record.staged;
   std::vector<WindowLadder> ladders;
   const std::size_t K = s.windows;
   for (int l = 0; l < s.ladders(); ++l) {
     const auto at = [&](const auto& v) { return std::vector(v.begin() + l * K, v.begin() + (l + 1) * K); };
-    WindowLadder ladder(at(s.lambdas), at(s.members), static_cast<std::uint32_t>(l));
+    WindowLadder ladder(at(s.lambdas), at(s.members),
+                        static_cast<std::uint32_t>(record.replicas.at(l * K).ladder));
     ladder.replica_of_window = at(s.replica_of_window);
     ladder.last_end = at(s.last_end);
     ladder.round_trips = at(s.round_trips);
@@ -249,20 +265,41 @@ class Run {
   Run(const RunConfig& config, const RunOptions& options)
       : config_(config),
         options_(options),
-        path_(options.output_file.empty() ? config.output.file : options.output_file) {}
+        path_(options.output_file.empty() ? config.output.file : options.output_file),
+        own_communicator_(options.communicator ? nullptr : single_process_communicator()),
+        comm_(options.communicator ? *options.communicator : *own_communicator_) {}
 
   RunSummary execute();
 
  private:
-  void start_fresh(const std::vector<ReplicaSetup>& setups);
+  // The record of every row of a fresh run (this rank keeps its rows of it).
+  RunRecord fresh_record(const std::vector<ReplicaInfo>& infos) const;
+  // Rank 0 reads the results file and checks it against the config; every rank gets its rows.
+  // False when the file holds a completed run (nothing to do).
+  bool resume_record();
+  std::string too_many_ranks(int units) const;
   void log(const std::string& line) const {
-    if (options_.log) *options_.log << line << "\n" << std::flush;
+    if (options_.log && root()) *options_.log << line << "\n" << std::flush;
   }
+  bool root() const { return comm_.rank() == 0; }
+  // Ranks: `work` runs here, and an error it throws waits (later local work skipped) until the
+  // next agree(), where every rank learns it and throws: a rank never waits in a collective step
+  // for one that has left. In one process `work` runs plainly.
+  template <class F>
+  void attempt(F&& work);
+  // Every rank's stop request and pending error: throws the first failing rank's error on every
+  // rank (its own exception on that rank); returns whether any rank asked to stop.
+  bool agree(bool stop_wanted = false);
+  // The rows of all ranks as one record on rank 0 (`storage` holds it; null on other ranks).
+  RunRecord* gathered(RunRecord& storage);
+  // write_checkpoint of the whole run by rank 0; every rank then drops the rows that went out.
+  void write_rows(bool keep_staged_samples);
+  void text_log(std::int64_t step);
+  std::vector<std::vector<double>> pilot_couplings(const RunRecord& all, std::int64_t step) const;
   void progress(std::int64_t step, bool force);
   void tune(std::int64_t step);
   void observe(std::int64_t step);
-  void write_text_log(std::int64_t step, double energy, double excess_area, double vertex_acceptance,
-                      double flip_acceptance);
+  void write_text_log(std::int64_t step, const std::vector<double>& sums);
   void widom(std::int64_t step);
   void staged_sample(std::int64_t step);
   void exchange(std::int64_t step);
@@ -288,6 +325,13 @@ class Run {
   const RunConfig& config_;
   const RunOptions& options_;
   std::string path_;
+  std::unique_ptr<RunCommunicator> own_communicator_;
+  RunCommunicator& comm_;
+  RowRange rows_;                        // this rank's rows of the replica table
+  int total_rows_ = 0;                   // rows of the whole run
+  std::vector<HistorySegment> history_;  // rank 0 of several: the results file's segments
+  std::exception_ptr pending_;           // a local error not yet agreed on
+  std::vector<double> log_sums_;         // this rank's sums for the text log line of a sample
   Exec exec_;
   RunRecord record_;
   std::unique_ptr<Sampler<Exec>> sampler_;
@@ -301,49 +345,70 @@ class Run {
   std::int64_t last_log_step_ = 0;
 };
 
-void Run::start_fresh(const std::vector<ReplicaSetup>& setups) {
-  record_.code_version = version_string();
-  record_.format_version = results_format_version();
-  record_.config_text = config_.source_text;
-  record_.config_name = config_.source_name;
-  record_.seed = config_.run.seed;
-  record_.total_steps = config_.run.steps;
-  record_.equilibration_steps = equilibration_steps(config_);
-  record_.move_counter_names = move_counter_names();
-  const std::size_t R = record_.replicas.size();
-  record_.curvature_bins = config_.output.curvature_bins;
-  record_.curvature_min = config_.output.curvature_min;
-  record_.curvature_max = config_.output.curvature_max;
-  record_.curvature_counts.assign(R * config_.output.curvature_bins, 0);
-  record_.curvature_outside.assign(R * 2, 0);
-  record_.widom_settings = config_.widom;
-  record_.widom.assign(R, WidomRecord{WidomAccumulator(config_.widom), {}, WidomAccumulator(config_.widom)});
-  record_.spectrum_q_max = config_.output.spectrum_q_max;
-  record_.test_area_epsilon = config_.output.test_area_epsilon;
+template <class F>
+void Run::attempt(F&& work) {
+  if (comm_.size() == 1) {
+    work();
+    return;
+  }
+  if (pending_) return;
+  try {
+    work();
+  } catch (...) {
+    pending_ = std::current_exception();
+  }
+}
+
+RunRecord Run::fresh_record(const std::vector<ReplicaInfo>& infos) const {
+  RunRecord record;
+  record.replicas = infos;
+  record.code_version = version_string();
+  record.format_version = results_format_version();
+  record.config_text = config_.source_text;
+  record.config_name = config_.source_name;
+  record.seed = config_.run.seed;
+  record.total_steps = config_.run.steps;
+  record.equilibration_steps = equilibration_steps(config_);
+  record.move_counter_names = move_counter_names();
+  const std::size_t R = record.replicas.size();
+  record.curvature_bins = config_.output.curvature_bins;
+  record.curvature_min = config_.output.curvature_min;
+  record.curvature_max = config_.output.curvature_max;
+  record.curvature_counts.assign(R * config_.output.curvature_bins, 0);
+  record.curvature_outside.assign(R * 2, 0);
+  record.widom_settings = config_.widom;
+  record.widom.assign(R, WidomRecord{WidomAccumulator(config_.widom), {}, WidomAccumulator(config_.widom)});
+  record.spectrum_q_max = config_.output.spectrum_q_max;
+  record.test_area_epsilon = config_.output.test_area_epsilon;
   if (config_.insertion.staged()) {
-    StagedRecord& staged = record_.staged;
+    StagedRecord& staged = record.staged;
     staged.windows = config_.insertion.windows;
     staged.interval = config_.insertion.interval;
     staged.exchange_interval = config_.insertion.exchange_interval;
     staged.pilot_steps = config_.insertion.pilot_steps;
     const int K = staged.windows, ladders = static_cast<int>(R) / K;
+    std::vector<WindowLadder> all;
     for (int l = 0; l < ladders; ++l) {
       std::vector<int> members;
       for (int k = 0; k < K; ++k) members.push_back(l * K + k);
-      ladders_.emplace_back(config_.insertion.initial_lambdas(), members, static_cast<std::uint32_t>(l));
+      all.emplace_back(config_.insertion.initial_lambdas(), members, static_cast<std::uint32_t>(l));
     }
-    store_ladders(ladders_, staged);
+    store_ladders(all, staged);
   }
-  if (!config_.insertion.widom()) record_.widom_settings.insertions = 0;
-  for (const auto& s : setups) {
-    record_.spectrum.push_back(config_.output.spectrum_q_max > 0
-                                   ? SpectrumAccumulator(s.mesh.box, config_.output.spectrum_q_max)
-                                   : SpectrumAccumulator());
+  if (!config_.insertion.widom()) record.widom_settings.insertions = 0;
+  for (const ReplicaInfo& info : infos) {
+    Box box;
+    box.length = {info.box_x, info.box_y};
+    box.periodic = {true, true};
+    record.spectrum.push_back(config_.output.spectrum_q_max > 0
+                                  ? SpectrumAccumulator(box, config_.output.spectrum_q_max)
+                                  : SpectrumAccumulator());
   }
+  return record;
 }
 
 void Run::progress(std::int64_t step, bool force) {
-  if (!options_.log) return;
+  if (!options_.log || !root()) return;
   const double since = std::chrono::duration<double>(Clock::now() - last_progress_).count();
   // A line per 10 % of the run whatever the stream (the first step boundary at or past each
   // tenth); terminals also get the line rewritten every second in between.
@@ -370,10 +435,12 @@ void Run::progress(std::int64_t step, bool force) {
   }
 }
 
-// One line per sample in <stem>.log: means over the batch, and the rate since the last line.
-void Run::write_text_log(std::int64_t step, double energy, double excess_area, double vertex_acceptance,
-                         double flip_acceptance) {
+// One line per sample in <stem>.log: means over the batch (`sums` over all rows of energy, A/A_p,
+// vertex and flip acceptance), and the rate since the last line.
+void Run::write_text_log(std::int64_t step, const std::vector<double>& sums) {
   if (!text_log_) return;
+  const double energy = sums[0] / total_rows_, excess_area = sums[1] / total_rows_,
+               vertex_acceptance = sums[2] / total_rows_, flip_acceptance = sums[3] / total_rows_;
   const double since = seconds_since(last_log_time_);
   const double rate = since > 0 && step > last_log_step_ ? (step - last_log_step_) / since : 0;
   last_log_time_ = Clock::now();
@@ -420,13 +487,13 @@ void Run::observe(std::int64_t step) {
   // Every replica is checked before anything is recorded, so a failure leaves whole samples.
   for (int r = 0; r < R; ++r)
     if (!std::isfinite(g.total_energy[r]))
-      throw RunFailure("replica " + std::to_string(r) + ": energy is not finite at step " +
+      throw RunFailure("replica " + std::to_string(rows_.first + r) + ": energy is not finite at step " +
                        std::to_string(step));
   s.step.push_back(step);
   s.production.push_back(production(step) ? 1 : 0);
   const auto& observables = series_observables();
   s.columns.resize(observables.size());
-  double log_energy = 0, log_area = 0, log_vertex = 0, log_flip = 0;
+  log_sums_.assign(4, 0.0);
   std::unique_ptr<HostConfigurations> meshes;  // downloaded once, at the first production sample
   // Row `row` of the results follows its window; `r` is the batch replica holding it now.
   for (int row = 0; row < R; ++row) {
@@ -445,10 +512,10 @@ void Run::observe(std::int64_t step) {
     for (std::size_t k = 0; k < observables.size(); ++k)
       if (records(observables[k], record_.test_area_epsilon))
         s.columns[k].push_back(observables[k].value(view));
-    log_energy += view.total_energy / R;
-    log_area += view.area() / (info.box_x * info.box_y) / R;
-    log_vertex += view.acceptance(vertex_attempts) / R;
-    log_flip += view.acceptance(flip_attempts) / R;
+    log_sums_[0] += view.total_energy;
+    log_sums_[1] += view.area() / (info.box_x * info.box_y);
+    log_sums_[2] += view.acceptance(vertex_attempts);
+    log_sums_[3] += view.acceptance(flip_attempts);
     if (!in_production) continue;
     for (int v = 0; v < N; ++v) {
       const Real h = g.mean_curvature[r * N + v];
@@ -471,7 +538,23 @@ void Run::observe(std::int64_t step) {
     }
   }
   before = now;
-  write_text_log(step, log_energy, log_area, log_vertex, log_flip);
+}
+
+// The text log's line of a sample, from the sums of every rank (in rank order, so the line does
+// not depend on the rank count beyond rounding).
+void Run::text_log(std::int64_t step) {
+  agree();
+  if (comm_.size() == 1) return write_text_log(step, log_sums_);
+  ByteWriter message;
+  message.put_vector(log_sums_);
+  const std::vector<Bytes> all = comm_.all_gather(message.bytes());
+  std::vector<double> sums(4, 0.0);
+  for (const Bytes& b : all) {
+    ByteReader reader(b);
+    const auto part = reader.get_vector<double>();
+    for (std::size_t k = 0; k < sums.size() && k < part.size(); ++k) sums[k] += part[k];
+  }
+  if (root()) write_text_log(step, sums);
 }
 
 void Run::widom(std::int64_t step) {
@@ -535,25 +618,58 @@ void Run::exchange(std::int64_t step) {
 }
 
 // End of the pilot: each point's ladders get couplings evenly spaced in thermodynamic length,
-// from the samples of the pilot's second half pooled over the point's ladders.
+// from the samples of the pilot's second half pooled over the point's ladders (on rank 0, from the
+// samples of every rank in the order one process has them).
 void Run::pilot(std::int64_t step) {
+  agree();
   StagedRecord& s = record_.staged;
-  const int K = s.windows, R = static_cast<int>(record_.replicas.size());
+  const int K = s.windows;
   s.pilot_lambdas = s.lambdas;
-  for (int p = 0; p < record_.point_count; ++p) {
+  store_ladders(ladders_, s);
+  RunRecord storage;
+  const RunRecord* all = gathered(storage);
+  std::vector<std::vector<double>> couplings;  // per point
+  if (all) attempt([&] { couplings = pilot_couplings(*all, step); });
+  agree();
+  if (comm_.size() > 1) {
+    ByteWriter message;
+    for (const auto& l : couplings) message.put_vector(l);
+    const Bytes received = comm_.scatter(std::vector<Bytes>(comm_.size(), message.bytes()));
+    ByteReader reader(received);
+    couplings.assign(record_.point_count, {});
+    for (auto& l : couplings) l = reader.get_vector<double>();
+  }
+  for (std::size_t l = 0; l < ladders_.size(); ++l)
+    ladders_[l].lambdas = couplings.at(record_.replicas[l * K].point);
+  apply_window_couplings(exec_, sampler_->batch(), ladders_);
+  // The pilot's samples belong to other couplings: production uses only later ones.
+  s.step.clear();
+  s.window.clear();
+  s.a.clear();
+  s.b.clear();
+  s.host_curvature.clear();
+  s.tubular_fraction.clear();
+}
+
+std::vector<std::vector<double>> Run::pilot_couplings(const RunRecord& all, std::int64_t step) const {
+  const StagedRecord& s = all.staged;
+  const int K = s.windows, R = static_cast<int>(all.replicas.size());
+  const std::vector<WindowLadder> ladders_all = ladders_of(all);
+  std::vector<std::vector<double>> couplings;
+  for (int p = 0; p < all.point_count; ++p) {
     std::vector<int> ladders;
     for (int row = 0; row < R; row += K)
-      if (record_.replicas[row].point == p) ladders.push_back(row / K);
+      if (all.replicas[row].point == p) ladders.push_back(row / K);
     std::vector<StagedSample> samples;
     for (std::size_t i = 0; i < s.samples(); ++i) {
       if (!(s.step[i] > step / 2 && s.step[i] <= step)) continue;
       for (int l : ladders)
-        for (int r : ladders_[l].members) {
+        for (int r : ladders_all[l].members) {
           const std::size_t j = i * R + r;
           samples.push_back({s.window[j], s.a[j], s.b[j], s.host_curvature[j], s.tubular_fraction[j]});
         }
     }
-    LadderSpacing spacing = space_by_thermodynamic_length(samples, ladders_[ladders.front()].lambdas, K);
+    LadderSpacing spacing = space_by_thermodynamic_length(samples, ladders_all[ladders.front()].lambdas, K);
     // A ladder the windows could not hold (a degenerate pilot) falls back to even spacing.
     bool valid = spacing.lambdas.size() == static_cast<std::size_t>(K) && spacing.lambdas.front() == 0 &&
                  spacing.lambdas.back() == 1;
@@ -566,55 +682,122 @@ void Run::pilot(std::int64_t step) {
     if (samples.size() < static_cast<std::size_t>(10 * K))
       log("pilot, point " + std::to_string(p) + ": only " + std::to_string(samples.size()) + " samples for " +
           std::to_string(K) + " windows; the spacing is rough (lengthen insertion.pilot_steps)");
-    for (int l : ladders) ladders_[l].lambdas = spacing.lambdas;
     std::ostringstream line;
     line << "pilot, point " << p << ": thermodynamic length " << std::setprecision(3)
          << spacing.thermodynamic_length << ", " << spacing.length_per_gap << " per window gap"
          << (spacing.length_per_gap > 1.5 ? " (more windows would overlap better)" : "") << "; lambdas";
     for (double l : spacing.lambdas) line << " " << std::setprecision(3) << l;
     log(line.str());
+    couplings.push_back(spacing.lambdas);
   }
-  apply_window_couplings(exec_, sampler_->batch(), ladders_);
-  // The pilot's samples belong to other couplings: production uses only later ones.
-  s.step.clear();
-  s.window.clear();
-  s.a.clear();
-  s.b.clear();
-  s.host_curvature.clear();
-  s.tubular_fraction.clear();
+  return couplings;
 }
 
+namespace {
+
+// A snapshot frame's replicas as bytes (a rank's share, sent to rank 0).
+Bytes frame_bytes(const SnapshotFrame& frame) {
+  ByteWriter out;
+  out.put<std::uint64_t>(frame.meshes.size());
+  for (std::size_t r = 0; r < frame.meshes.size(); ++r) {
+    const Mesh& mesh = frame.meshes[r];
+    out.put(mesh.box.length).put(mesh.box.periodic);
+    std::vector<Real> positions;
+    std::vector<int> degrees, neighbours;
+    for (const auto& x : mesh.positions) positions.insert(positions.end(), x.begin(), x.end());
+    for (const auto& ring : mesh.rings) {
+      degrees.push_back(static_cast<int>(ring.size()));
+      neighbours.insert(neighbours.end(), ring.begin(), ring.end());
+    }
+    out.put_vector(positions).put_vector(degrees).put_vector(neighbours);
+    out.put_vector(frame.proteins[r])
+        .put_vector(frame.mean_curvature[r])
+        .put_vector(frame.spontaneous_curvature[r]);
+  }
+  return out.bytes();
+}
+
+// Appends the replicas of frame_bytes to `frame`.
+void append_frame(const Bytes& bytes, SnapshotFrame& frame) {
+  ByteReader in(bytes);
+  const auto replicas = in.get<std::uint64_t>();
+  for (std::uint64_t r = 0; r < replicas; ++r) {
+    Mesh mesh;
+    mesh.box.length = in.get<std::array<Real, 2>>();
+    mesh.box.periodic = in.get<std::array<bool, 2>>();
+    const auto positions = in.get_vector<Real>();
+    const auto degrees = in.get_vector<int>();
+    const auto neighbours = in.get_vector<int>();
+    if (positions.size() != 3 * degrees.size()) throw std::runtime_error("snapshot message: sizes differ");
+    std::size_t k = 0;
+    for (std::size_t v = 0; v < degrees.size(); ++v) {
+      mesh.positions.push_back({positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]});
+      if (degrees[v] < 0 || k + degrees[v] > neighbours.size())
+        throw std::runtime_error("snapshot message: rings");
+      mesh.rings.emplace_back(neighbours.begin() + k, neighbours.begin() + k + degrees[v]);
+      k += degrees[v];
+    }
+    frame.meshes.push_back(std::move(mesh));
+    frame.proteins.push_back(in.get_vector<int>());
+    frame.mean_curvature.push_back(in.get_vector<Real>());
+    frame.spontaneous_curvature.push_back(in.get_vector<Real>());
+  }
+}
+
+}  // namespace
+
+// Every rank's replicas go into one file per step, written by rank 0.
 void Run::snapshot(std::int64_t step) {
-  const auto& batch = sampler_->batch();
-  const HostGeometry g = download_geometry(exec_, batch);
+  agree();
   SnapshotFrame frame;
   frame.step = step;
-  const int N = g.vertex_count;
-  HostConfigurations now = download_configurations(exec_, batch);
-  for (int row = 0; row < g.replica_count; ++row) {
-    const int r = holder(row);
-    frame.meshes.push_back(now.meshes[r]);
-    frame.proteins.push_back(now.proteins[r]);
-    frame.mean_curvature.emplace_back(g.mean_curvature.begin() + static_cast<std::size_t>(r) * N,
-                                      g.mean_curvature.begin() + static_cast<std::size_t>(r + 1) * N);
-    frame.spontaneous_curvature.emplace_back(
-        g.spontaneous_curvature.begin() + static_cast<std::size_t>(r) * N,
-        g.spontaneous_curvature.begin() + static_cast<std::size_t>(r + 1) * N);
+  Bytes mine;
+  attempt([&] {
+    const auto& batch = sampler_->batch();
+    const HostGeometry g = download_geometry(exec_, batch);
+    const int N = g.vertex_count;
+    HostConfigurations now = download_configurations(exec_, batch);
+    for (int row = 0; row < g.replica_count; ++row) {
+      const int r = holder(row);
+      frame.meshes.push_back(now.meshes[r]);
+      frame.proteins.push_back(now.proteins[r]);
+      frame.mean_curvature.emplace_back(g.mean_curvature.begin() + static_cast<std::size_t>(r) * N,
+                                        g.mean_curvature.begin() + static_cast<std::size_t>(r + 1) * N);
+      frame.spontaneous_curvature.emplace_back(
+          g.spontaneous_curvature.begin() + static_cast<std::size_t>(r) * N,
+          g.spontaneous_curvature.begin() + static_cast<std::size_t>(r + 1) * N);
+    }
+    if (comm_.size() > 1) mine = frame_bytes(frame);
+  });
+  if (comm_.size() > 1) {
+    const std::vector<Bytes> parts = comm_.gather(mine);
+    if (root())
+      attempt([&] {
+        SnapshotFrame all;
+        all.step = step;
+        for (const Bytes& part : parts) append_frame(part, all);
+        frame = std::move(all);
+      });
   }
-  namespace fs = std::filesystem;
-  const fs::path folder = snapshot_folder(path_);
-  fs::create_directories(folder);
-  std::ostringstream name;
-  name << "step_" << std::setw(12) << std::setfill('0') << step << ".h5";
-  write_snapshot_file((folder / name.str()).string(), frame);
-  // Paths relative to the results file, whose folder also holds the XDMF sidecar.
-  const std::string relative = (folder.filename() / name.str()).string();
-  if (record_.snapshot_steps.empty() || record_.snapshot_steps.back() < step) {
-    record_.snapshot_steps.push_back(step);
-    record_.snapshot_files.push_back(relative);
-  }
-  write_xdmf(xdmf_file(path_), record_.snapshot_steps, record_.snapshot_files, g.replica_count,
-             static_cast<int>(mesh_triangles(frame.meshes.front()).size()));
+  if (root())
+    attempt([&] {
+      namespace fs = std::filesystem;
+      const fs::path folder = snapshot_folder(path_);
+      fs::create_directories(folder);
+      std::ostringstream name;
+      name << "step_" << std::setw(12) << std::setfill('0') << step << ".h5";
+      write_snapshot_file((folder / name.str()).string(), frame);
+      // Paths relative to the results file, whose folder also holds the XDMF sidecar.
+      const std::string relative = (folder.filename() / name.str()).string();
+      if (record_.snapshot_steps.empty() || record_.snapshot_steps.back() < step) {
+        record_.snapshot_steps.push_back(step);
+        record_.snapshot_files.push_back(relative);
+      }
+      write_xdmf(xdmf_file(path_), record_.snapshot_steps, record_.snapshot_files,
+                 static_cast<int>(frame.meshes.size()),
+                 static_cast<int>(mesh_triangles(frame.meshes.front()).size()));
+    });
+  agree();
 }
 
 void Run::capture_chain(std::int64_t step) {
@@ -648,16 +831,103 @@ void Run::capture_chain(std::int64_t step) {
 // Refreshes the caches (the resumed run starts from a fresh recomputation too, so both continue
 // bitwise alike), records the chain and rewrites the results file atomically.
 void Run::checkpoint(std::int64_t step, const std::string& status, const std::string& message) {
-  const double drift = sampler_->check_energy();
-  if (!(drift <= sampler_->settings().energy_tolerance)) {
-    std::ostringstream m;
-    m << "energy check failed at step " << step << ": relative drift " << drift;
-    throw RunFailure(m.str());
+  agree();
+  attempt([&] {
+    const double drift = sampler_->check_energy();
+    if (!(drift <= sampler_->settings().energy_tolerance)) {
+      std::ostringstream m;
+      m << "energy check failed at step " << step << ": relative drift " << drift;
+      throw RunFailure(m.str());
+    }
+    capture_chain(step);
+    record_.status = status;
+    record_.message = message;
+  });
+  agree();
+  write_rows(pilot_running(step));
+}
+
+RunRecord* Run::gathered(RunRecord& storage) {
+  if (comm_.size() == 1) return &record_;
+  Bytes mine;
+  attempt([&] { mine = results_image(record_); });
+  const std::vector<Bytes> images = comm_.gather(mine);
+  if (root())
+    attempt([&] {
+      std::vector<RunRecord> parts;
+      for (const Bytes& image : images) parts.push_back(read_results_image(image));
+      storage = merge_rows(parts);
+    });
+  agree();
+  return root() ? &storage : nullptr;
+}
+
+void Run::write_rows(bool keep_staged_samples) {
+  if (comm_.size() == 1) return write_checkpoint(path_, record_, keep_staged_samples);
+  RunRecord storage;
+  RunRecord* all = gathered(storage);
+  if (all)
+    attempt([&] {
+      all->history = history_;
+      write_checkpoint(path_, *all, keep_staged_samples);
+      history_ = all->history;
+    });
+  agree();
+  // What write_checkpoint did to the whole record, each rank does to its rows.
+  record_.series = TimeSeries{};
+  if (!keep_staged_samples) {
+    StagedRecord& st = record_.staged;
+    st.step.clear();
+    st.window.clear();
+    st.a.clear();
+    st.b.clear();
+    st.host_curvature.clear();
+    st.tubular_fraction.clear();
   }
-  capture_chain(step);
-  record_.status = status;
-  record_.message = message;
-  write_checkpoint(path_, record_, pilot_running(step));
+}
+
+bool Run::agree(bool stop_wanted) {
+  if (comm_.size() == 1) {
+    if (pending_) std::rethrow_exception(std::exchange(pending_, nullptr));
+    return stop_wanted;
+  }
+  // Kinds: 0 none, 1 RunFailure, 2 ConfigError, 3 any other error.
+  std::int32_t kind = 0;
+  std::string message;
+  if (pending_) {
+    try {
+      std::rethrow_exception(pending_);
+    } catch (const ConfigError& e) {
+      kind = 2, message = e.what();
+    } catch (const RunFailure& e) {
+      kind = 1, message = e.what();
+    } catch (const std::exception& e) {
+      kind = 3, message = e.what();
+    } catch (...) {
+      kind = 3, message = "unknown error";
+    }
+  }
+  ByteWriter out;
+  out.put<std::uint8_t>(stop_wanted ? 1 : 0).put(kind).put_string(message);
+  const std::vector<Bytes> all = comm_.all_gather(out.bytes());
+  bool stop = false;
+  int failed_rank = -1;
+  std::int32_t failed_kind = 0;
+  std::string failed_message;
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    ByteReader in(all[k]);
+    stop = in.get<std::uint8_t>() != 0 || stop;
+    const auto their_kind = in.get<std::int32_t>();
+    const std::string their_message = in.get_string();
+    if (their_kind != 0 && failed_rank < 0)
+      failed_rank = static_cast<int>(k), failed_kind = their_kind, failed_message = their_message;
+  }
+  if (failed_rank < 0) return stop;
+  if (pending_) std::rethrow_exception(std::exchange(pending_, nullptr));
+  if (failed_kind == 2) throw ConfigError(failed_message);
+  const std::string text = failed_message + " (on rank " + std::to_string(failed_rank) + ")";
+  if (failed_kind == 1) throw RunFailure(text);
+  throw std::runtime_error(text);
 }
 
 std::vector<Action> Run::schedule(std::int64_t total, std::int64_t equilibration) {
@@ -678,6 +948,13 @@ std::vector<Action> Run::schedule(std::int64_t total, std::int64_t equilibration
                      {},
                      [this](std::int64_t step) { observe(step); },
                      &summary_.observation_seconds});
+  actions.push_back({"text_log",
+                     config_.output.sample_interval,
+                     {},
+                     {},
+                     [this](std::int64_t step) { text_log(step); },
+                     &summary_.observation_seconds});
+  actions.back().collective = true;
   actions.push_back({"widom",
                      record_.widom_settings.interval,
                      {},
@@ -709,6 +986,7 @@ std::vector<Action> Run::schedule(std::int64_t total, std::int64_t equilibration
                          {},
                          [this](std::int64_t step) { pilot(step); },
                          &summary_.widom_seconds});
+    if (pilot_steps > 0) actions.back().collective = true;
   }
   if (config_.output.snapshot_interval > 0)
     actions.push_back({"snapshot_writer",
@@ -717,6 +995,7 @@ std::vector<Action> Run::schedule(std::int64_t total, std::int64_t equilibration
                        {},
                        [this](std::int64_t step) { snapshot(step); },
                        &summary_.output_seconds});
+  if (config_.output.snapshot_interval > 0) actions.back().collective = true;
   if (config_.output.checkpoint_interval > 0)
     actions.push_back({"checkpointer",
                        config_.output.checkpoint_interval,
@@ -724,133 +1003,215 @@ std::vector<Action> Run::schedule(std::int64_t total, std::int64_t equilibration
                        [total](std::int64_t step) { return step < total; },
                        [this](std::int64_t step) { checkpoint(step, "running"); },
                        &summary_.output_seconds});
+  if (config_.output.checkpoint_interval > 0) actions.back().collective = true;
   // Production starts on a step boundary.
   actions.push_back(
       {"production_start", 0, {equilibration}, {}, [](std::int64_t) {}, &summary_.observation_seconds});
   return actions;
 }
 
+bool Run::resume_record() {
+  RunRecord all;
+  bool completed = false;
+  if (root())
+    attempt([&] {
+      try {
+        all = read_results_file(path_);
+      } catch (const std::exception& error) {
+        throw ConfigError(std::string("--resume: cannot read the results file: ") + error.what());
+      }
+      // Only the run length may change between a run and its continuation.
+      const std::vector<std::string> differing = differing_config_keys(all.config_text, config_.source_text);
+      std::string others;
+      for (const std::string& key : differing)
+        if (key != "run.steps") others += (others.empty() ? "" : ", ") + key;
+      if (!others.empty())
+        throw ConfigError("--resume: the config differs from the one stored in " + path_ + " in " + others +
+                          " (only run.steps may change, to extend the run)");
+      std::int64_t total = all.total_steps;
+      const bool steps_changed = !differing.empty();
+      if (steps_changed && options_.extend_steps > 0)
+        throw ConfigError("--extend: give the new length by --extend or by run.steps, not both");
+      if (steps_changed) total = config_.run.steps;
+      if (options_.extend_steps > 0) total += options_.extend_steps;
+      if (total < all.chain.step)
+        throw ConfigError("--resume: run.steps = " + std::to_string(total) +
+                          " is below the checkpoint step " + std::to_string(all.chain.step));
+      if (total != all.total_steps) {
+        log("extending " + path_ + " from " + std::to_string(all.total_steps) + " to " +
+            std::to_string(total) + " steps (equilibration stays " + std::to_string(all.equilibration_steps) +
+            " steps)");
+        all.total_steps = total;
+        if (all.status == "completed" && total > all.chain.step) all.status = "interrupted";
+      }
+      all.config_text = config_.source_text;
+      if (all.format_version != results_format_version())
+        throw ConfigError("--resume: " + path_ + " was written in results format " +
+                          std::to_string(all.format_version) + " by memtube " + all.code_version +
+                          "; this memtube continues format " + std::to_string(results_format_version()) +
+                          " runs only (analyse it, or resume it with the memtube that wrote it)");
+      if (all.status == "failed") {
+        throw ConfigError("--resume: the run in " + path_ + " failed (" + all.message +
+                          "); a failed run is not resumed, start it again or change the config");
+      }
+      if (all.status == "completed") {
+        // A completed file from before this order of writes may still list segments.
+        if (lists_history_segments(path_)) consolidate_results_file(path_, "completed");
+        remove_unlisted_segments(path_, {});
+        log(path_ + " holds a completed run; nothing to resume");
+        completed = true;
+      }
+      const int per_unit = std::max(1, all.staged.windows);
+      if (static_cast<int>(all.replicas.size()) / per_unit < comm_.size())
+        throw ConfigError(too_many_ranks(static_cast<int>(all.replicas.size()) / per_unit));
+    });
+  agree();
+  if (comm_.size() == 1) {
+    record_ = std::move(all);
+  } else {
+    // Each rank's rows of the file, as rank_rows shares them among this many ranks.
+    std::vector<Bytes> parts;
+    if (root())
+      attempt([&] {
+        const int rows = static_cast<int>(all.replicas.size()), per_unit = std::max(1, all.staged.windows);
+        for (int k = 0; k < comm_.size(); ++k) {
+          ByteWriter message;
+          message.put<std::uint8_t>(completed ? 1 : 0).put<std::int64_t>(all.chain.step);
+          if (!completed)
+            message.put_vector(results_image(select_rows(all, rank_rows(rows, per_unit, k, comm_.size()))));
+          parts.push_back(message.bytes());
+        }
+      });
+    agree();
+    const Bytes mine = comm_.scatter(parts);
+    attempt([&] {
+      ByteReader in(mine);
+      completed = in.get<std::uint8_t>() != 0;
+      record_.chain.step = in.get<std::int64_t>();
+      if (!completed) record_ = read_results_image(in.get_vector<unsigned char>());
+    });
+    agree();
+  }
+  if (completed) return false;
+  total_rows_ = 0;
+  const int per_unit = std::max(1, record_.staged.windows);
+  // The whole table's size: every rank's rows add up (rows are whole units on every rank).
+  {
+    ByteWriter message;
+    message.put<std::int32_t>(static_cast<std::int32_t>(record_.replicas.size()));
+    for (const Bytes& b : comm_.all_gather(message.bytes())) {
+      ByteReader in(b);
+      total_rows_ += in.get<std::int32_t>();
+    }
+  }
+  rows_ = rank_rows(total_rows_, per_unit, comm_.rank(), comm_.size());
+  return true;
+}
+
+std::string Run::too_many_ranks(int units) const {
+  return std::to_string(comm_.size()) + " ranks for " + std::to_string(units) +
+         (config_.insertion.staged() ? " window ladders" : " replicas") +
+         ": every rank needs at least one (start fewer ranks, or more replicas per point)";
+}
+
 RunSummary Run::execute() {
   started_ = last_progress_ = Clock::now();
   summary_.output_file = path_;
   std::vector<ReplicaSetup> setups;
-  {
-    // Refuse an unwritable destination before any work.
-    const std::filesystem::path folder = std::filesystem::absolute(path_).parent_path();
-    if (!std::filesystem::is_directory(folder))
-      throw ConfigError("output file " + path_ + ": the folder " + folder.string() + " does not exist");
-    if (::access(folder.c_str(), W_OK) != 0)
-      throw ConfigError("output file " + path_ + ": the folder " + folder.string() + " is not writable");
-    try {
-      check_history_folder(path_);
-    } catch (const std::invalid_argument& error) {
-      throw ConfigError(std::string("output file ") + path_ + ": " + error.what());
-    }
-  }
+  // Refuse an unwritable destination before any work (rank 0 owns the files).
+  if (root())
+    attempt([&] {
+      const std::filesystem::path folder = std::filesystem::absolute(path_).parent_path();
+      if (!std::filesystem::is_directory(folder))
+        throw ConfigError("output file " + path_ + ": the folder " + folder.string() + " does not exist");
+      if (::access(folder.c_str(), W_OK) != 0)
+        throw ConfigError("output file " + path_ + ": the folder " + folder.string() + " is not writable");
+      try {
+        check_history_folder(path_);
+      } catch (const std::invalid_argument& error) {
+        throw ConfigError(std::string("output file ") + path_ + ": " + error.what());
+      }
+    });
+  agree();
   if (options_.resume) {
-    try {
-      record_ = read_results_file(path_);
-    } catch (const std::exception& error) {
-      throw ConfigError(std::string("--resume: cannot read the results file: ") + error.what());
-    }
-    // Only the run length may change between a run and its continuation.
-    const std::vector<std::string> differing =
-        differing_config_keys(record_.config_text, config_.source_text);
-    std::string others;
-    for (const std::string& key : differing)
-      if (key != "run.steps") others += (others.empty() ? "" : ", ") + key;
-    if (!others.empty())
-      throw ConfigError("--resume: the config differs from the one stored in " + path_ + " in " + others +
-                        " (only run.steps may change, to extend the run)");
-    std::int64_t total = record_.total_steps;
-    const bool steps_changed = !differing.empty();
-    if (steps_changed && options_.extend_steps > 0)
-      throw ConfigError("--extend: give the new length by --extend or by run.steps, not both");
-    if (steps_changed) total = config_.run.steps;
-    if (options_.extend_steps > 0) total += options_.extend_steps;
-    if (total < record_.chain.step)
-      throw ConfigError("--resume: run.steps = " + std::to_string(total) + " is below the checkpoint step " +
-                        std::to_string(record_.chain.step));
-    if (total != record_.total_steps) {
-      log("extending " + path_ + " from " + std::to_string(record_.total_steps) + " to " +
-          std::to_string(total) + " steps (equilibration stays " +
-          std::to_string(record_.equilibration_steps) + " steps)");
-      record_.total_steps = total;
-      if (record_.status == "completed" && total > record_.chain.step) record_.status = "interrupted";
-    }
-    record_.config_text = config_.source_text;
-    if (record_.format_version != results_format_version())
-      throw ConfigError("--resume: " + path_ + " was written in results format " +
-                        std::to_string(record_.format_version) + " by memtube " + record_.code_version +
-                        "; this memtube continues format " + std::to_string(results_format_version()) +
-                        " runs only (analyse it, or resume it with the memtube that wrote it)");
-    if (record_.status == "failed") {
-      throw ConfigError("--resume: the run in " + path_ + " failed (" + record_.message +
-                        "); a failed run is not resumed, start it again or change the config");
-    }
-    if (record_.status == "completed") {
-      // A completed file from before this order of writes may still list segments.
-      if (lists_history_segments(path_)) consolidate_results_file(path_, "completed");
-      remove_unlisted_segments(path_, {});
-      log(path_ + " holds a completed run; nothing to resume");
+    if (!resume_record()) {
       summary_.completed = true;
       summary_.first_step = summary_.last_step = record_.chain.step;
       return summary_;
     }
     setups = checkpointed_replicas(record_);
-    if (record_.staged.windows > 0) ladders_ = ladders_of(record_.staged);
+    if (record_.staged.windows > 0) ladders_ = ladders_of(record_);
     log("resuming " + path_ + " at step " + std::to_string(record_.chain.step));
   } else {
     const auto points = sweep_points(config_);
-    setups = fresh_replicas(config_, points, record_.replicas);
-    record_.point_count = static_cast<int>(points.size());
-    start_fresh(setups);
-    if (std::filesystem::exists(snapshot_folder(path_))) std::filesystem::remove_all(snapshot_folder(path_));
-    remove_unlisted_segments(path_, {});  // segments of a run this one replaces (--force)
+    const int per_unit = windows_per_ladder(config_);
+    total_rows_ = static_cast<int>(points.size()) * config_.run.replicas * per_unit;
+    if (total_rows_ / per_unit < comm_.size()) throw ConfigError(too_many_ranks(total_rows_ / per_unit));
+    rows_ = rank_rows(total_rows_, per_unit, comm_.rank(), comm_.size());
+    std::vector<ReplicaInfo> infos;
+    setups = fresh_replicas(config_, points, infos, rows_);
+    RunRecord all = fresh_record(infos);
+    all.point_count = static_cast<int>(points.size());
+    record_ = comm_.size() == 1 ? std::move(all) : select_rows(all, rows_);
+    if (config_.insertion.staged()) ladders_ = ladders_of(record_);
+    if (root())
+      attempt([&] {
+        if (std::filesystem::exists(snapshot_folder(path_)))
+          std::filesystem::remove_all(snapshot_folder(path_));
+        remove_unlisted_segments(path_, {});  // segments of a run this one replaces (--force)
+      });
+    agree();
   }
-  summary_.replicas = static_cast<int>(setups.size());
+  summary_.replicas = total_rows_;
   summary_.vertices = setups.front().mesh.vertex_count();
   log("memtube run: " + std::to_string(record_.point_count) + " sweep points, " +
-      std::to_string(setups.size()) + " replicas of " + std::to_string(summary_.vertices) + " vertices on " +
-      default_backend_name() + ", " + std::to_string(record_.total_steps) + " steps -> " + path_);
+      std::to_string(total_rows_) + " replicas of " + std::to_string(summary_.vertices) + " vertices on " +
+      default_backend_name() +
+      (comm_.size() > 1 ? " x " + std::to_string(comm_.size()) + " MPI ranks" : std::string()) + ", " +
+      std::to_string(record_.total_steps) + " steps -> " + path_);
   if (staged())
-    log("staged insertion: " + std::to_string(ladders_.size()) + " ladders of " +
+    log("staged insertion: " + std::to_string(total_rows_ / record_.staged.windows) + " ladders of " +
         std::to_string(record_.staged.windows) + " windows, exchange every " +
         std::to_string(record_.staged.exchange_interval) + " steps" +
         (record_.staged.pilot_steps > 0
              ? ", pilot over the first " + std::to_string(record_.staged.pilot_steps) + " steps"
              : ""));
 
-  // The text log: truncated by a fresh run, continued by a resume.
-  text_log_.open(text_log_file(path_), options_.resume ? std::ios::app : std::ios::trunc);
-  if (text_log_) {
-    if (options_.resume)
-      text_log_ << "# resumed at step " << record_.chain.step << " of " << record_.total_steps << "\n";
-    else
-      text_log_ << "# memtube run " << config_.source_name << " -> " << path_
-                << "; per sample: step, mean energy "
-                << "(kT), mean A/A_p, vertex and flip acceptance, steps/s (means over the batch)\n";
+  // The text log (rank 0): truncated by a fresh run, continued by a resume.
+  if (root()) {
+    text_log_.open(text_log_file(path_), options_.resume ? std::ios::app : std::ios::trunc);
+    if (text_log_) {
+      if (options_.resume)
+        text_log_ << "# resumed at step " << record_.chain.step << " of " << record_.total_steps << "\n";
+      else
+        text_log_ << "# memtube run " << config_.source_name << " -> " << path_
+                  << "; per sample: step, mean energy "
+                  << "(kT), mean A/A_p, vertex and flip acceptance, steps/s (means over the batch)\n";
+    }
   }
   last_log_time_ = Clock::now();
   last_log_step_ = options_.resume ? record_.chain.step : 0;
   sampler_ =
       std::make_unique<Sampler<Exec>>(exec_, make_replica_batch(exec_, setups), sampler_settings(config_));
   // The decomposition is part of the trajectory: recorded, and a resume must find the same.
-  const auto decomposition = sampler_->decomposition();
-  for (std::size_t r = 0; r < decomposition.size(); ++r) {
-    ReplicaInfo& info = record_.replicas[r];
-    const auto& d = decomposition[r];
-    if (options_.resume && info.cells_x > 0 &&
-        (info.cells_x != d.cells_x || info.cells_y != d.cells_y ||
-         info.protein_checkerboard != d.protein_checkerboard))
-      throw ConfigError("--resume: replica " + std::to_string(r) + " ran on a " +
-                        std::to_string(info.cells_x) + " x " + std::to_string(info.cells_y) +
-                        " checkerboard, this build would use " + std::to_string(d.cells_x) + " x " +
-                        std::to_string(d.cells_y) + ", so it cannot continue the same chain");
-    info.cells_x = d.cells_x;
-    info.cells_y = d.cells_y;
-    info.protein_checkerboard = d.protein_checkerboard;
-  }
+  attempt([&] {
+    const auto decomposition = sampler_->decomposition();
+    for (std::size_t r = 0; r < decomposition.size(); ++r) {
+      ReplicaInfo& info = record_.replicas[r];
+      const auto& d = decomposition[r];
+      if (options_.resume && info.cells_x > 0 &&
+          (info.cells_x != d.cells_x || info.cells_y != d.cells_y ||
+           info.protein_checkerboard != d.protein_checkerboard))
+        throw ConfigError("--resume: replica " + std::to_string(rows_.first + r) + " ran on a " +
+                          std::to_string(info.cells_x) + " x " + std::to_string(info.cells_y) +
+                          " checkerboard, this build would use " + std::to_string(d.cells_x) + " x " +
+                          std::to_string(d.cells_y) + ", so it cannot continue the same chain");
+      info.cells_x = d.cells_x;
+      info.cells_y = d.cells_y;
+      info.protein_checkerboard = d.protein_checkerboard;
+    }
+  });
+  agree();
   std::int64_t step = 0;
   if (options_.resume) {
     step = record_.chain.step;
@@ -878,7 +1239,8 @@ RunSummary Run::execute() {
   try {
     if (!options_.resume) checkpoint(0, "running");
     while (step < total) {
-      if (stop_requested) {
+      // Every rank stops at the same step boundary, whichever got the signal.
+      if (agree(stop_requested != 0)) {
         checkpoint(step, "interrupted", "stopped by a signal at step " + std::to_string(step));
         summary_.interrupted = true;
         break;
@@ -889,13 +1251,16 @@ RunSummary Run::execute() {
       if (options_.abort_after_step > step) next = std::min(next, options_.abort_after_step);
 
       auto t = Clock::now();
-      sampler_->run(next - step);
+      attempt([&] { sampler_->run(next - step); });
       summary_.sampling_seconds += seconds_since(t);
       step = next;
       for (const Action& action : actions) {
         if (!action.fires(step)) continue;
         t = Clock::now();
-        action.run(step);
+        if (action.collective)
+          action.run(step);
+        else
+          attempt([&] { action.run(step); });
         *action.seconds += seconds_since(t);
       }
       progress(step, false);
@@ -910,7 +1275,8 @@ RunSummary Run::execute() {
       // The file says completed only once it is one self-contained file (a kill before leaves a
       // running file at the last step, which a resume completes).
       checkpoint(step, "running");
-      consolidate_results_file(path_, "completed");
+      if (root()) attempt([&] { consolidate_results_file(path_, "completed"); });
+      agree();
       summary_.output_seconds += seconds_since(t);
       summary_.completed = true;
     }
@@ -919,7 +1285,7 @@ RunSummary Run::execute() {
     record_.status = "failed";
     record_.message = error.what();
     try {
-      write_checkpoint(path_, record_, pilot_running(record_.chain.step));
+      write_rows(pilot_running(record_.chain.step));
     } catch (const std::exception& write_error) {
       throw RunFailure(std::string(error.what()) +
                        "; the results file could not be written either: " + write_error.what());
@@ -927,7 +1293,7 @@ RunSummary Run::execute() {
     throw RunFailure(std::string(error.what()) + " (results up to the last checkpoint are in " + path_ + ")");
   }
   progress(step, true);
-  if (options_.progress && options_.log) *options_.log << "\n";
+  if (options_.progress && options_.log && root()) *options_.log << "\n";
   summary_.last_step = step;
   summary_.wall_seconds = seconds_since(started_);
   return summary_;

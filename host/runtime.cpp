@@ -11,9 +11,12 @@
 
 namespace memtube {
 
-KokkosRuntime::KokkosRuntime(int threads) {
+KokkosRuntime::KokkosRuntime(int threads, int local_rank) {
   Kokkos::InitializationSettings settings;
   if (threads > 0) settings.set_num_threads(threads);
+  // num_devices() may be called before initialize; it is -1 without a device backend.
+  const int devices = Kokkos::num_devices();
+  if (devices > 0 && local_rank > 0) settings.set_device_id(local_rank % devices);
   Kokkos::initialize(settings);
 }
 

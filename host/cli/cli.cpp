@@ -13,6 +13,8 @@
 #include <thread>
 
 #include "memtube/analyze.hpp"
+#include "memtube/byte_codec.hpp"
+#include "memtube/mpi_session.hpp"
 #include "memtube/results_file.hpp"
 #include "memtube/run_config.hpp"
 #include "memtube/run_driver.hpp"
@@ -34,10 +36,34 @@ extern "C" void on_stop_signal(int) { request_stop(); }
 // More host threads than this is a typo, not a machine (Kokkos would abort inside its setup).
 int thread_limit() { return 4 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 
+// Discards what non-root MPI ranks would print a second time.
+std::ostream& quiet_stream() {
+  static std::ostream sink(nullptr);
+  return sink;
+}
+
+// The first non-empty message of any rank (in rank order), known to every rank.
+std::string first_message(RunCommunicator& comm, const std::string& mine) {
+  if (comm.size() == 1) return mine;
+  ByteWriter out;
+  out.put_string(mine);
+  for (const Bytes& b : comm.all_gather(out.bytes())) {
+    ByteReader in(b);
+    const std::string message = in.get_string();
+    if (!message.empty()) return message;
+  }
+  return {};
+}
+
 int run_command(const std::string& config_path, const std::string& output, bool resume, bool force,
-                std::int64_t extend, int threads) {
+                std::int64_t extend, int threads, MpiSession& mpi) {
+  RunCommunicator& comm = mpi.communicator();
+  const bool root = comm.rank() == 0;
+  // Errors are printed once, by rank 0, and every rank exits with the same code.
+  std::ostream& err = root ? std::cerr : quiet_stream();
   RunConfig config;
   std::unique_ptr<OutputLock> lock;
+  std::string refusal;
   try {
     require_regular_file(config_path, "config file");
     config = load_run_config(config_path);
@@ -47,46 +73,54 @@ int run_command(const std::string& config_path, const std::string& output, bool 
                       " hardware threads of this machine");
     check_host_memory(config, static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * ::sysconf(_SC_PAGESIZE));
     const std::string out = output.empty() ? config.output.file : output;
-    check_output_path(out, config_path, resume || extend > 0, force);
-    lock = std::make_unique<OutputLock>(out);
+    // Rank 0 owns the results file and its lock.
+    if (root) {
+      check_output_path(out, config_path, resume || extend > 0, force);
+      lock = std::make_unique<OutputLock>(out);
+    }
   } catch (const ConfigError& error) {
-    std::cerr << "memtube run: " << error.what() << "\n";
-    return kExitBadInput;
+    refusal = error.what();
   } catch (const PathError& error) {
-    std::cerr << "memtube run: " << error.what() << "\n";
+    refusal = error.what();
+  }
+  refusal = first_message(comm, refusal);
+  if (!refusal.empty()) {
+    err << "memtube run: " << refusal << "\n";
     return kExitBadInput;
   }
   RunOptions options;
   options.output_file = output;
   options.resume = resume || extend > 0;
   options.extend_steps = extend;
-  options.progress = isatty(STDERR_FILENO) != 0;
-  options.log = &std::cerr;
+  options.progress = root && isatty(STDERR_FILENO) != 0;
+  options.log = root ? &std::cerr : nullptr;
+  if (comm.size() > 1) options.communicator = &comm;
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
   try {
-    KokkosRuntime runtime(threads);
+    KokkosRuntime runtime(threads, mpi.local_rank());
     const RunSummary summary = run_simulation(config, options);
-    std::cerr << "memtube run: " << (summary.completed ? "completed" : "interrupted") << " at step "
-              << summary.last_step << " in " << summary.wall_seconds << " s (MC " << summary.sampling_seconds
-              << " s, Widom " << summary.widom_seconds << " s, observables " << summary.observation_seconds
-              << " s, output " << summary.output_seconds << " s); results in " << summary.output_file << "\n";
+    err << "memtube run: " << (summary.completed ? "completed" : "interrupted") << " at step "
+        << summary.last_step << " in " << summary.wall_seconds << " s (MC " << summary.sampling_seconds
+        << " s, Widom " << summary.widom_seconds << " s, observables " << summary.observation_seconds
+        << " s, output " << summary.output_seconds << " s); results in " << summary.output_file << "\n";
     return summary.interrupted ? kExitInterrupted : kExitSuccess;
   } catch (const ConfigError& error) {
-    std::cerr << "memtube run: " << error.what() << "\n";
+    err << "memtube run: " << error.what() << "\n";
     return kExitBadInput;
   } catch (const RunFailure& error) {
-    std::cerr << "memtube run: failed: " << error.what() << "\n";
+    err << "memtube run: failed: " << error.what() << "\n";
     return kExitFailure;
   } catch (const std::exception& error) {
-    std::cerr << "memtube run: " << error.what() << "\n";
+    err << "memtube run: " << error.what() << "\n";
     return kExitFailure;
   }
 }
 
 }  // namespace
 
-int cli_main(int argc, char** argv) {
+int cli_main(int argc, char** argv, MpiSession& mpi) {
+  const bool root = mpi.rank() == 0;
   CLI::App app{"memtube: Monte Carlo sampler for membranes remodelled by curvature-inducing proteins"};
   app.require_subcommand(0, 1);
   bool show_version = false;
@@ -143,13 +177,16 @@ int cli_main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
-    return app.exit(error) == 0 ? kExitSuccess : kExitBadInput;
+    const int code = root ? app.exit(error) : app.exit(error, quiet_stream(), quiet_stream());
+    return code == 0 ? kExitSuccess : kExitBadInput;
   }
   if (show_version) {
-    std::cout << version_string() << "\n";
+    if (root) std::cout << version_string() << (mpi_enabled() ? " with MPI" : "") << "\n";
     return kExitSuccess;
   }
-  if (*run) return run_command(config_path, output, resume, force, extend, run_threads);
+  if (*run) return run_command(config_path, output, resume, force, extend, run_threads, mpi);
+  // Everything but `run` is one process's work: under an MPI launcher rank 0 does it.
+  if (!root) return kExitSuccess;
   if (*analyze) {
     try {
       const AnalyzeReport report = analyze_results(analyze_path, analyze_options);

@@ -1,5 +1,6 @@
 #pragma once
 namespace memtube {
+class MpiSession;
 // Parses the command line and runs the chosen subcommand; returns the process exit code.
-int cli_main(int argc, char** argv);
+int cli_main(int argc, char** argv, MpiSession& mpi);
 }  // namespace memtube

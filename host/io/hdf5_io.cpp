@@ -166,6 +166,14 @@ Location Location::open_file(const std::string& path) {
   return Location(id, path, true);
 }
 
+Location Location::open_image(const std::vector<unsigned char>& bytes, const std::string& name) {
+  silence_hdf5();
+  if (bytes.empty()) throw std::runtime_error(name + ": empty file image");
+  const hid_t id = H5LTopen_file_image(const_cast<unsigned char*>(bytes.data()), bytes.size(), 0);
+  if (id < 0) throw std::runtime_error(name + ": not an HDF5 file image");
+  return Location(id, name, true);
+}
+
 Location Location::create_group(const std::string& name) const {
   const hid_t id = H5Gcreate2(id_, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (id < 0) fail(name, "cannot create group");

@@ -52,6 +52,8 @@ class Location {
   // The bytes of a file built in memory (flushed first).
   std::vector<unsigned char> image() const;
   static Location open_file(const std::string& path);  // read-only
+  // A file image made by image(), opened read-only in memory (the bytes are copied).
+  static Location open_image(const std::vector<unsigned char>& bytes, const std::string& name);
   Location create_group(const std::string& name) const;
   Location open_group(const std::string& name) const;
   bool has(const std::string& name) const;  // a link of that name exists here

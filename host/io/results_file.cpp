@@ -426,7 +426,7 @@ void write_staged(const Location& file, const RunRecord& record) {
   write_staged_samples(g, s, R);
 }
 
-void read_staged(const Location& file, RunRecord& record) {
+void read_staged(const Location& file, RunRecord& record, bool part) {
   if (!file.has("staged")) return;
   const Location g = file.open_group("staged");
   StagedRecord& s = record.staged;
@@ -453,9 +453,11 @@ void read_staged(const Location& file, RunRecord& record) {
       s.round_trips.size() != L * K || s.attempts.size() != L * (K - 1) || s.accepts.size() != L * (K - 1) ||
       (!s.pilot_lambdas.empty() && s.pilot_lambdas.size() != L * K))
     bad("ladder arrays");
-  // Rows are laid out ladder by ladder: row = ladder x K + window, and row r starts as batch replica r.
+  // Rows are laid out ladder by ladder: row = ladder x K + window, and row r starts as batch replica r
+  // (a part's rows start at ladder replicas/ladder[0] of the whole run).
+  const int first_ladder = part && R > 0 ? record.replicas[0].ladder : 0;
   for (std::size_t r = 0; r < R; ++r)
-    if (record.replicas[r].ladder != static_cast<int>(r / K) ||
+    if (record.replicas[r].ladder != first_ladder + static_cast<int>(r / K) ||
         record.replicas[r].window != static_cast<int>(r % K) || s.members[r] != static_cast<int>(r))
       bad("members or replicas/ladder, replicas/window");
   for (std::size_t l = 0; l < L; ++l) {
@@ -627,8 +629,10 @@ PooledWidom pool_widom(const std::vector<const WidomRecord*>& replicas, WidomKin
   return p;
 }
 
-void write_results_file(const std::string& path, const RunRecord& record) {
-  hdf5::write_atomically(path, [&](const Location& file) {
+namespace {
+
+void write_record(const Location& file, const RunRecord& record) {
+  {
     file.set_attribute("format", record.format);
     file.set_attribute("format_version", std::int64_t(record.format_version));
     file.set_attribute("code_version", record.code_version);
@@ -741,7 +745,19 @@ void write_results_file(const std::string& path, const RunRecord& record) {
       g.write("window_counts", c.window_counts, {R, counters});
       g.write("sample_counts", c.sample_counts, {R, counters});
     }
-  });
+  }
+}
+
+}  // namespace
+
+void write_results_file(const std::string& path, const RunRecord& record) {
+  hdf5::write_atomically(path, [&](const Location& file) { write_record(file, record); });
+}
+
+std::vector<unsigned char> results_image(const RunRecord& record) {
+  const Location file = Location::create_in_memory("record image");
+  write_record(file, record);
+  return file.image();
 }
 
 int results_format_version() {
@@ -846,8 +862,11 @@ void consolidate_results_file(const std::string& path, const std::string& status
   remove_unlisted_segments(path, {});
 }
 
-RunRecord read_results_file(const std::string& path) {
-  const Location file = Location::open_file(path);
+namespace {
+
+// `part`: the rows of some ranks only (read_results_image), so not every sweep point has a replica,
+// and rows are never in history segments.
+RunRecord read_record(const Location& file, const std::string& path, bool part) {
   RunRecord record;
   if (!file.has("checkpoint") || !file.has("replicas"))
     throw std::runtime_error(path + " is not a memtube results file (no replicas/ or checkpoint/ group)");
@@ -894,7 +913,7 @@ RunRecord read_results_file(const std::string& path) {
       require(bx[r] > 0 && by[r] > 0 && std::isfinite(bx[r]) && std::isfinite(by[r]), "replicas/box_x, box_y",
               "not a positive box");
     }
-    for (int p = 0; p < record.point_count; ++p)
+    for (int p = 0; p < record.point_count && !part; ++p)
       require(
           seen[p], "point_count",
           std::to_string(record.point_count) + " points, but point " + std::to_string(p) + " has no replica");
@@ -955,7 +974,7 @@ RunRecord read_results_file(const std::string& path) {
   }
   read_widom(file, record);
   read_spectrum(file, record);
-  read_staged(file, record);
+  read_staged(file, record, part);
   if (record.staged.windows == 0)
     for (const ReplicaInfo& info : record.replicas)
       require(info.window < 0 && info.ladder < 0, "staged", "missing, while replicas/window names windows");
@@ -1024,7 +1043,10 @@ RunRecord read_results_file(const std::string& path) {
   require(record.total_steps >= 1 && record.equilibration_steps >= 0 &&
               record.equilibration_steps < record.total_steps,
           "total_steps, equilibration_steps", "out of range");
-  if (file.has("history")) assemble_history(file, path, record);
+  if (file.has("history")) {
+    require(!part, "history", "in a partial record");
+    assemble_history(file, path, record);
+  }
   if (record.format_version >= 2) {
     const Location g = file.open_group("checkpoint");
     require(g.integer_attribute("series_rows") == static_cast<std::int64_t>(record.series.samples()),
@@ -1040,6 +1062,16 @@ RunRecord read_results_file(const std::string& path) {
   for (std::size_t i = 1; i < record.staged.step.size(); ++i)
     require(record.staged.step[i] > record.staged.step[i - 1], "staged/step", "steps must increase");
   return record;
+}
+
+}  // namespace
+
+RunRecord read_results_file(const std::string& path) {
+  return read_record(Location::open_file(path), path, false);
+}
+
+RunRecord read_results_image(const std::vector<unsigned char>& image) {
+  return read_record(Location::open_image(image, "record image"), "record image", true);
 }
 
 bool is_results_file(const std::string& path) {

@@ -19,6 +19,9 @@ struct LatticeSpec {
 // Throws std::invalid_argument for nx < 3, ny < 4, odd ny or l <= 0.
 Mesh build_hexagonal_lattice(const LatticeSpec& spec);
 
+// The periodic box build_hexagonal_lattice gives the lattice (without building it).
+Box hexagonal_lattice_box(const LatticeSpec& spec);
+
 // Projected area of the lattice box, A_p = N l^2 sqrt(3)/2.
 Real projected_area(const LatticeSpec& spec);
 

@@ -42,6 +42,11 @@ bool lists_history_segments(const std::string& path);
 void check_history_folder(const std::string& results_file);
 void remove_unlisted_segments(const std::string& results_file, const std::vector<HistorySegment>& keep);
 
+// The record as an HDF5 file image in memory, and back (MPI ranks send their rows this way; a
+// partial record may lack sweep points and lists no history segments).
+std::vector<unsigned char> results_image(const RunRecord& record);
+RunRecord read_results_image(const std::vector<unsigned char>& image);
+
 // Reads a file written by write_results_file or write_checkpoint, its history segments assembled
 // (the returned record lists no segments); throws std::runtime_error naming what is missing.
 RunRecord read_results_file(const std::string& path);

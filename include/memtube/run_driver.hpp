@@ -12,6 +12,8 @@
 
 namespace memtube {
 
+class RunCommunicator;
+
 struct RunOptions {
   std::string output_file;  // empty: the config's output.file
   bool resume = false;      // continue from the checkpoint in output_file
@@ -22,6 +24,9 @@ struct RunOptions {
   std::ostream* log = nullptr;
   // Tests: return right after this step as if the process had been killed there (no final write).
   std::int64_t abort_after_step = -1;
+  // The ranks of an MPI run (run_communicator.hpp): each runs its share of the replicas and rank 0
+  // writes the one results file. Null: this process runs everything.
+  RunCommunicator* communicator = nullptr;
 };
 
 struct RunSummary {

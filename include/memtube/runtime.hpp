@@ -5,10 +5,11 @@
 
 namespace memtube {
 
-// Initialises Kokkos for the lifetime of the object (threads <= 0: Kokkos' default).
+// Initialises Kokkos for the lifetime of the object (threads <= 0: Kokkos' default). On a device
+// backend, `local_rank` (the MPI rank among those of its node) picks device local_rank mod devices.
 class KokkosRuntime {
  public:
-  explicit KokkosRuntime(int threads = 0);
+  explicit KokkosRuntime(int threads = 0, int local_rank = 0);
   ~KokkosRuntime();
   KokkosRuntime(const KokkosRuntime&) = delete;
   KokkosRuntime& operator=(const KokkosRuntime&) = delete;
