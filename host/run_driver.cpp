@@ -1191,8 +1191,9 @@ RunSummary Run::execute() {
   }
   last_log_time_ = Clock::now();
   last_log_step_ = options_.resume ? record_.chain.step : 0;
-  sampler_ =
-      std::make_unique<Sampler<Exec>>(exec_, make_replica_batch(exec_, setups), sampler_settings(config_));
+  SamplerSettings settings = sampler_settings(config_);
+  settings.first_replica = rows_.first;
+  sampler_ = std::make_unique<Sampler<Exec>>(exec_, make_replica_batch(exec_, setups), settings);
   // The decomposition is part of the trajectory: recorded, and a resume must find the same.
   attempt([&] {
     const auto decomposition = sampler_->decomposition();

@@ -85,12 +85,12 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
   const auto protein_count = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.protein_count);
   for (int r = 0; r < R; ++r) {
     if (!box_periodic(r, 0) || !box_periodic(r, 1)) {
-      throw std::invalid_argument("replica " + std::to_string(r) +
+      throw std::invalid_argument("replica " + std::to_string(settings_.first_replica + r) +
                                   ": the sampler runs periodic planar membranes (both axes periodic)");
     }
     const std::string problems = mesh_problems(exec_, batch_, r, settings_);
     if (!problems.empty()) {
-      throw std::invalid_argument("replica " + std::to_string(r) +
+      throw std::invalid_argument("replica " + std::to_string(settings_.first_replica + r) +
                                   " does not start from a valid mesh: " + problems);
     }
     // Field moves in same-colour cells are independent when a cell is wider than two field
@@ -259,7 +259,8 @@ void Sampler<ExecutionSpace>::check_bead_grid() const {
   const auto errors = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.grid_error);
   const std::string capacity = std::to_string(state_.bucket_limit);
   for (int r = 0; r < batch_.replica_count; ++r) {
-    const std::string where = "replica " + std::to_string(r) + " (by step " + std::to_string(step_) + "): ";
+    const std::string where = "replica " + std::to_string(settings_.first_replica + r) + " (by step " +
+                              std::to_string(step_) + "): ";
     if (errors(r) == grid_build_overflow)
       throw std::runtime_error(where + "more than " + capacity + " beads in one bead-grid bucket");
     if (errors(r) == grid_move_into_full_bucket)
@@ -276,8 +277,8 @@ double Sampler<ExecutionSpace>::check_energy() {
     for (int r = 0; r < batch_.replica_count; ++r) {
       const std::string problems = mesh_problems(exec_, batch_, r, settings_);
       if (!problems.empty()) {
-        throw std::runtime_error("replica " + std::to_string(r) + ": invalid mesh at step " +
-                                 std::to_string(step_) + ": " + problems);
+        throw std::runtime_error("replica " + std::to_string(settings_.first_replica + r) +
+                                 ": invalid mesh at step " + std::to_string(step_) + ": " + problems);
       }
     }
   }
@@ -289,8 +290,8 @@ double Sampler<ExecutionSpace>::check_energy() {
   double worst = 0;
   for (int r = 0; r < batch_.replica_count; ++r) {
     if (!std::isfinite(full(r)) || !std::isfinite(cached(r))) {
-      throw std::runtime_error("replica " + std::to_string(r) + ": energy is not finite at step " +
-                               std::to_string(step_));
+      throw std::runtime_error("replica " + std::to_string(settings_.first_replica + r) +
+                               ": energy is not finite at step " + std::to_string(step_));
     }
     worst = std::max(worst, std::abs(cached(r) - full(r)) / std::max(std::abs(full(r)), 1.0));
   }

@@ -13,7 +13,8 @@ add_executable(memtube_host_tests
   test_mbar.cpp
   test_autocorrelation.cpp
   test_staged_estimate.cpp
-  test_ladder_spacing.cpp)
+  test_ladder_spacing.cpp
+  test_record_partition.cpp)
 target_link_libraries(memtube_host_tests PRIVATE memtube_analysis GTest::gtest_main)
 target_compile_definitions(memtube_host_tests PRIVATE MEMTUBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(memtube_host_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "host."
@@ -86,6 +87,23 @@ add_test(NAME cli.kill_resume
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume.py $<TARGET_FILE:memtube>
                  ${CMAKE_CURRENT_BINARY_DIR}/kill_resume_work)
 set_tests_properties(cli.kill_resume PROPERTIES LABELS unit TIMEOUT 300)
+
+# memtube run under mpirun -n 2 (oversubscribed on 2 cores): 1 and 2 ranks give the same results,
+# kill -9 and SIGTERM with resumes across rank counts, a config error (tests/cli/mpi_runs.py), and
+# a failure on one rank stopping both (tests/test_mpi_run.cpp).
+if(MEMTUBE_HAS_MPI AND MPIEXEC_EXECUTABLE)
+  set(memtube_mpi_env "OMP_PROC_BIND=false;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+  add_test(NAME mpi.runs
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_runs.py $<TARGET_FILE:memtube>
+                   ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/mpi_runs_work)
+  set_tests_properties(mpi.runs PROPERTIES LABELS unit TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "${memtube_mpi_env}")
+  add_executable(memtube_mpi_tests test_mpi_run.cpp)
+  target_link_libraries(memtube_mpi_tests PRIVATE memtube_core memtube_mpi GTest::gtest)
+  target_compile_definitions(memtube_mpi_tests PRIVATE MEMTUBE_MPI_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/mpi_tests_work")
+  memtube_kokkos_target(memtube_mpi_tests)
+  add_test(NAME mpi.failures COMMAND ${MPIEXEC_EXECUTABLE} -n 2 $<TARGET_FILE:memtube_mpi_tests>)
+  set_tests_properties(mpi.failures PROPERTIES LABELS unit TIMEOUT 120 RUN_SERIAL TRUE ENVIRONMENT "${memtube_mpi_env}")
+endif()
 
 # The install rules and the exported package: install into a temporary prefix and build a
 # downstream project with find_package(memtube) (tests/install).

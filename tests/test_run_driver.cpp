@@ -378,6 +378,7 @@ TEST(RunDriver, ANonFiniteEnergyStopsTheRunAndTheFileSaysWhy) {
 }  // namespace memtube
 
 #include "memtube/analyze.hpp"
+#include "memtube/record_partition.hpp"
 
 namespace memtube {
 namespace {
@@ -580,6 +581,42 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   const auto replicas = std::find(observables[0].begin(), observables[0].end(), "replicas");
   ASSERT_NE(replicas, observables[0].end());
   EXPECT_EQ(observables[1][replicas - observables[0].begin()], "2");
+}
+
+// The ranks of an MPI run keep the rows select_rows gives them and rank 0 merges their records:
+// for any rank count the merged record is the record, byte for byte in its HDF5 image, also when
+// the ranks split the ladders of one sweep point and in the middle of a run (history segments, the
+// chain, the ladders' state).
+TEST(RunDriver, RowsSharedAmongAnyNumberOfRanksMergeBackBitForBit) {
+  RunFolder dir("partition");
+  std::string text = kStagedConfig;
+  text.replace(text.find("count = 2"), 9, "count = [0, 2]");
+  const RunConfig config = parse_run_config(text);
+  RunOptions options = options_for(dir.file("r.h5"));
+  options.abort_after_step = 450;  // after the checkpoint at 400: rows in segments and inline
+  run_simulation(config, options);
+  const RunRecord whole = read_results_file(dir.file("r.h5"));
+  ASSERT_EQ(whole.replicas.size(), 12u);
+  ASSERT_EQ(whole.staged.ladders(), 4);
+  ASSERT_GT(whole.staged.samples(), 0u);
+  ASSERT_GT(whole.series.samples(), 0u);
+  const std::vector<unsigned char> image = results_image(whole);
+  ASSERT_EQ(results_image(whole), image);  // images are deterministic
+  for (int ranks = 1; ranks <= 4; ++ranks) {
+    std::vector<RunRecord> parts;
+    for (int k = 0; k < ranks; ++k) {
+      const RowRange rows = rank_rows(12, 3, k, ranks);
+      parts.push_back(read_results_image(results_image(select_rows(whole, rows))));
+      EXPECT_EQ(parts.back().replicas.front().ladder, rows.first / 3);
+      EXPECT_EQ(parts.back().staged.members.front(), 0);  // batch replicas count from the share's start
+    }
+    EXPECT_EQ(results_image(merge_rows(parts)), image) << ranks << " ranks";
+  }
+  EXPECT_THROW(select_rows(whole, {1, 3}), std::invalid_argument);  // splits a ladder
+  EXPECT_THROW(select_rows(whole, {9, 6}), std::invalid_argument);  // leaves the table
+  std::vector<RunRecord> parts{select_rows(whole, {0, 6}), select_rows(whole, {6, 6})};
+  parts[1].series.step.back() += 1;  // a rank at another sample
+  EXPECT_THROW(merge_rows(parts), std::invalid_argument);
 }
 
 }  // namespace

@@ -18,6 +18,9 @@ constexpr int kAutoCells = -1;
 
 struct SamplerSettings {
   std::uint64_t seed = 1;
+  // The batch's first replica in the whole run (an MPI rank's share starts there): error messages
+  // name replicas by their number in the run. Nothing else depends on it.
+  int first_replica = 0;
   Real vertex_step = 0.1;  // delta: vertex displacements uniform in [-delta, delta]^3 (initial value)
 
   // Attempts per MC step, as multiples of N (vertices). Defaults: N vertex moves, N_L = 3N link
