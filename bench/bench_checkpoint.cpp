@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <string>
 
+#include "memtube/record_partition.hpp"
 #include "memtube/results_file.hpp"
 #include "memtube/run_config.hpp"
 #include "memtube/run_driver.hpp"
@@ -149,5 +150,43 @@ BENCHMARK(CheckpointSegment)
     ->Iterations(5)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
+
+// What rank 0 of an MPI run does per checkpoint (docs/mpi.md), without the network: encode its own
+// share as an HDF5 image, decode the images of all ranks, merge them, write the checkpoint. The
+// other ranks' encodes run at the same time on their own cores, so they are not counted. The 64
+// plain replicas at step 1e4 (the rows of the last 2000 steps); ranks = 1 is the single-process
+// write_checkpoint.
+void CheckpointMergedRanks(benchmark::State& state) {
+  const int ranks = static_cast<int>(state.range(0));
+  const std::string path = (bench_folder() / "merged.h5").string();
+  const memtube::RunRecord whole = record_with_rows(false, 10000 - kCheckpointInterval, 10000);
+  const int rows = static_cast<int>(whole.replicas.size());
+  std::vector<memtube::RunRecord> shares;
+  std::vector<std::vector<unsigned char>> images;
+  for (int k = 0; k < ranks; ++k) {
+    shares.push_back(memtube::select_rows(whole, memtube::rank_rows(rows, 1, k, ranks)));
+    images.push_back(memtube::results_image(shares.back()));
+  }
+  double bytes = 0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    if (ranks == 1) {
+      memtube::RunRecord record = whole;
+      memtube::write_checkpoint(path, record);
+    } else {
+      images[0] = memtube::results_image(shares[0]);
+      std::vector<memtube::RunRecord> parts;
+      for (const auto& image : images) parts.push_back(memtube::read_results_image(image));
+      memtube::RunRecord merged = memtube::merge_rows(parts);
+      memtube::write_checkpoint(path, merged);
+    }
+    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    for (const auto& image : images) bytes += image.size();
+    memtube::remove_unlisted_segments(path, {});
+  }
+  state.counters["image_bytes_per_checkpoint"] = ranks > 1 ? bytes / state.iterations() : 0.0;
+}
+
+BENCHMARK(CheckpointMergedRanks)->Arg(1)->Arg(2)->Arg(8)->Iterations(5)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace

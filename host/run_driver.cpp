@@ -1162,6 +1162,7 @@ RunSummary Run::execute() {
       });
     agree();
   }
+  record_.mpi_ranks = comm_.size();
   summary_.replicas = total_rows_;
   summary_.vertices = setups.front().mesh.vertex_count();
   log("memtube run: " + std::to_string(record_.point_count) + " sweep points, " +

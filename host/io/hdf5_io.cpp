@@ -174,6 +174,8 @@ Location Location::open_image(const std::vector<unsigned char>& bytes, const std
   return Location(id, name, true);
 }
 
+bool Location::has_attribute(const std::string& name) const { return H5Aexists(id_, name.c_str()) > 0; }
+
 Location Location::create_group(const std::string& name) const {
   const hid_t id = H5Gcreate2(id_, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (id < 0) fail(name, "cannot create group");

@@ -57,6 +57,7 @@ class Location {
   Location create_group(const std::string& name) const;
   Location open_group(const std::string& name) const;
   bool has(const std::string& name) const;  // a link of that name exists here
+  bool has_attribute(const std::string& name) const;
 
   template <class T>
   void write(const std::string& name, const std::vector<T>& data, const std::vector<hsize_t>& dims) const {

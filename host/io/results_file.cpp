@@ -638,6 +638,7 @@ void write_record(const Location& file, const RunRecord& record) {
     file.set_attribute("code_version", record.code_version);
     file.set_attribute("config_name", record.config_name);
     file.set_attribute("seed", static_cast<std::int64_t>(record.seed));
+    file.set_attribute("mpi_ranks", std::int64_t(record.mpi_ranks));
     file.set_attribute("total_steps", record.total_steps);
     file.set_attribute("equilibration_steps", record.equilibration_steps);
     file.set_attribute("status", record.status);
@@ -880,6 +881,9 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
   record.code_version = file.string_attribute("code_version");
   record.config_name = file.string_attribute("config_name");
   record.seed = static_cast<std::uint64_t>(file.integer_attribute("seed"));
+  // Since MPI runs (2026-12-17); older files were written by one process.
+  record.mpi_ranks = file.has_attribute("mpi_ranks") ? static_cast<int>(file.integer_attribute("mpi_ranks")) : 1;
+  require(record.mpi_ranks >= 1, "mpi_ranks", "not a rank count");
   record.total_steps = file.integer_attribute("total_steps");
   record.equilibration_steps = file.integer_attribute("equilibration_steps");
   record.status = file.string_attribute("status");
@@ -1088,7 +1092,9 @@ std::string describe_results_file(const std::string& path) {
   std::ostringstream out;
   out << path << ": memtube results (format " << r.format_version << "), written by " << r.code_version
       << "\n"
-      << "  config: " << r.config_name << ", seed " << r.seed << "\n"
+      << "  config: " << r.config_name << ", seed " << r.seed
+      << (r.mpi_ranks > 1 ? ", last written by " + std::to_string(r.mpi_ranks) + " MPI ranks" : std::string())
+      << "\n"
       << "  status: " << r.status << (r.message.empty() ? "" : " (" + r.message + ")") << "\n"
       << "  progress: step " << r.chain.step << " of " << r.total_steps << " (equilibration "
       << r.equilibration_steps << ")\n"

@@ -104,6 +104,7 @@ struct RunRecord {
   std::uint64_t seed = 0;
   std::int64_t total_steps = 0, equilibration_steps = 0;
   std::string status = "running";  // running | completed | failed | interrupted
+  int mpi_ranks = 1;               // MPI ranks of the run that last wrote the file (provenance only)
   std::string message;             // why it failed or stopped
 
   std::vector<ReplicaInfo> replicas;

@@ -54,7 +54,7 @@ os.makedirs(work)
 with open(os.path.join(work, "mpi.toml"), "w") as f:
     f.write(CONFIG)
 env = dict(os.environ, OMP_PROC_BIND="false", OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-           OMPI_MCA_rmaps_base_oversubscribe="1")
+           OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_odls_base_sigkill_timeout="60")
 failures = []
 
 
