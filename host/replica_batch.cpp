@@ -18,7 +18,8 @@ auto host_mirror(const View& view) {
 
 template <class ExecutionSpace>
 ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
-                                                const std::vector<ReplicaSetup>& replicas) {
+                                                const std::vector<ReplicaSetup>& replicas,
+                                                int cache_decision_fields) {
   if (replicas.empty()) throw std::invalid_argument("a replica batch needs at least one replica");
   const int R = static_cast<int>(replicas.size());
   const int N = replicas.front().mesh.vertex_count();
@@ -64,8 +65,10 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   b.principal_curvatures = typename B::template View<Real** [2]>("memtube::principal_curvatures", R, N);
   b.mean_curvature = typename B::template View<Real**>("memtube::mean_curvature", R, N);
   b.spontaneous_curvature = typename B::template View<Real**>("memtube::spontaneous_curvature", R, N);
-  b.cached_field_contributions =
-      max_proteins > 0 && static_cast<long>(max_proteins) * N <= kCachedFieldEntries;
+  if (cache_decision_fields >= 0 && cache_decision_fields < max_proteins)
+    throw std::invalid_argument("make_replica_batch: the run's largest field count is below this batch's");
+  const int deciding = cache_decision_fields >= 0 ? cache_decision_fields : max_proteins;
+  b.cached_field_contributions = max_proteins > 0 && static_cast<long>(deciding) * N <= kCachedFieldEntries;
   if (b.cached_field_contributions)
     b.field_contributions =
         typename B::template View<Real***>("memtube::field_contributions", R, max_proteins, N);
@@ -275,11 +278,11 @@ HostConfigurations download_configurations(const ExecutionSpace& exec,
   return out;
 }
 
-#define MEMTUBE_INSTANTIATE_BATCH(SPACE)                                                           \
-  template ReplicaBatch<SPACE> make_replica_batch(const SPACE&, const std::vector<ReplicaSetup>&); \
-  template HostGeometry download_geometry(const SPACE&, const ReplicaBatch<SPACE>&);               \
-  template Mesh download_mesh(const SPACE&, const ReplicaBatch<SPACE>&, int);                      \
-  template std::vector<int> download_proteins(const SPACE&, const ReplicaBatch<SPACE>&, int);      \
+#define MEMTUBE_INSTANTIATE_BATCH(SPACE)                                                                \
+  template ReplicaBatch<SPACE> make_replica_batch(const SPACE&, const std::vector<ReplicaSetup>&, int); \
+  template HostGeometry download_geometry(const SPACE&, const ReplicaBatch<SPACE>&);                    \
+  template Mesh download_mesh(const SPACE&, const ReplicaBatch<SPACE>&, int);                           \
+  template std::vector<int> download_proteins(const SPACE&, const ReplicaBatch<SPACE>&, int);           \
   template HostConfigurations download_configurations(const SPACE&, const ReplicaBatch<SPACE>&);
 MEMTUBE_INSTANTIATE(MEMTUBE_INSTANTIATE_BATCH)
 

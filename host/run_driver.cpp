@@ -332,6 +332,7 @@ class Run {
   std::vector<HistorySegment> history_;  // rank 0 of several: the results file's segments
   std::exception_ptr pending_;           // a local error not yet agreed on
   std::vector<double> log_sums_;         // this rank's sums for the text log line of a sample
+  RunRecord last_written_;               // ranks: this rank's record as the last checkpoint wrote it
   Exec exec_;
   RunRecord record_;
   std::unique_ptr<Sampler<Exec>> sampler_;
@@ -435,12 +436,12 @@ void Run::progress(std::int64_t step, bool force) {
   }
 }
 
-// One line per sample in <stem>.log: means over the batch (`sums` over all rows of energy, A/A_p,
-// vertex and flip acceptance), and the rate since the last line.
-void Run::write_text_log(std::int64_t step, const std::vector<double>& sums) {
+// One line per sample in <stem>.log: means over the batch (`means`: energy, A/A_p, vertex and flip
+// acceptance), and the rate since the last line.
+void Run::write_text_log(std::int64_t step, const std::vector<double>& means) {
   if (!text_log_) return;
-  const double energy = sums[0] / total_rows_, excess_area = sums[1] / total_rows_,
-               vertex_acceptance = sums[2] / total_rows_, flip_acceptance = sums[3] / total_rows_;
+  const double energy = means[0], excess_area = means[1], vertex_acceptance = means[2],
+               flip_acceptance = means[3];
   const double since = seconds_since(last_log_time_);
   const double rate = since > 0 && step > last_log_step_ ? (step - last_log_step_) / since : 0;
   last_log_time_ = Clock::now();
@@ -512,10 +513,10 @@ void Run::observe(std::int64_t step) {
     for (std::size_t k = 0; k < observables.size(); ++k)
       if (records(observables[k], record_.test_area_epsilon))
         s.columns[k].push_back(observables[k].value(view));
-    log_sums_[0] += view.total_energy;
-    log_sums_[1] += view.area() / (info.box_x * info.box_y);
-    log_sums_[2] += view.acceptance(vertex_attempts);
-    log_sums_[3] += view.acceptance(flip_attempts);
+    log_sums_[0] += view.total_energy / total_rows_;
+    log_sums_[1] += view.area() / (info.box_x * info.box_y) / total_rows_;
+    log_sums_[2] += view.acceptance(vertex_attempts) / total_rows_;
+    log_sums_[3] += view.acceptance(flip_attempts) / total_rows_;
     if (!in_production) continue;
     for (int v = 0; v < N; ++v) {
       const Real h = g.mean_curvature[r * N + v];
@@ -625,7 +626,6 @@ void Run::pilot(std::int64_t step) {
   StagedRecord& s = record_.staged;
   const int K = s.windows;
   s.pilot_lambdas = s.lambdas;
-  store_ladders(ladders_, s);
   RunRecord storage;
   const RunRecord* all = gathered(storage);
   std::vector<std::vector<double>> couplings;  // per point
@@ -752,6 +752,7 @@ void Run::snapshot(std::int64_t step) {
   SnapshotFrame frame;
   frame.step = step;
   Bytes mine;
+  bool complete = true;
   attempt([&] {
     const auto& batch = sampler_->batch();
     const HostGeometry g = download_geometry(exec_, batch);
@@ -771,7 +772,9 @@ void Run::snapshot(std::int64_t step) {
   });
   if (comm_.size() > 1) {
     const std::vector<Bytes> parts = comm_.gather(mine);
-    if (root())
+    // An empty part: that rank failed (agree() reports its error; nothing is written).
+    complete = std::none_of(parts.begin(), parts.end(), [](const Bytes& b) { return b.empty(); });
+    if (root() && complete)
       attempt([&] {
         SnapshotFrame all;
         all.step = step;
@@ -779,7 +782,7 @@ void Run::snapshot(std::int64_t step) {
         frame = std::move(all);
       });
   }
-  if (root())
+  if (root() && complete)
     attempt([&] {
       namespace fs = std::filesystem;
       const fs::path folder = snapshot_folder(path_);
@@ -852,7 +855,9 @@ RunRecord* Run::gathered(RunRecord& storage) {
   Bytes mine;
   attempt([&] { mine = results_image(record_); });
   const std::vector<Bytes> images = comm_.gather(mine);
-  if (root())
+  // An empty image: that rank failed, and agree() reports its error rather than a decoding one.
+  const bool complete = std::none_of(images.begin(), images.end(), [](const Bytes& b) { return b.empty(); });
+  if (root() && complete)
     attempt([&] {
       std::vector<RunRecord> parts;
       for (const Bytes& image : images) parts.push_back(read_results_image(image));
@@ -884,6 +889,7 @@ void Run::write_rows(bool keep_staged_samples) {
     st.host_curvature.clear();
     st.tubular_fraction.clear();
   }
+  last_written_ = record_;
 }
 
 bool Run::agree(bool stop_wanted) {
@@ -1062,7 +1068,7 @@ bool Run::resume_record() {
         completed = true;
       }
       const int per_unit = std::max(1, all.staged.windows);
-      if (static_cast<int>(all.replicas.size()) / per_unit < comm_.size())
+      if (!completed && static_cast<int>(all.replicas.size()) / per_unit < comm_.size())
         throw ConfigError(too_many_ranks(static_cast<int>(all.replicas.size()) / per_unit));
     });
   agree();
@@ -1139,8 +1145,11 @@ RunSummary Run::execute() {
       summary_.first_step = summary_.last_step = record_.chain.step;
       return summary_;
     }
-    setups = checkpointed_replicas(record_);
-    if (record_.staged.windows > 0) ladders_ = ladders_of(record_);
+    attempt([&] {
+      setups = checkpointed_replicas(record_);
+      if (record_.staged.windows > 0) ladders_ = ladders_of(record_);
+    });
+    agree();
     log("resuming " + path_ + " at step " + std::to_string(record_.chain.step));
   } else {
     const auto points = sweep_points(config_);
@@ -1148,12 +1157,15 @@ RunSummary Run::execute() {
     total_rows_ = static_cast<int>(points.size()) * config_.run.replicas * per_unit;
     if (total_rows_ / per_unit < comm_.size()) throw ConfigError(too_many_ranks(total_rows_ / per_unit));
     rows_ = rank_rows(total_rows_, per_unit, comm_.rank(), comm_.size());
-    std::vector<ReplicaInfo> infos;
-    setups = fresh_replicas(config_, points, infos, rows_);
-    RunRecord all = fresh_record(infos);
-    all.point_count = static_cast<int>(points.size());
-    record_ = comm_.size() == 1 ? std::move(all) : select_rows(all, rows_);
-    if (config_.insertion.staged()) ladders_ = ladders_of(record_);
+    attempt([&] {
+      std::vector<ReplicaInfo> infos;
+      setups = fresh_replicas(config_, points, infos, rows_);
+      RunRecord all = fresh_record(infos);
+      all.point_count = static_cast<int>(points.size());
+      record_ = comm_.size() == 1 ? std::move(all) : select_rows(all, rows_);
+      if (config_.insertion.staged()) ladders_ = ladders_of(record_);
+    });
+    agree();
     if (root())
       attempt([&] {
         if (std::filesystem::exists(snapshot_folder(path_)))
@@ -1194,9 +1206,15 @@ RunSummary Run::execute() {
   last_log_step_ = options_.resume ? record_.chain.step : 0;
   SamplerSettings settings = sampler_settings(config_);
   settings.first_replica = rows_.first;
-  sampler_ = std::make_unique<Sampler<Exec>>(exec_, make_replica_batch(exec_, setups), settings);
+  // The per-field cache is decided by the whole run's largest field count (replica_batch.hpp).
+  int run_fields = 0;
+  for (const SweepPoint& point : sweep_points(config_))
+    run_fields = std::max(run_fields, point.protein_count);
+  if (config_.insertion.staged()) ++run_fields;
   // The decomposition is part of the trajectory: recorded, and a resume must find the same.
   attempt([&] {
+    sampler_ =
+        std::make_unique<Sampler<Exec>>(exec_, make_replica_batch(exec_, setups, run_fields), settings);
     const auto decomposition = sampler_->decomposition();
     for (std::size_t r = 0; r < decomposition.size(); ++r) {
       ReplicaInfo& info = record_.replicas[r];
@@ -1214,9 +1232,13 @@ RunSummary Run::execute() {
     }
   });
   agree();
-  std::int64_t step = 0;
-  if (options_.resume) {
-    step = record_.chain.step;
+  std::int64_t step = options_.resume ? record_.chain.step : 0;
+  attempt([&] {
+    if (!options_.resume) {
+      capture_chain(0);  // the starting state, so that even a failure at step 0 leaves a full file
+      record_.chain.window_counts = record_.chain.sample_counts = counts();
+      return;
+    }
     sampler_->set_step(step);
     sampler_->set_vertex_steps(record_.chain.vertex_step);
     sampler_->restore_statistics(MoveStatistics{record_.chain.move_counts});
@@ -1225,10 +1247,10 @@ RunSummary Run::execute() {
       record_.snapshot_steps.pop_back();
       record_.snapshot_files.pop_back();
     }
-  } else {
-    capture_chain(0);  // the starting state, so that even a failure at step 0 leaves a full file
-    record_.chain.window_counts = record_.chain.sample_counts = counts();
-  }
+  });
+  agree();
+  // Ranks: what a failure writes (every rank at the same state; see the catch below).
+  if (comm_.size() > 1) last_written_ = record_;
   summary_.first_step = progress_first_step_ = step;
   {
     const std::int64_t tenth = std::max<std::int64_t>(1, record_.total_steps / 10);
@@ -1256,6 +1278,11 @@ RunSummary Run::execute() {
       attempt([&] { sampler_->run(next - step); });
       summary_.sampling_seconds += seconds_since(t);
       step = next;
+      if (step == options_.fail_at_step)
+        attempt([&] {
+          throw RunFailure("replica " + std::to_string(rows_.first) + ": failure injected at step " +
+                           std::to_string(step));
+        });
       for (const Action& action : actions) {
         if (!action.fires(step)) continue;
         t = Clock::now();
@@ -1284,6 +1311,9 @@ RunSummary Run::execute() {
     }
   } catch (const std::exception& error) {
     // Keep every measurement and the last good chain state; the file says why the run stopped.
+    // Ranks may have measured different steps when one failed: they go back to what the last
+    // checkpoint wrote (the same state on every rank).
+    if (comm_.size() > 1) record_ = last_written_;
     record_.status = "failed";
     record_.message = error.what();
     try {

@@ -72,6 +72,26 @@ TEST(RunOnRanks, AFailureOnOneRankStopsEveryRankAndTheFileNamesTheReplica) {
   EXPECT_EQ(record.replicas.size(), 4u);  // every rank's rows, up to the last good state
 }
 
+// Rank 1 fails at step 250, where rank 0 has just taken a sample and the last checkpoint was at
+// 200: both stop, and the file holds what the checkpoint at 200 wrote, with status failed.
+TEST(RunOnRanks, AFailureBetweenCheckpointsLeavesTheLastCheckpointMarkedFailed) {
+  const std::string file = work_file("failure_mid_run.h5");
+  std::filesystem::remove(file);
+  RunOptions options = options_for(file);
+  if (session->rank() == 1) options.fail_at_step = 250;
+  EXPECT_THROW(run_simulation(parse_run_config(kConfig), options), RunFailure) << "rank " << session->rank();
+  if (session->rank() != 0) return;
+  const RunRecord record = read_results_file(file);
+  EXPECT_EQ(record.status, "failed");
+  EXPECT_NE(record.message.find("replica 2: failure injected at step 250"), std::string::npos)
+      << record.message;
+  EXPECT_NE(record.message.find("rank 1"), std::string::npos) << record.message;
+  EXPECT_EQ(record.chain.step, 200);
+  ASSERT_FALSE(record.series.step.empty());
+  EXPECT_EQ(record.series.step.back(), 200);
+  EXPECT_EQ(record.replicas.size(), 4u);
+}
+
 TEST(RunOnRanks, AnErrorOnlyRankZeroSeesIsAConfigErrorOnEveryRank) {
   const std::string file = work_file("missing.h5");
   std::filesystem::remove(file);

@@ -168,6 +168,33 @@ TEST(ResultsFile, EverySeriesObservableIsDocumentedWrittenReadAndAssembled) {
   fs::remove_all(folder);
 }
 
+// A checkpoint between two samples (a signal at step 7 after the checkpoint at step 5) has no new
+// rows; it writes an empty segment so that the segments still reach the checkpoint step, and the
+// file reads back with every row.
+TEST(ResultsFile, ACheckpointWithoutNewRowsKeepsTheHistoryReadable) {
+  const fs::path folder = scratch_folder("no_new_rows");
+  const std::string path = (folder / "r.h5").string();
+  RunRecord record = sample_record();
+  const std::vector<std::int64_t> steps = record.series.step;
+  record.chain.step = 10;
+  write_checkpoint(path, record);  // both samples (steps 5, 10) into a segment
+  ASSERT_EQ(record.history.size(), 1u);
+  record.total_steps = 20;
+  record.chain.step = 12;  // no sample since step 10
+  record.status = "interrupted";
+  write_checkpoint(path, record);
+  ASSERT_EQ(record.history.size(), 2u);
+  EXPECT_EQ(record.history.back().series_rows, 0);
+  EXPECT_EQ(record.history.back().up_to_step, 12);
+  const RunRecord read = read_results_file(path);
+  EXPECT_EQ(read.chain.step, 12);
+  EXPECT_EQ(read.series.step, steps);
+  write_checkpoint(path, record);  // the same checkpoint again: no third segment
+  EXPECT_EQ(record.history.size(), 2u);
+  EXPECT_EQ(read_results_file(path).series.step, steps);
+  fs::remove_all(folder);
+}
+
 TEST(ResultsFile, RoundTripIsExact) {
   const fs::path folder = scratch_folder("roundtrip");
   const RunRecord written = sample_record();

@@ -97,6 +97,8 @@ int run_command(const std::string& config_path, const std::string& output, bool 
   if (comm.size() > 1) options.communicator = &comm;
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
+  // Open MPI's mpirun passes SIGUSR1 on to every rank without killing them afterwards (docs/mpi.md).
+  std::signal(SIGUSR1, on_stop_signal);
   try {
     KokkosRuntime runtime(threads, mpi.local_rank());
     const RunSummary summary = run_simulation(config, options);

@@ -49,6 +49,17 @@ struct Handle {
 
 constexpr std::size_t kChunkBytes = std::size_t(1) << 20;
 
+// Creation properties of a dataset or group without modification times, so that the same content
+// gives the same file bytes (HDF5 stamps objects with the time by default).
+hid_t untimed_properties(hid_t property_class) {
+  const hid_t id = H5Pcreate(property_class);
+  if (id >= 0 && H5Pset_obj_track_times(id, false) < 0) {
+    H5Pclose(id);
+    return -1;
+  }
+  return id;
+}
+
 // Bob Jenkins' lookup3 hashlittle, the checksum of HDF5's version-2 superblock.
 std::uint32_t lookup3(const unsigned char* k, std::size_t length) {
   auto rot = [](std::uint32_t x, int r) { return (x << r) | (x >> (32 - r)); };
@@ -110,7 +121,8 @@ Location Location::create_in_memory(const std::string& name) {
     throw std::runtime_error("cannot set up the HDF5 file for " + name);
   // A name no file on disk has (the core driver never touches it without a backing store).
   const std::string memory_name = name + ".in-memory";
-  const hid_t id = H5Fcreate(memory_name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.id);
+  const Handle create{untimed_properties(H5P_FILE_CREATE), H5Pclose};  // the root group's too
+  const hid_t id = H5Fcreate(memory_name.c_str(), H5F_ACC_TRUNC, create.id, access.id);
   if (id < 0) throw std::runtime_error("cannot create the HDF5 file for " + name + " in memory");
   return Location(id, name, true);
 }
@@ -131,8 +143,17 @@ void Location::write_raw(const std::string& name, const std::vector<hsize_t>& di
   hsize_t total = 1;
   for (hsize_t d : dims) total *= d;
   if (total == 0 || dims.empty()) {
-    check(H5LTmake_dataset(id_, name.c_str(), static_cast<int>(dims.size()), dims.data(), type, data), name,
-          "cannot write dataset");
+    // Empty or scalar: contiguous.
+    const Handle space{dims.empty() ? H5Screate(H5S_SCALAR)
+                                    : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                       H5Sclose};
+    const Handle create{untimed_properties(H5P_DATASET_CREATE), H5Pclose};
+    if (space.id < 0 || create.id < 0) fail(name, "cannot set up the dataset");
+    const Handle dataset{H5Dcreate2(id_, name.c_str(), type, space.id, H5P_DEFAULT, create.id, H5P_DEFAULT),
+                         H5Dclose};
+    if (dataset.id < 0) fail(name, "cannot create dataset");
+    if (total > 0)
+      check(H5Dwrite(dataset.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name, "cannot write dataset");
     return;
   }
   // Chunks of at most ~1 MiB: whole trailing dimensions, as many leading rows as fit.
@@ -144,7 +165,7 @@ void Location::write_raw(const std::string& name, const std::vector<hsize_t>& di
   if (dims.size() > 1 && row > kChunkBytes)
     for (std::size_t i = 1; i < dims.size(); ++i) chunk[i] = std::min<hsize_t>(dims[i], 1024);
   const Handle space{H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose};
-  const Handle create{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
+  const Handle create{untimed_properties(H5P_DATASET_CREATE), H5Pclose};
   if (space.id < 0 || create.id < 0 ||
       H5Pset_chunk(create.id, static_cast<int>(chunk.size()), chunk.data()) < 0 ||
       H5Pset_fletcher32(create.id) < 0)
@@ -177,7 +198,8 @@ Location Location::open_image(const std::vector<unsigned char>& bytes, const std
 bool Location::has_attribute(const std::string& name) const { return H5Aexists(id_, name.c_str()) > 0; }
 
 Location Location::create_group(const std::string& name) const {
-  const hid_t id = H5Gcreate2(id_, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const Handle create{untimed_properties(H5P_GROUP_CREATE), H5Pclose};
+  const hid_t id = H5Gcreate2(id_, name.c_str(), H5P_DEFAULT, create.id, H5P_DEFAULT);
   if (id < 0) fail(name, "cannot create group");
   return Location(id, path_ + "/" + name, false);
 }
@@ -192,8 +214,19 @@ Location Location::open_group(const std::string& name) const {
 bool Location::has(const std::string& name) const { return H5Lexists(id_, name.c_str(), H5P_DEFAULT) > 0; }
 
 void Location::write_string(const std::string& name, const std::string& text) const {
-  // The lite API stores NUL-terminated strings; an empty text becomes a one-byte string.
-  check(H5LTmake_dataset_string(id_, name.c_str(), text.c_str()), name, "cannot write string");
+  // A NUL-terminated fixed-length string (what H5LTmake_dataset_string stores, without a time
+  // stamp); an empty text becomes a one-byte string.
+  const Handle type{H5Tcopy(H5T_C_S1), H5Tclose};
+  const Handle space{H5Screate(H5S_SCALAR), H5Sclose};
+  const Handle create{untimed_properties(H5P_DATASET_CREATE), H5Pclose};
+  if (type.id < 0 || space.id < 0 || create.id < 0 || H5Tset_size(type.id, text.size() + 1) < 0 ||
+      H5Tset_strpad(type.id, H5T_STR_NULLTERM) < 0)
+    fail(name, "cannot set up the string");
+  const Handle dataset{H5Dcreate2(id_, name.c_str(), type.id, space.id, H5P_DEFAULT, create.id, H5P_DEFAULT),
+                       H5Dclose};
+  if (dataset.id < 0) fail(name, "cannot create the string");
+  check(H5Dwrite(dataset.id, type.id, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.c_str()), name,
+        "cannot write string");
   const long long hash = static_cast<long long>(text_hash(text));
   check(H5LTset_attribute_long_long(id_, name.c_str(), "fnv1a64", &hash, 1), name, "cannot write checksum");
 }

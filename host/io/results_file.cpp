@@ -812,7 +812,11 @@ void write_checkpoint(const std::string& path, RunRecord& record, bool keep_stag
   StagedRecord& staged = record.staged;
   const bool flush_staged = !keep_staged_samples && staged.samples() > 0;
   const std::vector<HistorySegment> before = record.history;
-  if (series.samples() > 0 || flush_staged) {
+  // A checkpoint past the last segment without new rows (a signal between two samples) still gets a
+  // segment, an empty one: the segments must reach the checkpoint step, or a lost one would go
+  // unnoticed.
+  const bool uncovered = !record.history.empty() && record.chain.step > record.history.back().up_to_step;
+  if (series.samples() > 0 || flush_staged || uncovered) {
     // Named by the steps and row counts it holds: a name is reused only for the very same rows.
     std::int64_t first = std::numeric_limits<std::int64_t>::max(), last = -1;
     if (series.samples() > 0) first = series.step.front(), last = series.step.back();
@@ -820,6 +824,7 @@ void write_checkpoint(const std::string& path, RunRecord& record, bool keep_stag
     HistorySegment segment;
     segment.after_step = record.history.empty() ? 0 : record.history.back().up_to_step;
     segment.up_to_step = std::max(last, record.chain.step);
+    if (last < 0) first = segment.after_step, last = segment.up_to_step;  // no rows: named by its steps
     segment.series_rows = static_cast<std::int64_t>(series.samples());
     segment.staged_rows = flush_staged ? static_cast<std::int64_t>(staged.samples()) : 0;
     std::ostringstream name;
@@ -882,7 +887,8 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
   record.config_name = file.string_attribute("config_name");
   record.seed = static_cast<std::uint64_t>(file.integer_attribute("seed"));
   // Since MPI runs (2026-12-17); older files were written by one process.
-  record.mpi_ranks = file.has_attribute("mpi_ranks") ? static_cast<int>(file.integer_attribute("mpi_ranks")) : 1;
+  record.mpi_ranks =
+      file.has_attribute("mpi_ranks") ? static_cast<int>(file.integer_attribute("mpi_ranks")) : 1;
   require(record.mpi_ranks >= 1, "mpi_ranks", "not a rank count");
   record.total_steps = file.integer_attribute("total_steps");
   record.equilibration_steps = file.integer_attribute("equilibration_steps");

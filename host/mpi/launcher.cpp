@@ -21,7 +21,9 @@ bool launched_by_mpi() {
 }
 
 int launcher_rank_count() {
-  const char* size = first_set({"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_NTASKS"});
+  // SLURM_STEP_NUM_TASKS exists inside `srun` steps only (SLURM_NTASKS is set in the whole batch
+  // script, where a plain memtube command is one process).
+  const char* size = first_set({"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_STEP_NUM_TASKS"});
   if (!size) return 1;
   const int n = std::atoi(size);
   return n > 0 ? n : 1;

@@ -114,8 +114,8 @@ MpiSession::MpiSession(int& argc, char**& argv) {
   MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &node);
   MPI_Comm_rank(node, &local_rank_);
   MPI_Comm_free(&node);
-  // Errors come back as codes (check() turns them into exceptions) instead of ending the job.
-  MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+  // A failed message ends the whole job (MPI's default handler): a rank that threw instead would
+  // leave the others waiting. The results file stays at the last checkpoint.
   if (size_ > 1)
     communicator_ = std::make_unique<WorldCommunicator>(rank_, size_);
   else

@@ -60,9 +60,13 @@ struct ReplicaBatch {
 // Allocates a batch and copies the replicas in. All meshes must have the same vertex count and
 // degrees <= kMaxDegree, protein vertices must be distinct and in range; throws
 // std::invalid_argument otherwise. Geometry is not computed here (see compute_geometry).
+// `cache_decision_fields` decides the per-field cache (which sets the summation order of field
+// values, so it is part of the trajectory): the largest field count of the whole run, so that an
+// MPI rank's share of the replicas decides as the whole run does; -1: this batch's largest.
 template <class ExecutionSpace>
 ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
-                                                const std::vector<ReplicaSetup>& replicas);
+                                                const std::vector<ReplicaSetup>& replicas,
+                                                int cache_decision_fields = -1);
 
 // Host copies of a batch, indexed like the device views.
 struct HostGeometry {

@@ -24,6 +24,10 @@ struct RunOptions {
   std::ostream* log = nullptr;
   // Tests: return right after this step as if the process had been killed there (no final write).
   std::int64_t abort_after_step = -1;
+  // Tests: a RunFailure of this process's first replica at this step, if the run stops there anyway
+  // (a sample or checkpoint step), before the step's measurements (MPI tests fail one rank while
+  // the others go on measuring). It never changes where the run stops, so ranks stay in step.
+  std::int64_t fail_at_step = -1;
   // The ranks of an MPI run (run_communicator.hpp): each runs its share of the replicas and rank 0
   // writes the one results file. Null: this process runs everything.
   RunCommunicator* communicator = nullptr;
