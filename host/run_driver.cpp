@@ -132,9 +132,13 @@ std::vector<ReplicaSetup> fresh_replicas(const RunConfig& c, const std::vector<S
         spec.link_length = points[p].parameters.link_length;
         spec.z_noise = c.membrane.initial_noise;
         spec.seed = split_mix(stream);
-        // The box of a row without a configuration here: that of its lattice (lattice.hpp).
-        ReplicaSetup setup{built ? build_hexagonal_lattice(spec) : Mesh{}, points[p].parameters, {}, id};
-        if (!built) setup.mesh.box = hexagonal_lattice_box(spec);
+        // A row without a configuration here keeps the box of its lattice (lattice.hpp). (A
+        // conditional expression in the braces crashes nvcc 13's device front end.)
+        ReplicaSetup setup{Mesh{}, points[p].parameters, {}, id};
+        if (built)
+          setup.mesh = build_hexagonal_lattice(spec);
+        else
+          setup.mesh.box = hexagonal_lattice_box(spec);
         // Distinct random host vertices (partial Fisher-Yates).
         const int fields = points[p].protein_count + (c.insertion.staged() ? 1 : 0);
         std::vector<int> sites(built ? setup.mesh.vertex_count() : 0);
