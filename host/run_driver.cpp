@@ -647,12 +647,7 @@ void Run::pilot(std::int64_t step) {
     ladders_[l].lambdas = couplings.at(record_.replicas[l * K].point);
   apply_window_couplings(exec_, sampler_->batch(), ladders_);
   // The pilot's samples belong to other couplings: production uses only later ones.
-  s.step.clear();
-  s.window.clear();
-  s.a.clear();
-  s.b.clear();
-  s.host_curvature.clear();
-  s.tubular_fraction.clear();
+  s.clear_samples();
 }
 
 std::vector<std::vector<double>> Run::pilot_couplings(const RunRecord& all, std::int64_t step) const {
@@ -884,15 +879,7 @@ void Run::write_rows(bool keep_staged_samples) {
   agree();
   // What write_checkpoint did to the whole record, each rank does to its rows.
   record_.series = TimeSeries{};
-  if (!keep_staged_samples) {
-    StagedRecord& st = record_.staged;
-    st.step.clear();
-    st.window.clear();
-    st.a.clear();
-    st.b.clear();
-    st.host_curvature.clear();
-    st.tubular_fraction.clear();
-  }
+  if (!keep_staged_samples) record_.staged.clear_samples();
   last_written_ = record_;
 }
 

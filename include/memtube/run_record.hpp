@@ -83,6 +83,14 @@ struct StagedRecord {
   std::vector<double> a, b, host_curvature, tubular_fraction;  // (S, R)
   int ladders() const { return windows > 0 ? static_cast<int>(members.size()) / windows : 0; }
   std::size_t samples() const { return step.size(); }
+  void clear_samples() {
+    step.clear();
+    window.clear();
+    a.clear();
+    b.clear();
+    host_curvature.clear();
+    tubular_fraction.clear();
+  }
 };
 
 // A history segment: the series and staged-insertion rows measured between two checkpoints of a
