@@ -645,7 +645,7 @@ void Run::pilot(std::int64_t step) {
   }
   for (std::size_t l = 0; l < ladders_.size(); ++l)
     ladders_[l].lambdas = couplings.at(record_.replicas[l * K].point);
-  apply_window_couplings(exec_, sampler_->batch(), ladders_);
+  attempt([&] { apply_window_couplings(exec_, sampler_->batch(), ladders_); });
   // The pilot's samples belong to other couplings: production uses only later ones.
   s.clear_samples();
 }
@@ -1304,7 +1304,14 @@ RunSummary Run::execute() {
     // Keep every measurement and the last good chain state; the file says why the run stopped.
     // Ranks may have measured different steps when one failed: they go back to what the last
     // checkpoint wrote (the same state on every rank).
-    if (comm_.size() > 1) record_ = last_written_;
+    if (comm_.size() > 1) {
+      // The snapshot files written since stay listed (rank 0 keeps the list).
+      std::vector<std::int64_t> snapshot_steps = std::move(record_.snapshot_steps);
+      std::vector<std::string> snapshot_files = std::move(record_.snapshot_files);
+      record_ = last_written_;
+      record_.snapshot_steps = std::move(snapshot_steps);
+      record_.snapshot_files = std::move(snapshot_files);
+    }
     record_.status = "failed";
     record_.message = error.what();
     try {

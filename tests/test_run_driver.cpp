@@ -583,6 +583,33 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   EXPECT_EQ(observables[1][replicas - observables[0].begin()], "2");
 }
 
+// A checkpoint in the second half of the pilot keeps the pilot's staged samples inline (the pilot
+// still needs them) while the series rows go into a segment: the file reads back, and a run killed
+// there resumes to the uninterrupted run's samples.
+TEST(RunDriver, ACheckpointDuringThePilotKeepsTheFileReadable) {
+  RunFolder dir("pilot_checkpoint");
+  std::string text = kStagedConfig;
+  text.replace(text.find("pilot_steps = 100"), 17, "pilot_steps = 300");  // checkpoints at 200, 400
+  const RunConfig config = parse_run_config(text);
+  run_simulation(config, options_for(dir.file("whole.h5")));
+  RunOptions killed = options_for(dir.file("killed.h5"));
+  killed.abort_after_step = 250;
+  run_simulation(config, killed);
+  RunRecord at_kill;
+  ASSERT_NO_THROW(at_kill = read_results_file(dir.file("killed.h5")));
+  EXPECT_EQ(at_kill.chain.step, 200);
+  EXPECT_FALSE(at_kill.staged.step.empty());  // the pilot's second-half samples, inline
+  RunOptions resume = options_for(dir.file("killed.h5"));
+  resume.resume = true;
+  run_simulation(config, resume);
+  const RunRecord a = read_results_file(dir.file("whole.h5")), b = read_results_file(dir.file("killed.h5"));
+  EXPECT_EQ(a.staged.step, b.staged.step);
+  EXPECT_EQ(a.staged.a, b.staged.a);
+  EXPECT_EQ(a.staged.lambdas, b.staged.lambdas);
+  EXPECT_EQ(a.series.column("energy"), b.series.column("energy"));
+  EXPECT_EQ(a.chain.positions, b.chain.positions);
+}
+
 // The ranks of an MPI run keep the rows select_rows gives them and rank 0 merges their records:
 // for any rank count the merged record is the record, byte for byte in its HDF5 image, also when
 // the ranks split the ladders of one sweep point and in the middle of a run (history segments, the

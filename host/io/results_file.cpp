@@ -564,8 +564,11 @@ void assemble_history(const Location& file, const std::string& path, RunRecord& 
   const std::int64_t end = files.empty() ? 0 : up_to_step.back();
   require(record.series.step.empty() || record.series.step.front() > end, "series/step",
           "rows of the results file overlap its last history segment");
-  require(record.staged.step.empty() || record.staged.step.front() > end, "staged/step",
-          "rows of the results file overlap its last history segment");
+  // Staged rows stay inline while the pilot runs, across checkpoints: they follow the last staged
+  // row of the segments, not the last segment's end.
+  require(
+      record.staged.step.empty() || staged.step.empty() || record.staged.step.front() > staged.step.back(),
+      "staged/step", "rows of the results file overlap the staged rows of its history segments");
   append_series(series, record.series);
   record.series = std::move(series);
   append_staged_samples(staged, record.staged);
@@ -817,19 +820,19 @@ void write_checkpoint(const std::string& path, RunRecord& record, bool keep_stag
   // unnoticed.
   const bool uncovered = !record.history.empty() && record.chain.step > record.history.back().up_to_step;
   if (series.samples() > 0 || flush_staged || uncovered) {
-    // Named by the steps and row counts it holds: a name is reused only for the very same rows.
-    std::int64_t first = std::numeric_limits<std::int64_t>::max(), last = -1;
-    if (series.samples() > 0) first = series.step.front(), last = series.step.back();
-    if (flush_staged) first = std::min(first, staged.step.front()), last = std::max(last, staged.step.back());
+    std::int64_t last = -1;
+    if (series.samples() > 0) last = series.step.back();
+    if (flush_staged) last = std::max(last, staged.step.back());
     HistorySegment segment;
     segment.after_step = record.history.empty() ? 0 : record.history.back().up_to_step;
     segment.up_to_step = std::max(last, record.chain.step);
-    if (last < 0) first = segment.after_step, last = segment.up_to_step;  // no rows: named by its steps
     segment.series_rows = static_cast<std::int64_t>(series.samples());
     segment.staged_rows = flush_staged ? static_cast<std::int64_t>(staged.samples()) : 0;
+    // Named by the steps it covers and its row counts: a name is reused only for the very same
+    // rows (a resumed run rewrites its history from step 0 on, under other names than before).
     std::ostringstream name;
-    name << "segment_" << first << "_" << last << "_" << segment.series_rows << "_" << segment.staged_rows
-         << ".h5";
+    name << "segment_" << segment.after_step << "_" << segment.up_to_step << "_" << segment.series_rows << "_"
+         << segment.staged_rows << ".h5";
     segment.file = name.str();
     const hsize_t R = record.replicas.size();
     check_history_folder(path);
