@@ -96,6 +96,25 @@ def run(name, ranks, *extra):
         sys.exit(f"mpi_runs: {name}: exit {p.returncode}: {p.stderr.decode()[-400:]}")
 
 
+def memtube_processes(session):
+    """Pids of the memtube processes of a session, in pid order (from /proc: no procps needed)."""
+    pids = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            with open(f"/proc/{entry}/cmdline", "rb") as f:
+                argv0 = f.read().split(b"\0")[0].decode(errors="replace")
+        except OSError:
+            continue
+        # After the command name: state, ppid, pgrp, session.
+        if fields[0] != "Z" and int(fields[3]) == session and argv0 == memtube:
+            pids.append(int(entry))
+    return sorted(pids)
+
+
 def checkpoint_step(path):
     try:
         with h5py.File(path, "r") as f:
@@ -115,12 +134,12 @@ def kill_after_checkpoint(name, ranks, victim=-1, at_least=300):
         if p.poll() is not None or time.time() - start > 120:
             sys.exit(f"mpi_runs: {name}: the run ended before it could be killed")
         time.sleep(0.05)
-    ranks_found = subprocess.run(["pgrep", "-f", "-s", str(p.pid), memtube], capture_output=True).stdout.split()
-    os.kill(int(ranks_found[victim]), signal.SIGKILL)
+    ranks_found = memtube_processes(p.pid)
+    os.kill(ranks_found[victim], signal.SIGKILL)
     p.wait()
     # mpirun may return before the other rank is gone (it has a second to exit after SIGTERM); its
     # lock on the output lasts as long as it does.
-    while subprocess.run(["pgrep", "-f", "-s", str(p.pid), memtube], capture_output=True).stdout.strip():
+    while memtube_processes(p.pid):
         if time.time() - start > 180:
             sys.exit(f"mpi_runs: {name}: a rank outlived mpirun")
         time.sleep(0.05)
