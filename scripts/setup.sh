@@ -33,7 +33,8 @@ log() { echo "setup.sh: $*"; }
 # --- Debian packages -------------------------------------------------------------------------
 packages=(cmake g++ make curl ca-certificates libeigen3-dev libhdf5-dev libfftw3-dev libgtest-dev
           libbenchmark-dev librandom123-dev libtomlplusplus-dev libcli11-dev python3-numpy
-          python3-h5py python3-matplotlib python3-pymbar libopenmpi-dev openmpi-bin)
+          python3-h5py python3-matplotlib python3-pymbar libopenmpi-dev openmpi-bin
+          openssh-client)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
