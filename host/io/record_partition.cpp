@@ -1,7 +1,9 @@
 #include "memtube/record_partition.hpp"
 
+#include <functional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "memtube/mesh.hpp"
 
@@ -28,13 +30,24 @@ std::vector<T> cut_columns(const std::vector<T>& v, std::size_t samples, std::si
   return out;
 }
 
+// A per-row array of a part: `get` of the record (a member pointer or a function of the record),
+// or `field` of its member `part`.
+template <class Get>
+const auto& field_of(const RunRecord& p, Get get) {
+  return std::invoke(get, p);
+}
+template <class Part, class Field>
+const auto& field_of(const RunRecord& p, Part part, Field field) {
+  return std::invoke(field, std::invoke(part, p));
+}
+
 // The (S, R_k) arrays of the parts side by side as one (S, sum R_k) array.
-template <class T, class Get>
-std::vector<T> join_columns(const std::vector<RunRecord>& parts, std::size_t samples, Get get) {
-  std::vector<T> out;
+template <class... Members>
+auto join_columns(const std::vector<RunRecord>& parts, std::size_t samples, Members... members) {
+  std::decay_t<decltype(field_of(parts.front(), members...))> out;
   for (std::size_t i = 0; i < samples; ++i)
     for (const RunRecord& p : parts) {
-      const std::vector<T>& v = get(p);
+      const auto& v = field_of(p, members...);
       const std::size_t R = p.replicas.size();
       if (v.size() != samples * R)
         throw std::invalid_argument("record partition: (samples, replicas) mismatch");
@@ -43,11 +56,12 @@ std::vector<T> join_columns(const std::vector<RunRecord>& parts, std::size_t sam
   return out;
 }
 
-template <class T, class Get>
-std::vector<T> join(const std::vector<RunRecord>& parts, Get get) {
-  std::vector<T> out;
+// The per-row arrays of the parts one after the other.
+template <class... Members>
+auto join(const std::vector<RunRecord>& parts, Members... members) {
+  std::decay_t<decltype(field_of(parts.front(), members...))> out;
   for (const RunRecord& p : parts) {
-    const std::vector<T>& v = get(p);
+    const auto& v = field_of(p, members...);
     out.insert(out.end(), v.begin(), v.end());
   }
   return out;
@@ -140,28 +154,21 @@ RunRecord merge_rows(const std::vector<RunRecord>& parts) {
         p.chain.vertex_count != head.chain.vertex_count)
       throw std::invalid_argument("merge_rows: the ranks' records are at different samples or steps");
   RunRecord out = head;
-  out.replicas = join<ReplicaInfo>(
-      parts, [](const RunRecord& p) -> auto& { return p.replicas; });
+  out.replicas = join(parts, &RunRecord::replicas);
   const std::size_t S = head.series.samples();
   for (std::size_t k = 0; k < out.series.columns.size(); ++k) {
     if (head.series.columns[k].empty()) continue;
-    out.series.columns[k] = join_columns<Real>(
-        parts, S, [k](const RunRecord& p) -> auto& { return p.series.columns[k]; });
+    out.series.columns[k] = join_columns(
+        parts, S, [k](const RunRecord& p) -> const std::vector<Real>& { return p.series.columns[k]; });
   }
-  out.curvature_counts = join<std::int64_t>(
-      parts, [](const RunRecord& p) -> auto& { return p.curvature_counts; });
-  out.curvature_outside = join<std::int64_t>(
-      parts, [](const RunRecord& p) -> auto& { return p.curvature_outside; });
-  out.widom = join<WidomRecord>(
-      parts, [](const RunRecord& p) -> auto& { return p.widom; });
-  out.spectrum = join<SpectrumAccumulator>(
-      parts, [](const RunRecord& p) -> auto& { return p.spectrum; });
+  out.curvature_counts = join(parts, &RunRecord::curvature_counts);
+  out.curvature_outside = join(parts, &RunRecord::curvature_outside);
+  out.widom = join(parts, &RunRecord::widom);
+  out.spectrum = join(parts, &RunRecord::spectrum);
   if (head.staged.windows > 0) {
     StagedRecord& st = out.staged;
-    st.pilot_lambdas = join<double>(
-        parts, [](const RunRecord& p) -> auto& { return p.staged.pilot_lambdas; });
-    st.lambdas = join<double>(
-        parts, [](const RunRecord& p) -> auto& { return p.staged.lambdas; });
+    st.pilot_lambdas = join(parts, &RunRecord::staged, &StagedRecord::pilot_lambdas);
+    st.lambdas = join(parts, &RunRecord::staged, &StagedRecord::lambdas);
     st.members.clear();
     st.replica_of_window.clear();
     int offset = 0;
@@ -170,35 +177,24 @@ RunRecord merge_rows(const std::vector<RunRecord>& parts) {
       for (int m : p.staged.replica_of_window) st.replica_of_window.push_back(m + offset);
       offset += static_cast<int>(p.replicas.size());
     }
-    st.last_end = join<int>(
-        parts, [](const RunRecord& p) -> auto& { return p.staged.last_end; });
-    st.round_trips = join<std::int64_t>(
-        parts, [](const RunRecord& p) -> auto& { return p.staged.round_trips; });
-    st.attempts = join<std::int64_t>(
-        parts, [](const RunRecord& p) -> auto& { return p.staged.attempts; });
-    st.accepts = join<std::int64_t>(
-        parts, [](const RunRecord& p) -> auto& { return p.staged.accepts; });
+    st.last_end = join(parts, &RunRecord::staged, &StagedRecord::last_end);
+    st.round_trips = join(parts, &RunRecord::staged, &StagedRecord::round_trips);
+    st.attempts = join(parts, &RunRecord::staged, &StagedRecord::attempts);
+    st.accepts = join(parts, &RunRecord::staged, &StagedRecord::accepts);
     const std::size_t samples = head.staged.samples();
-    st.window = join_columns<int>(
-        parts, samples, [](const RunRecord& p) -> auto& { return p.staged.window; });
-    st.a = join_columns<double>(
-        parts, samples, [](const RunRecord& p) -> auto& { return p.staged.a; });
-    st.b = join_columns<double>(
-        parts, samples, [](const RunRecord& p) -> auto& { return p.staged.b; });
-    st.host_curvature = join_columns<double>(
-        parts, samples, [](const RunRecord& p) -> auto& { return p.staged.host_curvature; });
-    st.tubular_fraction = join_columns<double>(
-        parts, samples, [](const RunRecord& p) -> auto& { return p.staged.tubular_fraction; });
+    st.window = join_columns(parts, samples, &RunRecord::staged, &StagedRecord::window);
+    st.a = join_columns(parts, samples, &RunRecord::staged, &StagedRecord::a);
+    st.b = join_columns(parts, samples, &RunRecord::staged, &StagedRecord::b);
+    st.host_curvature = join_columns(parts, samples, &RunRecord::staged, &StagedRecord::host_curvature);
+    st.tubular_fraction = join_columns(parts, samples, &RunRecord::staged, &StagedRecord::tubular_fraction);
   }
   // The chain: fields padded to the largest count of any part.
   ChainState& c = out.chain;
   c.replica_count = static_cast<int>(out.replicas.size());
   c.max_proteins = 0;
   for (const RunRecord& p : parts) c.max_proteins = std::max(c.max_proteins, p.chain.max_proteins);
-  c.positions = join<Real>(
-      parts, [](const RunRecord& p) -> auto& { return p.chain.positions; });
-  c.neighbors = join<int>(
-      parts, [](const RunRecord& p) -> auto& { return p.chain.neighbors; });
+  c.positions = join(parts, &RunRecord::chain, &ChainState::positions);
+  c.neighbors = join(parts, &RunRecord::chain, &ChainState::neighbors);
   c.protein_vertex.assign(static_cast<std::size_t>(c.replica_count) * c.max_proteins, -1);
   std::size_t row = 0;
   for (const RunRecord& p : parts) {
@@ -207,16 +203,11 @@ RunRecord merge_rows(const std::vector<RunRecord>& parts) {
       for (std::size_t k = 0; k < P; ++k)
         c.protein_vertex[row * c.max_proteins + k] = p.chain.protein_vertex[r * P + k];
   }
-  c.protein_count = join<int>(
-      parts, [](const RunRecord& p) -> auto& { return p.chain.protein_count; });
-  c.vertex_step = join<Real>(
-      parts, [](const RunRecord& p) -> auto& { return p.chain.vertex_step; });
-  c.move_counts = join<std::int64_t>(
-      parts, [](const RunRecord& p) -> auto& { return p.chain.move_counts; });
-  c.window_counts = join<std::int64_t>(
-      parts, [](const RunRecord& p) -> auto& { return p.chain.window_counts; });
-  c.sample_counts = join<std::int64_t>(
-      parts, [](const RunRecord& p) -> auto& { return p.chain.sample_counts; });
+  c.protein_count = join(parts, &RunRecord::chain, &ChainState::protein_count);
+  c.vertex_step = join(parts, &RunRecord::chain, &ChainState::vertex_step);
+  c.move_counts = join(parts, &RunRecord::chain, &ChainState::move_counts);
+  c.window_counts = join(parts, &RunRecord::chain, &ChainState::window_counts);
+  c.sample_counts = join(parts, &RunRecord::chain, &ChainState::sample_counts);
   return out;
 }
 
