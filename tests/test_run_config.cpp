@@ -163,6 +163,33 @@ TEST(RunConfig, MissingFileIsAConfigError) {
   EXPECT_THROW(load_run_config("/nonexistent/memtube.toml"), ConfigError);
 }
 
+// Split among MPI ranks, the memory check counts what one node holds: its ranks' shares of the
+// replicas, and on rank 0's node the merged record of all of them.
+TEST(RunConfig, HostMemoryIsCheckedPerNodeWhenRanksShareTheSweep) {
+  const RunConfig c = parse_run_config("[membrane]\nnx = 400\nny = 400\n[run]\nreplicas = 64\n");
+  const double one = estimated_host_memory(c);
+  const double one_per_node = estimated_host_memory(c, 8, 1);  // 8 replicas on each node
+  EXPECT_LT(one_per_node, one / 6);
+  EXPECT_GT(one_per_node, one / 8 * 0.9);
+  EXPECT_GE(estimated_host_memory(c, 8, 8), one);  // all 8 ranks on one node hold it all
+  const double available = one / 0.8 / 2;          // half of what one process needs
+  EXPECT_THROW(check_host_memory(c, available), ConfigError);
+  EXPECT_NO_THROW(check_host_memory(c, available, 8, 1));
+  try {
+    check_host_memory(c, available, 8, 8);
+    ADD_FAILURE() << "8 ranks on one node fit in half the memory of one process";
+  } catch (const ConfigError& error) {
+    EXPECT_NE(std::string(error.what()).find("on a node of 8 of its 8 MPI ranks"), std::string::npos)
+        << error.what();
+  }
+  // Staged insertion: ranks hold whole ladders (3 of 5 windows over 2 ranks: 2 ladders on one).
+  const RunConfig staged = parse_run_config(
+      "[membrane]\nnx = 400\nny = 400\n[run]\nreplicas = 3\n[insertion]\nmethod = \"staged\"\nwindows = 5\n");
+  const double ladders = estimated_host_memory(staged);
+  EXPECT_GT(estimated_host_memory(staged, 2, 1), ladders * 2 / 3 * 0.95);
+  EXPECT_LT(estimated_host_memory(staged, 2, 1), ladders * 2 / 3 * 1.1);
+}
+
 }  // namespace
 }  // namespace memtube
 

@@ -71,7 +71,8 @@ int run_command(const std::string& config_path, const std::string& output, bool 
       throw PathError("--threads " + std::to_string(threads) + ": more than 4 x the " +
                       std::to_string(std::thread::hardware_concurrency()) +
                       " hardware threads of this machine");
-    check_host_memory(config, static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * ::sysconf(_SC_PAGESIZE));
+    check_host_memory(config, static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * ::sysconf(_SC_PAGESIZE),
+                      comm.size(), mpi.local_size());
     const std::string out = output.empty() ? config.output.file : output;
     // Rank 0 owns the results file and its lock.
     if (root) {

@@ -471,25 +471,35 @@ std::int64_t batch_replica_count(const RunConfig& c) {
   return total > 9e18 ? std::numeric_limits<std::int64_t>::max() : static_cast<std::int64_t>(total);
 }
 
-double estimated_host_memory(const RunConfig& c) {
+double estimated_host_memory(const RunConfig& c, int ranks, int ranks_on_node) {
   const double R = static_cast<double>(batch_replica_count(c));
   const double N = double(c.membrane.nx) * c.membrane.ny;
   const double samples = double(c.run.steps) / c.output.sample_interval;
   const double staged_samples =
       c.insertion.staged() ? double(c.run.steps - equilibration_steps(c)) / c.insertion.interval : 0.0;
-  return R * (1500.0 * N + samples * 12 * 8 + staged_samples * 6 * 8 + c.output.curvature_bins * 8 +
-              (3.0 + c.widom.histogram_bins) * 40) +
-         (64 << 20);
+  // Per replica: the record (time series, staged samples, histograms) and the sampler with it.
+  const double record = samples * 12 * 8 + staged_samples * 6 * 8 + c.output.curvature_bins * 8 +
+                        (3.0 + c.widom.histogram_bins) * 40;
+  const double replica = 1500.0 * N + record;
+  const double process = 64 << 20;
+  if (ranks <= 1) return R * replica + process;
+  // Ranks run blocks of whole units (a replica, or a window ladder): the largest share, on every
+  // rank of this node; rank 0 also holds the merged record of all replicas.
+  const double unit = c.insertion.staged() ? c.insertion.windows : 1;
+  const double share = std::ceil(R / unit / ranks) * unit;
+  return ranks_on_node * (share * replica + process) + R * record;
 }
 
-void check_host_memory(const RunConfig& c, double available_bytes) {
-  const double need = estimated_host_memory(c);
+void check_host_memory(const RunConfig& c, double available_bytes, int ranks, int ranks_on_node) {
+  const double need = estimated_host_memory(c, ranks, ranks_on_node);
   if (need <= 0.8 * available_bytes) return;
   std::ostringstream m;
-  m << std::setprecision(3) << "the run needs about " << need / (1 << 30) << " GiB of host memory ("
-    << batch_replica_count(c) << " replicas x " << c.membrane.nx * c.membrane.ny << " vertices, "
+  m << std::setprecision(3) << "the run needs about " << need / (1 << 30) << " GiB of host memory";
+  if (ranks > 1) m << " on a node of " << ranks_on_node << " of its " << ranks << " MPI ranks";
+  m << " (" << batch_replica_count(c) << " replicas x " << c.membrane.nx * c.membrane.ny << " vertices, "
     << c.run.steps / c.output.sample_interval << " samples), more than 80 % of the "
-    << available_bytes / (1 << 30) << " GiB this machine has; split the sweep or sample less often";
+    << available_bytes / (1 << 30) << " GiB this machine has; " << (ranks > 1 ? "use more nodes, " : "")
+    << "split the sweep or sample less often";
   throw ConfigError(m.str());
 }
 

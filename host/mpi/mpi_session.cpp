@@ -113,6 +113,7 @@ MpiSession::MpiSession(int& argc, char**& argv) {
   MPI_Comm node;
   MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &node);
   MPI_Comm_rank(node, &local_rank_);
+  MPI_Comm_size(node, &local_size_);
   MPI_Comm_free(&node);
   // A failed message ends the whole job (MPI's default handler): a rank that threw instead would
   // leave the others waiting. The results file stays at the last checkpoint.

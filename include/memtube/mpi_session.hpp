@@ -22,6 +22,7 @@ class MpiSession {
   int rank() const { return rank_; }
   int size() const { return size_; }
   int local_rank() const { return local_rank_; }  // among the ranks of this node
+  int local_size() const { return local_size_; }  // ranks on this node
   // The ranks of MPI_COMM_WORLD (a single-process communicator when not active).
   RunCommunicator& communicator() { return *communicator_; }
   // Ends every rank with `code` (MPI_Abort), for errors that leave the ranks out of step.
@@ -29,7 +30,7 @@ class MpiSession {
 
  private:
   bool initialised_ = false;
-  int rank_ = 0, size_ = 1, local_rank_ = 0;
+  int rank_ = 0, size_ = 1, local_rank_ = 0, local_size_ = 1;
   std::unique_ptr<RunCommunicator> communicator_;
 };
 
