@@ -74,6 +74,7 @@ add_library(memtube_analysis STATIC
   host/analysis/spectrum_fit.cpp
   host/analysis/staged_estimate.cpp
   host/analysis/ladder_spacing.cpp
+  host/analysis/replica_flow.cpp
   host/analysis/staged_results.cpp
   host/analysis/test_area_tension.cpp
   host/analysis/transition_analysis.cpp

@@ -99,6 +99,7 @@ struct Point {
   StagedEstimate staged;
   std::vector<double> lambdas, exchange_acceptance;  // (K), (K - 1) mean over ladders
   std::int64_t round_trips = 0;
+  ReplicaFlow flow;
   double mu_ex_first_half = std::nan(""), mu_ex_second_half = std::nan("");
   bool has_staged() const { return !ladders.empty(); }
   // The chemical potentials the transition rests on: staged where the run has them.
@@ -173,6 +174,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     p.lambdas = std::move(staged.lambdas);
     p.exchange_acceptance = std::move(staged.exchange_acceptance);
     p.round_trips = staged.round_trips;
+    p.flow = std::move(staged.flow);
     p.mu_ex_first_half = staged.mu_ex_first_half;
     p.mu_ex_second_half = staged.mu_ex_second_half;
     p.staged = std::move(staged.estimate);
@@ -398,9 +400,11 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                                  "support_p",
                                  "support_t",
                                  "converged_p",
-                                 "converged_t"});
-    Csv windows(out / "staged_windows.csv",
-                {"point", "window", "lambda", "free_energy", "overlap_next", "exchange_acceptance_next"});
+                                 "converged_t",
+                                 "flow_bottleneck",
+                                 "flow_largest_fall"});
+    Csv windows(out / "staged_windows.csv", {"point", "window", "lambda", "free_energy", "overlap_next",
+                                             "exchange_acceptance_next", "up_fraction", "labelled_visits"});
     Csv overlaps(out / "staged_overlap.csv", {"point", "i", "j", "overlap"});
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Point& p = points[i];
@@ -415,14 +419,16 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
           << e.blocks_per_replica << e.samples << static_cast<double>(p.round_trips) << min_acceptance
           << (p.mu[0].insertions > 0 ? p.mu[0].mu : std::nan("")) << p.mu[0].error()
           << p.mu[0].effective_sample_size << p.mu_ex_first_half << p.mu_ex_second_half << e.support_p
-          << e.support_t << int(e.converged_p) << int(e.converged_t);
+          << e.support_t << int(e.converged_p) << int(e.converged_t) << p.flow.bottleneck
+          << p.flow.largest_fall;
       const int K = static_cast<int>(p.lambdas.size());
       for (int k = 0; k < K; ++k) {
         const bool last = k + 1 == K;
         windows << int(i) << k << p.lambdas[k]
                 << (e.free_energies.size() == K ? e.free_energies(k) : std::nan(""))
                 << (!last && e.overlap.rows() == K ? e.overlap(k, k + 1) : std::nan(""))
-                << (!last ? p.exchange_acceptance[k] : std::nan(""));
+                << (!last ? p.exchange_acceptance[k] : std::nan("")) << p.flow.up_fraction[k]
+                << static_cast<double>(p.flow.labelled[k]);
       }
       if (e.overlap.rows() == K)
         for (int a = 0; a < K; ++a)
@@ -438,7 +444,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     std::vector<std::string> header{"point", "n_p"};
     std::vector<const SeriesObservable*> tabulated;
     for (const SeriesObservable& o : series_observables()) {
-      if (o.tabulated == Tabulated::no || !records(o, record.test_area_epsilon, record.format_version)) continue;
+      if (o.tabulated == Tabulated::no || !records(o, record.test_area_epsilon, record.format_version))
+        continue;
       tabulated.push_back(&o);
       header.push_back(o.name);
       if (o.tabulated == Tabulated::mean_and_error) header.push_back(std::string(o.name) + "_err");

@@ -68,6 +68,12 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
       for (int k = 0; k < K; ++k) p.round_trips += s.round_trips[l * K + k];
     }
     const auto series = staged_series(record, p.ladders, first_step);
+    std::vector<std::vector<int>> windows;
+    for (const auto& one : series) {
+      windows.emplace_back();
+      for (const StagedSample& sample : one) windows.back().push_back(sample.window);
+    }
+    p.flow = replica_flow(windows, K);
     std::size_t pooled = 0;
     for (const auto& one : series) pooled += one.size();
     p.mu_ex_first_half = p.mu_ex_second_half = std::nan("");
@@ -103,7 +109,8 @@ std::string describe_staged(const RunRecord& record) {
   out << "  staged insertion: " << record.staged.windows << " windows, " << record.staged.ladders()
       << " ladders; mu from MBAR +- block bootstrap (overlap < 0.03 or < 10 blocks per replica: "
          "unconverged; ?: mu_p or mu_t carried by fewer than 50 effective samples)\n"
-      << "  point   n_p   mu_ex            mu_p             mu_t             overlap  blocks  round trips\n";
+      << "  point   n_p   mu_ex            mu_p             mu_t             overlap  blocks  round trips  "
+         "flow step\n";
   for (const StagedPoint& p : points) {
     if (p.ladders.empty() || p.estimate.samples == 0) continue;
     const StagedEstimate& e = p.estimate;
@@ -114,12 +121,17 @@ std::string describe_staged(const RunRecord& record) {
       std::snprintf(text, sizeof text, "%.2f +- %.2f", mu, err);
       return std::string(text);
     };
-    char line[256];
-    std::snprintf(line, sizeof line, "  %5d  %4d   %-15s  %-15s  %-15s  %7.3f  %6.1f  %11lld%s\n", p.point,
-                  n_p, value(e.mu_ex, e.mu_ex_err).c_str(),
+    // The largest fall of the replica flow f(k) and where (replica_flow.hpp).
+    char step[32] = "-";
+    if (p.flow.bottleneck >= 0)
+      std::snprintf(step, sizeof step, "%.2f at %d|%d", p.flow.largest_fall, p.flow.bottleneck,
+                    p.flow.bottleneck + 1);
+    char line[320];
+    std::snprintf(line, sizeof line, "  %5d  %4d   %-15s  %-15s  %-15s  %7.3f  %6.1f  %11lld  %-13s%s\n",
+                  p.point, n_p, value(e.mu_ex, e.mu_ex_err).c_str(),
                   (value(e.mu_p, e.mu_p_err) + (std::isfinite(e.mu_p) && !e.converged_p ? "?" : "")).c_str(),
                   (value(e.mu_t, e.mu_t_err) + (std::isfinite(e.mu_t) && !e.converged_t ? "?" : "")).c_str(),
-                  e.smallest_overlap, e.blocks_per_replica, static_cast<long long>(p.round_trips),
+                  e.smallest_overlap, e.blocks_per_replica, static_cast<long long>(p.round_trips), step,
                   e.converged ? "" : "  UNCONVERGED");
     out << line;
   }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "memtube/replica_flow.hpp"
 #include "memtube/run_record.hpp"
 #include "memtube/staged_estimate.hpp"
 
@@ -18,6 +19,7 @@ struct StagedPoint {
   std::vector<double> lambdas;              // (K), shared by the point's ladders
   std::vector<double> exchange_acceptance;  // (K - 1), mean over the ladders
   std::int64_t round_trips = 0;             // summed over the ladders' replicas
+  ReplicaFlow flow;                         // of the production samples, the ladders pooled
   StagedEstimate estimate;
   // Forward/backward check: mu_ex from the first and from the second half of production alone
   // (no bootstrap). Halves that differ by much more than the error mean a drifting estimate.
