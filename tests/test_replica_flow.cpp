@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "memtube/replica_flow.hpp"
+#include "memtube/staged_results.hpp"
 
 namespace memtube {
 namespace {
@@ -92,6 +93,51 @@ TEST(ReplicaFlow, VisitsBeforeTheFirstEndAreNotLabelled) {
   EXPECT_EQ(flow.bottleneck, 0);  // the only pair with f on both sides
   EXPECT_THROW(replica_flow({{0, 4}}, 4), std::invalid_argument);
   EXPECT_THROW(replica_flow({{0}}, 1), std::invalid_argument);
+}
+
+// A point whose ladders no replica travelled through is flagged unconverged even when MBAR, the
+// overlap and the blocks pass: 2 ladders of 3 windows, independent samples with good overlap.
+TEST(ReplicaFlow, APointWithoutARoundTripPerLadderIsUnconverged) {
+  RunRecord record;
+  record.point_count = 1;
+  record.chain.vertex_count = 900;
+  const int K = 3, L = 2, S = 2000;
+  for (int r = 0; r < K * L; ++r) {
+    ReplicaInfo info;
+    info.ladder = r / K;
+    info.window = r % K;
+    record.replicas.push_back(info);
+  }
+  StagedRecord& s = record.staged;
+  s.windows = K;
+  s.interval = s.exchange_interval = 10;
+  s.lambdas = {0, 0.5, 1, 0, 0.5, 1};
+  s.members = s.replica_of_window = {0, 1, 2, 3, 4, 5};
+  s.attempts = s.accepts = {100, 100, 100, 100};
+  s.last_end.assign(K * L, -1);
+  std::mt19937_64 random(17);
+  std::normal_distribution<double> b(1.0, 0.3);
+  for (int i = 0; i < S; ++i) {
+    s.step.push_back(10 * (i + 1));
+    for (int r = 0; r < K * L; ++r) {
+      s.window.push_back(r % K);
+      s.a.push_back(4.0);
+      s.b.push_back(b(random));
+      s.host_curvature.push_back(0.0);
+      s.tubular_fraction.push_back(0.0);
+    }
+  }
+  s.round_trips.assign(K * L, 0);
+  const StagedPoint stuck = staged_points(record).at(0);
+  EXPECT_FALSE(stuck.ladders_crossed);
+  EXPECT_FALSE(stuck.estimate.converged);
+  EXPECT_GE(stuck.estimate.smallest_overlap, kMinConvergedOverlap);
+  EXPECT_GE(stuck.estimate.blocks_per_replica, kMinBlocksPerReplica);
+  s.round_trips = {1, 0, 0, 0, 1, 0};
+  const StagedPoint crossed = staged_points(record).at(0);
+  EXPECT_TRUE(crossed.ladders_crossed);
+  EXPECT_TRUE(crossed.estimate.converged);
+  EXPECT_EQ(crossed.estimate.mu_ex, stuck.estimate.mu_ex);
 }
 
 }  // namespace

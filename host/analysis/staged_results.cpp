@@ -83,6 +83,11 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
       continue;
     }
     p.estimate = staged_insertion_estimate(series, p.lambdas, record.chain.vertex_count, n_p, settings);
+    // A ladder no replica travelled through in production samples its windows from groups of
+    // replicas that need not share one ensemble (replica_flow.hpp): not converged, whatever the
+    // blocks say. At least one round trip per ladder, counted from the start of production.
+    p.ladders_crossed = p.round_trips >= static_cast<std::int64_t>(p.ladders.size());
+    if (!p.ladders_crossed) p.estimate.converged = p.estimate.converged_p = p.estimate.converged_t = false;
     StagedSettings point_only = settings;
     point_only.bootstrap_samples = 0;
     std::size_t shortest = series.empty() ? 0 : series.front().size();
@@ -108,7 +113,8 @@ std::string describe_staged(const RunRecord& record) {
   const std::vector<StagedPoint> points = staged_points(record);
   out << "  staged insertion: " << record.staged.windows << " windows, " << record.staged.ladders()
       << " ladders; mu from MBAR +- block bootstrap (overlap < 0.03 or < 10 blocks per replica: "
-         "unconverged; ?: mu_p or mu_t carried by fewer than 50 effective samples)\n"
+         "unconverged, and without a round trip per ladder; ?: mu_p or mu_t carried by fewer than 50 "
+         "effective samples)\n"
       << "  point   n_p   mu_ex            mu_p             mu_t             overlap  blocks  round trips  "
          "flow step\n";
   for (const StagedPoint& p : points) {

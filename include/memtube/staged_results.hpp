@@ -20,6 +20,7 @@ struct StagedPoint {
   std::vector<double> exchange_acceptance;  // (K - 1), mean over the ladders
   std::int64_t round_trips = 0;             // summed over the ladders' replicas
   ReplicaFlow flow;                         // of the production samples, the ladders pooled
+  bool ladders_crossed = false;  // round trips >= ladders; else every mu of the point is unconverged
   StagedEstimate estimate;
   // Forward/backward check: mu_ex from the first and from the second half of production alone
   // (no bootstrap). Halves that differ by much more than the error mean a drifting estimate.
