@@ -82,7 +82,9 @@ TEST(ReplicaFlow, ASplitLadderShowsAStepWhereTheNeighbourAcceptanceLooksFine) {
   EXPECT_DOUBLE_EQ(flow.up_fraction[7], 0.0);
   for (int k = 2; k <= 5; ++k) EXPECT_NEAR(flow.up_fraction[k], 0.5, 0.05) << k;
   EXPECT_GT(flow.largest_fall, 0.4);
-  EXPECT_TRUE(flow.bottleneck == 1 || flow.bottleneck == 5) << flow.bottleneck;
+  EXPECT_TRUE(flow.step_from == 1 || flow.step_from == 5) << flow.step_from;
+  EXPECT_EQ(flow.step_to, flow.step_from + 1);
+  for (std::int64_t trips : flow.round_trips) EXPECT_EQ(trips, 0);
 }
 
 TEST(ReplicaFlow, VisitsBeforeTheFirstEndAreNotLabelled) {
@@ -90,54 +92,86 @@ TEST(ReplicaFlow, VisitsBeforeTheFirstEndAreNotLabelled) {
   EXPECT_EQ(flow.labelled, (std::vector<std::int64_t>{1, 1, 0, 0}));  // only after window 0
   EXPECT_DOUBLE_EQ(flow.up_fraction[1], 1.0);
   EXPECT_TRUE(std::isnan(flow.up_fraction[2]));
-  EXPECT_EQ(flow.bottleneck, 0);  // the only pair with f on both sides
+  EXPECT_EQ(flow.step_from, 0);  // the only pair with f on both sides
+  EXPECT_EQ(flow.step_to, 1);
+  // Arrivals at window 0 after window K - 1 (the record's definition): a series that starts at the
+  // top counts its first descent; {1, 2} never reaches an end.
+  EXPECT_EQ(replica_flow({{3, 2, 1, 0, 1, 2, 3, 2, 1, 0}, {1, 0, 1, 2, 3}, {1, 2}}, 4).round_trips,
+            (std::vector<std::int64_t>{2, 0, 0}));
+  EXPECT_TRUE(std::isnan(replica_flow({{1, 2}}, 4).largest_fall));  // nothing labelled
   EXPECT_THROW(replica_flow({{0, 4}}, 4), std::invalid_argument);
   EXPECT_THROW(replica_flow({{0}}, 1), std::invalid_argument);
 }
 
-// A point whose ladders no replica travelled through is flagged unconverged even when MBAR, the
-// overlap and the blocks pass: 2 ladders of 3 windows, independent samples with good overlap.
-TEST(ReplicaFlow, APointWithoutARoundTripPerLadderIsUnconverged) {
-  RunRecord record;
-  record.point_count = 1;
-  record.chain.vertex_count = 900;
+// The failure the flow is for, in its plainest form: the replicas of the middle never reach an
+// end, so windows 3 and 4 have no f; the step is measured across them.
+TEST(ReplicaFlow, AStepAcrossWindowsNoLabelledReplicaVisitsIsFound) {
+  std::mt19937_64 random(5);
+  Walk bottom{{}, std::vector<std::int64_t>(kWindows - 1, 0), std::vector<std::int64_t>(kWindows - 1, 0)};
+  Walk middle = bottom, top = bottom;
+  walk(bottom, 0, 2, 20000, random);
+  walk(middle, 2, 5, 20000, random);
+  walk(top, 5, kWindows - 1, 20000, random);
+  const ReplicaFlow flow = replica_flow({bottom.windows, middle.windows, top.windows}, kWindows);
+  EXPECT_EQ(flow.labelled[3], 0);
+  EXPECT_EQ(flow.labelled[4], 0);
+  EXPECT_EQ(flow.step_from, 2);
+  EXPECT_EQ(flow.step_to, 5);
+  EXPECT_DOUBLE_EQ(flow.largest_fall, 1.0);
+}
+
+// A point whose ladders are not all travelled through is flagged unconverged even when MBAR, the
+// overlap and the blocks pass: 2 ladders of 3 windows, independent samples with good overlap;
+// the replicas of a ladder either keep their windows or rotate through them (a round trip every
+// 300 samples).
+TEST(ReplicaFlow, APointWithoutARoundTripInEveryLadderIsUnconverged) {
   const int K = 3, L = 2, S = 2000;
-  for (int r = 0; r < K * L; ++r) {
-    ReplicaInfo info;
-    info.ladder = r / K;
-    info.window = r % K;
-    record.replicas.push_back(info);
-  }
-  StagedRecord& s = record.staged;
-  s.windows = K;
-  s.interval = s.exchange_interval = 10;
-  s.lambdas = {0, 0.5, 1, 0, 0.5, 1};
-  s.members = s.replica_of_window = {0, 1, 2, 3, 4, 5};
-  s.attempts = s.accepts = {100, 100, 100, 100};
-  s.last_end.assign(K * L, -1);
-  std::mt19937_64 random(17);
-  std::normal_distribution<double> b(1.0, 0.3);
-  for (int i = 0; i < S; ++i) {
-    s.step.push_back(10 * (i + 1));
+  auto point = [&](bool rotate_first, bool rotate_second) {
+    RunRecord record;
+    record.point_count = 1;
+    record.chain.vertex_count = 900;
     for (int r = 0; r < K * L; ++r) {
-      s.window.push_back(r % K);
-      s.a.push_back(4.0);
-      s.b.push_back(b(random));
-      s.host_curvature.push_back(0.0);
-      s.tubular_fraction.push_back(0.0);
+      ReplicaInfo info;
+      info.ladder = r / K;
+      info.window = r % K;
+      record.replicas.push_back(info);
     }
-  }
-  s.round_trips.assign(K * L, 0);
-  const StagedPoint stuck = staged_points(record).at(0);
+    StagedRecord& s = record.staged;
+    s.windows = K;
+    s.interval = s.exchange_interval = 10;
+    s.lambdas = {0, 0.5, 1, 0, 0.5, 1};
+    s.members = s.replica_of_window = {0, 1, 2, 3, 4, 5};
+    s.attempts = s.accepts = {100, 100, 100, 100};
+    s.last_end.assign(K * L, -1);
+    s.round_trips.assign(K * L, 7);  // the record's counter: not what the rule reads
+    std::mt19937_64 random(17);
+    std::normal_distribution<double> b(1.0, 0.3);
+    for (int i = 0; i < S; ++i) {
+      s.step.push_back(10 * (i + 1));
+      for (int r = 0; r < K * L; ++r) {
+        const bool rotate = r < K ? rotate_first : rotate_second;
+        s.window.push_back(rotate ? (r % K + i / 100) % K : r % K);
+        s.a.push_back(4.0);
+        s.b.push_back(b(random));
+        s.host_curvature.push_back(0.0);
+        s.tubular_fraction.push_back(0.0);
+      }
+    }
+    return staged_points(record).at(0);
+  };
+  const StagedPoint stuck = point(false, false);
   EXPECT_FALSE(stuck.ladders_crossed);
+  EXPECT_EQ(stuck.analysed_round_trips, 0);
   EXPECT_FALSE(stuck.estimate.converged);
   EXPECT_GE(stuck.estimate.smallest_overlap, kMinConvergedOverlap);
   EXPECT_GE(stuck.estimate.blocks_per_replica, kMinBlocksPerReplica);
-  s.round_trips = {1, 0, 0, 0, 1, 0};
-  const StagedPoint crossed = staged_points(record).at(0);
+  const StagedPoint one_ladder = point(true, false);  // trips in one ladder only
+  EXPECT_GT(one_ladder.analysed_round_trips, 2 * L);
+  EXPECT_FALSE(one_ladder.ladders_crossed);
+  EXPECT_FALSE(one_ladder.estimate.converged);
+  const StagedPoint crossed = point(true, true);
   EXPECT_TRUE(crossed.ladders_crossed);
   EXPECT_TRUE(crossed.estimate.converged);
-  EXPECT_EQ(crossed.estimate.mu_ex, stuck.estimate.mu_ex);
 }
 
 }  // namespace

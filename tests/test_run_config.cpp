@@ -169,10 +169,12 @@ TEST(RunConfig, HostMemoryIsCheckedPerNodeWhenRanksShareTheSweep) {
   const RunConfig c = parse_run_config("[membrane]\nnx = 400\nny = 400\n[run]\nreplicas = 64\n");
   const double one = estimated_host_memory(c);
   const double one_per_node = estimated_host_memory(c, 8, 1);  // 8 replicas on each node
-  EXPECT_LT(one_per_node, one / 6);
-  EXPECT_GT(one_per_node, one / 8 * 0.9);
+  EXPECT_LT(one_per_node, one / 3);
+  EXPECT_GT(one_per_node, one / 8);
   EXPECT_GE(estimated_host_memory(c, 8, 8), one);  // all 8 ranks on one node hold it all
-  const double available = one / 0.8 / 2;          // half of what one process needs
+  // Rank 0's node also holds the merged chain states of all 64 replicas at a checkpoint.
+  EXPECT_GT(one_per_node - (one - (64 << 20)) / 8 - (64 << 20), 64.0 * 400 * 400 * (3 * 8 + 10 * 4));
+  const double available = one / 0.8 / 2;  // half of what one process needs
   EXPECT_THROW(check_host_memory(c, available), ConfigError);
   EXPECT_NO_THROW(check_host_memory(c, available, 8, 1));
   try {
@@ -186,8 +188,9 @@ TEST(RunConfig, HostMemoryIsCheckedPerNodeWhenRanksShareTheSweep) {
   const RunConfig staged = parse_run_config(
       "[membrane]\nnx = 400\nny = 400\n[run]\nreplicas = 3\n[insertion]\nmethod = \"staged\"\nwindows = 5\n");
   const double ladders = estimated_host_memory(staged);
-  EXPECT_GT(estimated_host_memory(staged, 2, 1), ladders * 2 / 3 * 0.95);
-  EXPECT_LT(estimated_host_memory(staged, 2, 1), ladders * 2 / 3 * 1.1);
+  // (and rank 0's merged copies, about a sixth of the sampler's bytes per replica on top).
+  EXPECT_GT(estimated_host_memory(staged, 2, 1), ladders * 2 / 3);
+  EXPECT_LT(estimated_host_memory(staged, 2, 1), ladders * 0.9);
 }
 
 }  // namespace

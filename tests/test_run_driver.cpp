@@ -562,6 +562,15 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   ASSERT_EQ(windows.size(), 4u);
   EXPECT_NEAR(std::stod(windows[3][3]), mu - std::stod(staged[1][15]), 1e-6 * mu);  // f_{K-1} + exclusion
   EXPECT_EQ(staged[1][20], "180");                                                  // 30 samples x 6 replicas
+  // The replica flow: window 0 holds only replicas that came from it; the columns it fills.
+  ASSERT_EQ(windows[0].size(), 8u);
+  EXPECT_EQ(windows[0][6], "up_fraction");
+  EXPECT_EQ(windows[1][6], "1");
+  ASSERT_EQ(staged[0].size(), 37u);
+  EXPECT_EQ(staged[0][32], "analysed_round_trips");
+  EXPECT_EQ(staged[0][36], "flow_largest_fall");
+  EXPECT_LE(std::stod(staged[1][32]), std::stod(staged[1][21]));  // seen in the samples: at most the record
+  if (staged[1][33] == "0") EXPECT_EQ(staged[1][17], "0");        // a ladder without a trip: unconverged
   AnalyzeOptions later = options;
   later.out_dir = dir.file("later");
   later.staged_from = 450;

@@ -100,6 +100,8 @@ struct Point {
   std::vector<double> lambdas, exchange_acceptance;  // (K), (K - 1) mean over ladders
   std::int64_t round_trips = 0;
   ReplicaFlow flow;
+  std::int64_t analysed_round_trips = 0;
+  bool ladders_crossed = false;
   double mu_ex_first_half = std::nan(""), mu_ex_second_half = std::nan("");
   bool has_staged() const { return !ladders.empty(); }
   // The chemical potentials the transition rests on: staged where the run has them.
@@ -175,6 +177,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     p.exchange_acceptance = std::move(staged.exchange_acceptance);
     p.round_trips = staged.round_trips;
     p.flow = std::move(staged.flow);
+    p.analysed_round_trips = staged.analysed_round_trips;
+    p.ladders_crossed = staged.ladders_crossed;
     p.mu_ex_first_half = staged.mu_ex_first_half;
     p.mu_ex_second_half = staged.mu_ex_second_half;
     p.staged = std::move(staged.estimate);
@@ -401,7 +405,10 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                                  "support_t",
                                  "converged_p",
                                  "converged_t",
-                                 "flow_bottleneck",
+                                 "analysed_round_trips",
+                                 "ladders_crossed",
+                                 "flow_step_from",
+                                 "flow_step_to",
                                  "flow_largest_fall"});
     Csv windows(out / "staged_windows.csv", {"point", "window", "lambda", "free_energy", "overlap_next",
                                              "exchange_acceptance_next", "up_fraction", "labelled_visits"});
@@ -419,8 +426,10 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
           << e.blocks_per_replica << e.samples << static_cast<double>(p.round_trips) << min_acceptance
           << (p.mu[0].insertions > 0 ? p.mu[0].mu : std::nan("")) << p.mu[0].error()
           << p.mu[0].effective_sample_size << p.mu_ex_first_half << p.mu_ex_second_half << e.support_p
-          << e.support_t << int(e.converged_p) << int(e.converged_t) << p.flow.bottleneck
-          << p.flow.largest_fall;
+          << e.support_t << int(e.converged_p) << int(e.converged_t)
+          << static_cast<double>(p.analysed_round_trips) << int(p.ladders_crossed)
+          << (p.flow.step_from >= 0 ? double(p.flow.step_from) : std::nan(""))
+          << (p.flow.step_to >= 0 ? double(p.flow.step_to) : std::nan("")) << p.flow.largest_fall;
       const int K = static_cast<int>(p.lambdas.size());
       for (int k = 0; k < K; ++k) {
         const bool last = k + 1 == K;

@@ -83,10 +83,17 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
       continue;
     }
     p.estimate = staged_insertion_estimate(series, p.lambdas, record.chain.vertex_count, n_p, settings);
-    // A ladder no replica travelled through in production samples its windows from groups of
-    // replicas that need not share one ensemble (replica_flow.hpp): not converged, whatever the
-    // blocks say. At least one round trip per ladder, counted from the start of production.
-    p.ladders_crossed = p.round_trips >= static_cast<std::int64_t>(p.ladders.size());
+    // A ladder no replica travelled through samples its windows from groups of replicas that
+    // need not share one ensemble (replica_flow.hpp): not converged, whatever the blocks say (a
+    // conservative rule: MBAR itself needs only each window's own equilibrium). At least one
+    // round trip in every ladder, in the analysed samples (series are ladder by ladder, K each).
+    p.ladders_crossed = true;
+    for (std::size_t l = 0; l < p.ladders.size(); ++l) {
+      std::int64_t trips = 0;
+      for (int k = 0; k < K; ++k) trips += p.flow.round_trips[l * K + k];
+      p.analysed_round_trips += trips;
+      p.ladders_crossed = p.ladders_crossed && trips > 0;
+    }
     if (!p.ladders_crossed) p.estimate.converged = p.estimate.converged_p = p.estimate.converged_t = false;
     StagedSettings point_only = settings;
     point_only.bootstrap_samples = 0;
@@ -113,8 +120,8 @@ std::string describe_staged(const RunRecord& record) {
   const std::vector<StagedPoint> points = staged_points(record);
   out << "  staged insertion: " << record.staged.windows << " windows, " << record.staged.ladders()
       << " ladders; mu from MBAR +- block bootstrap (overlap < 0.03 or < 10 blocks per replica: "
-         "unconverged, and without a round trip per ladder; ?: mu_p or mu_t carried by fewer than 50 "
-         "effective samples)\n"
+         "unconverged, and without a round trip in every ladder; round trips and the flow step in the "
+         "analysed samples; ?: mu_p or mu_t carried by fewer than 50 effective samples)\n"
       << "  point   n_p   mu_ex            mu_p             mu_t             overlap  blocks  round trips  "
          "flow step\n";
   for (const StagedPoint& p : points) {
@@ -129,16 +136,16 @@ std::string describe_staged(const RunRecord& record) {
     };
     // The largest fall of the replica flow f(k) and where (replica_flow.hpp).
     char step[32] = "-";
-    if (p.flow.bottleneck >= 0)
-      std::snprintf(step, sizeof step, "%.2f at %d|%d", p.flow.largest_fall, p.flow.bottleneck,
-                    p.flow.bottleneck + 1);
+    if (p.flow.step_from >= 0)
+      std::snprintf(step, sizeof step, "%.2f at %d|%d", p.flow.largest_fall, p.flow.step_from,
+                    p.flow.step_to);
     char line[320];
     std::snprintf(line, sizeof line, "  %5d  %4d   %-15s  %-15s  %-15s  %7.3f  %6.1f  %11lld  %-13s%s\n",
                   p.point, n_p, value(e.mu_ex, e.mu_ex_err).c_str(),
                   (value(e.mu_p, e.mu_p_err) + (std::isfinite(e.mu_p) && !e.converged_p ? "?" : "")).c_str(),
                   (value(e.mu_t, e.mu_t_err) + (std::isfinite(e.mu_t) && !e.converged_t ? "?" : "")).c_str(),
-                  e.smallest_overlap, e.blocks_per_replica, static_cast<long long>(p.round_trips), step,
-                  e.converged ? "" : "  UNCONVERGED");
+                  e.smallest_overlap, e.blocks_per_replica, static_cast<long long>(p.analysed_round_trips),
+                  step, e.converged ? "" : "  UNCONVERGED");
     out << line;
   }
   return out.str();

@@ -484,10 +484,12 @@ double estimated_host_memory(const RunConfig& c, int ranks, int ranks_on_node) {
   const double process = 64 << 20;
   if (ranks <= 1) return R * replica + process;
   // Ranks run blocks of whole units (a replica, or a window ladder): the largest share, on every
-  // rank of this node; rank 0 also holds the merged record of all replicas.
+  // rank of this node. Rank 0 also holds every replica's record and chain state at each
+  // checkpoint, three times over (the ranks' file images, their decoded parts, the merged copy):
+  // positions, rings, degrees and field hosts, 24 + 4 kMaxDegree + 8 bytes per vertex.
   const double unit = c.insertion.staged() ? c.insertion.windows : 1;
   const double share = std::ceil(R / unit / ranks) * unit;
-  return ranks_on_node * (share * replica + process) + R * record;
+  return ranks_on_node * (share * replica + process) + 3 * R * (record + 80.0 * N);
 }
 
 void check_host_memory(const RunConfig& c, double available_bytes, int ranks, int ranks_on_node) {

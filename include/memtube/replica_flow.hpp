@@ -5,17 +5,23 @@
 // of window k. In a ladder that mixes, f falls steadily from 1 to 0; populations of replicas that
 // stay on either side of some window (each holding a state the other does not reach) show as a
 // step of f there, even where every neighbour pair exchanges often and the window index alone
-// looks well mixed. The bottleneck is the neighbour pair with the largest fall of f. Pure C++.
+// looks well mixed. Windows that only never-labelled replicas visit have no f; the step is then
+// measured across them. Labels and round trips come from the given samples only (an end visited
+// between two samples is missed). Pure C++.
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace memtube {
 
 struct ReplicaFlow {
-  std::vector<double> up_fraction;     // (K) f(k); NaN where no visit is labelled
-  std::vector<std::int64_t> labelled;  // (K) visits of window k after the replica's first end
-  int bottleneck = -1;                 // the largest fall of f is from window k to k + 1 (-1: none)
-  double largest_fall = 0;             // f(k) - f(k + 1) there
+  std::vector<double> up_fraction;        // (K) f(k); NaN where no visit is labelled
+  std::vector<std::int64_t> labelled;     // (K) visits of window k after the replica's first end
+  std::vector<std::int64_t> round_trips;  // per series: arrivals at window 0 after window K - 1
+  // The largest fall of f, from window step_from to step_to: consecutive labelled windows (none
+  // labelled between). -1 and NaN when fewer than two windows are labelled.
+  int step_from = -1, step_to = -1;
+  double largest_fall = std::numeric_limits<double>::quiet_NaN();
 };
 
 // window_series: per replica its window at each sample, in time order (0 ... windows - 1);

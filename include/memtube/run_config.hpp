@@ -120,9 +120,10 @@ std::vector<std::string> differing_config_keys(const std::string& a, const std::
 std::int64_t batch_replica_count(const RunConfig& config);
 // Host memory the run will hold (bytes, an upper estimate from measured runs: ~1.5 kB per
 // replica-vertex for meshes, caches and the checkpoint copy, plus the time series, staged samples
-// and histograms as they grow to the end of the run). Split among `ranks` MPI ranks: what the
-// node of rank 0 holds with `ranks_on_node` ranks on it (each the largest share of the replicas,
-// rank 0 also the merged record of all of them).
+// and histograms as they grow to the end of the run). Split among `ranks` MPI ranks: what a node
+// like rank 0's holds with `ranks_on_node` ranks on it (each the largest share of the replicas;
+// rank 0 also the merged record and chain state of all of them at each checkpoint). Every rank
+// checks this, so nodes without rank 0 are checked conservatively.
 double estimated_host_memory(const RunConfig& config, int ranks = 1, int ranks_on_node = 1);
 // Throws ConfigError with the estimate when the run cannot fit in `available_bytes` (80 % of it).
 void check_host_memory(const RunConfig& config, double available_bytes, int ranks = 1, int ranks_on_node = 1);

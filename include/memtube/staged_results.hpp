@@ -20,7 +20,10 @@ struct StagedPoint {
   std::vector<double> exchange_acceptance;  // (K - 1), mean over the ladders
   std::int64_t round_trips = 0;             // summed over the ladders' replicas
   ReplicaFlow flow;                         // of the production samples, the ladders pooled
-  bool ladders_crossed = false;  // round trips >= ladders; else every mu of the point is unconverged
+  // Round trips in the analysed samples (replica_flow.hpp), summed over the ladders, and whether
+  // every ladder has one; if not, every mu of the point is unconverged.
+  std::int64_t analysed_round_trips = 0;
+  bool ladders_crossed = false;
   StagedEstimate estimate;
   // Forward/backward check: mu_ex from the first and from the second half of production alone
   // (no bootstrap). Halves that differ by much more than the error mean a drifting estimate.
