@@ -60,8 +60,9 @@ TEST(ReplicaFlow, AMixingLadderFallsLinearlyFromTheBottomToTheTop) {
   std::vector<double> acceptance;
   const ReplicaFlow flow = replica_flow(walks(4, 0, kWindows - 1, 0, kWindows - 1, acceptance), kWindows);
   // A symmetric walk last left the bottom with the probability that it reaches it first
-  // backwards in time: f(k) = 1 - k / (K - 1). Tolerance: about 5 correlation times of the walk
-  // (K^2 / (1/4) steps) per replica in 8e5 samples, a few standard errors of 0.01.
+  // backwards in time: f(k) = 1 - k / (K - 1). Tolerance: a label changes about once per
+  // crossing of the ladder (~K^2 / (1/4) = 256 steps), so 8e5 samples hold ~3000 independent
+  // labels and the standard error of f is about 0.01; 0.05 is five of them.
   for (int k = 0; k < kWindows; ++k) EXPECT_NEAR(flow.up_fraction[k], 1.0 - k / (kWindows - 1.0), 0.05) << k;
   EXPECT_LT(flow.largest_fall, 0.25);
   for (double a : acceptance) EXPECT_GT(a, 0.45);

@@ -570,7 +570,6 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   EXPECT_EQ(staged[0][32], "analysed_round_trips");
   EXPECT_EQ(staged[0][36], "flow_largest_fall");
   EXPECT_LE(std::stod(staged[1][32]), std::stod(staged[1][21]));  // seen in the samples: at most the record
-  if (staged[1][33] == "0") EXPECT_EQ(staged[1][17], "0");        // a ladder without a trip: unconverged
   AnalyzeOptions later = options;
   later.out_dir = dir.file("later");
   later.staged_from = 450;

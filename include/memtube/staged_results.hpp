@@ -19,7 +19,7 @@ struct StagedPoint {
   std::vector<double> lambdas;              // (K), shared by the point's ladders
   std::vector<double> exchange_acceptance;  // (K - 1), mean over the ladders
   std::int64_t round_trips = 0;             // summed over the ladders' replicas
-  ReplicaFlow flow;                         // of the production samples, the ladders pooled
+  ReplicaFlow flow;  // of the analysed samples (after first_step), one series per replica, ladder by ladder
   // Round trips in the analysed samples (replica_flow.hpp), summed over the ladders, and whether
   // every ladder has one; if not, every mu of the point is unconverged.
   std::int64_t analysed_round_trips = 0;
