@@ -35,6 +35,7 @@ add_executable(memtube_tests
   test_field_columns.cpp
   test_detailed_balance.cpp
   test_team_checkerboard.cpp
+  test_move_locality.cpp
   test_widom.cpp
   test_test_area.cpp
   test_staged_insertion.cpp

@@ -25,6 +25,26 @@ inline ReplicaSetup membrane(int nx, int ny, Real link_length, int proteins, std
   return setup;
 }
 
+// 24 x 28 vertices (31.2 x 31.5), fields cut off at 1.5: cells of 7.8 x 7.9 hold a field's range
+// twice plus the reach of a move, so the automatic decomposition of many_cells (cells >= 7.5
+// wide) puts the vertex, flip and protein phases on 4 x 4 cells, four per colour.
+inline ReplicaSetup wide_membrane(std::uint64_t seed, int fields) {
+  ReplicaSetup setup = membrane(24, 28, 1.3, fields, seed, 0.1);
+  setup.parameters.field_cutoff = 1.5;
+  setup.parameters.epsilon2 = 1.0;
+  return setup;
+}
+
+inline SamplerSettings many_cells(std::uint64_t seed, int team_size) {
+  SamplerSettings settings;
+  settings.seed = seed;
+  settings.auto_cell_width = 7.5;
+  settings.team_size = team_size;
+  settings.energy_check_interval = 50;
+  settings.energy_tolerance = 1e-11;
+  return settings;
+}
+
 // Full energy of a replica (geometry and fields recomputed from scratch), in vertex order.
 template <class Space>
 double total_energy(const ReplicaSetup& setup) {

@@ -13,25 +13,8 @@ template <class Space>
 class TeamCheckerboard : public ::testing::Test {};
 TYPED_TEST_SUITE(TeamCheckerboard, testing_support::ExecutionSpaces);
 
-// 24 x 28 vertices (31.2 x 31.5), fields cut off at 1.5: cells of 7.8 x 7.9 hold a field's range
-// twice plus the reach of a move, so the automatic decomposition (cells >= 7.5 wide here) puts
-// the vertex, flip and protein phases on 4 x 4 cells, four per colour.
-ReplicaSetup wide_membrane(std::uint64_t seed, int fields) {
-  ReplicaSetup setup = testing_support::membrane(24, 28, 1.3, fields, seed, 0.1);
-  setup.parameters.field_cutoff = 1.5;
-  setup.parameters.epsilon2 = 1.0;
-  return setup;
-}
-
-SamplerSettings many_cells(std::uint64_t seed, int team_size) {
-  SamplerSettings settings;
-  settings.seed = seed;
-  settings.auto_cell_width = 7.5;
-  settings.team_size = team_size;
-  settings.energy_check_interval = 50;
-  settings.energy_tolerance = 1e-11;
-  return settings;
-}
+using testing_support::many_cells;
+using testing_support::wide_membrane;
 
 TYPED_TEST(TeamCheckerboard, ProteinPhaseRunsOnFourByFourCells) {
   const TypeParam exec;
