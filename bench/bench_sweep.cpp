@@ -15,7 +15,7 @@ namespace {
 
 using Exec = Kokkos::DefaultExecutionSpace;
 
-void run_sweeps(benchmark::State& state, int proteins, double field_cutoff, int side = 30) {
+void run_sweeps(benchmark::State& state, int proteins, double field_cutoff, int side = 30, int warm_up = 0) {
   const int replicas = static_cast<int>(state.range(0));
   const auto setups = memtube::bench::benchmark_membranes(replicas, proteins, 0.05, field_cutoff, side);
   // About 18000 vertex attempts per replica per iteration, at least 2 steps.
@@ -24,7 +24,8 @@ void run_sweeps(benchmark::State& state, int proteins, double field_cutoff, int 
   memtube::SamplerSettings settings;
   settings.energy_check_interval = 0;
   memtube::Sampler<Exec> sampler(exec, memtube::make_replica_batch(exec, setups), settings);
-  sampler.run(std::max(20, 200 * 900 / (side * side)));  // leave the perfect lattice behind
+  // Leave the perfect lattice behind (warm_up 0: 200 steps at 30 x 30, fewer on larger membranes).
+  sampler.run(warm_up > 0 ? warm_up : std::max(20, 200 * 900 / (side * side)));
   sampler.reset_statistics();
   std::int64_t steps = 0;
   double seconds = 0;
@@ -69,15 +70,20 @@ void SweepNoProteins(benchmark::State& state) { run_sweeps(state, 0, 0.0); }
 // vertices (C0 0.8, eps^2 6.3, r_c = 4.3 eps), the automatic checkerboard (8 x 8 cells at 200 x
 // 200, protein phase on it) and a team of all threads; per-attempt cost against the 30 x 30
 // batch and bytes per vertex. SweepLargeNoProteins: the same membrane without fields (16 x 14
-// cells at 200 x 200). bench/thread_scaling.sh gives the 2-thread / 1-thread ratio.
+// cells at 200 x 200). Arguments: replicas, side, warm-up steps. The cost of an attempt depends
+// on the state (a membrane 20 steps from the lattice accepts 12x more field exchanges than one
+// that had 200), so the per-attempt comparison uses the batch's 200 (bench/per_attempt.sh);
+// SweepLarge/1/100/20 keeps the short warm-up for contrast. bench/thread_scaling.sh gives the
+// 2-thread / 1-thread ratio.
 void SweepLarge(benchmark::State& state) {
   const int side = static_cast<int>(state.range(1));
-  run_sweeps(state, static_cast<int>(600LL * side * side / 40000), 4.3 * std::sqrt(6.3), side);
+  run_sweeps(state, static_cast<int>(600LL * side * side / 40000), 4.3 * std::sqrt(6.3), side,
+             static_cast<int>(state.range(2)));
   state.counters["bytes_per_vertex"] = state.counters["bytes_per_replica"] / (double(side) * side);
 }
 void SweepLargeNoProteins(benchmark::State& state) {
   const int side = static_cast<int>(state.range(1));
-  run_sweeps(state, 0, 0.0, side);
+  run_sweeps(state, 0, 0.0, side, static_cast<int>(state.range(2)));
   state.counters["bytes_per_vertex"] = state.counters["bytes_per_replica"] / (double(side) * side);
 }
 
@@ -96,16 +102,17 @@ BENCHMARK(SweepCutoff)
 #endif
 BENCHMARK(SweepNoProteins)->Arg(1)->Arg(16)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(SweepLarge)
-    ->Args({1, 30})
-    ->Args({1, 100})
-    ->Args({1, 200})
-    ->Args({1, 400})
+    ->Args({1, 30, 200})
+    ->Args({1, 100, 20})
+    ->Args({1, 100, 200})
+    ->Args({1, 200, 200})
+    ->Args({1, 400, 200})
     ->Iterations(5)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(SweepLargeNoProteins)
-    ->Args({1, 30})
-    ->Args({1, 200})
+    ->Args({1, 30, 200})
+    ->Args({1, 200, 200})
     ->Iterations(5)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
