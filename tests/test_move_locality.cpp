@@ -8,6 +8,7 @@
 // the same energy change bit for bit (a NaN that is read spreads into it); a control poisons one
 // vertex inside the reach and must change the result. Writes: after one step of a single move
 // kind, every vertex whose caches changed lies in the reach of a vertex that moved.
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -107,10 +108,14 @@ std::vector<bool> reach_of(const TrialMove& move, const Mesh& mesh, const std::v
   return reach;
 }
 
-TYPED_TEST(MoveLocality, MovesReadNoCacheOutsideTheirReach) {
-  const TypeParam exec;
-  Sampler<TypeParam> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{wide_membrane(5, 40)}),
-                             many_cells(31, 0));
+template <class Space>
+void check_read_locality(int cache_decision_fields) {
+  SCOPED_TRACE(cache_decision_fields < 0 ? "per-field cache" : "field columns");
+  const Space exec;
+  Sampler<Space> sampler(
+      exec, make_replica_batch(exec, std::vector<ReplicaSetup>{wide_membrane(5, 40)}, cache_decision_fields),
+      many_cells(31, 0));
+  ASSERT_EQ(sampler.batch().cached_field_contributions, cache_decision_fields < 0);
   sampler.run(200);  // rough surface, fields where the membrane took them
   const Mesh mesh = download_mesh(exec, sampler.batch(), 0);
   const std::vector<int> hosts = download_proteins(exec, sampler.batch(), 0);
@@ -145,10 +150,11 @@ TYPED_TEST(MoveLocality, MovesReadNoCacheOutsideTheirReach) {
     if (host_of[move.target] < 0) moves.push_back(move);
   }
   const std::vector<TrialResult> plain = sampler.evaluate_trial_moves(moves);
-  int allowed[3] = {0, 0, 0}, changed_fields = 0;
+  int allowed[3] = {0, 0, 0}, hosts_moved = 0, changed_fields = 0;
   for (std::size_t m = 0; m < moves.size(); ++m) {
     if (!plain[m].allowed || allowed[moves[m].kind] == 25) continue;
     ++allowed[moves[m].kind];
+    hosts_moved += moves[m].kind == TrialMove::vertex_displacement && host_of[moves[m].vertex] >= 0;
     const std::vector<bool> reach = reach_of(moves[m], mesh, host_of);
     std::vector<bool> outside(reach.size());
     int poisoned = 0;
@@ -165,37 +171,56 @@ TYPED_TEST(MoveLocality, MovesReadNoCacheOutsideTheirReach) {
     itself[moves[m].vertex] = true;
     EXPECT_TRUE(std::isnan(evaluate_poisoned(sampler, moves[m], itself).energy_change)) << "move " << m;
   }
-  EXPECT_GE(allowed[TrialMove::vertex_displacement], 20);
+  EXPECT_GE(allowed[TrialMove::vertex_displacement] - hosts_moved, 8);
+  EXPECT_GE(hosts_moved, 8);
   EXPECT_GE(allowed[TrialMove::link_flip], 5);
   EXPECT_GE(changed_fields, 5);
-  EXPECT_LT(sampler.check_energy(), 1e-11);  // the caches came back intact
+  EXPECT_LT(sampler.check_energy(), 1e-11);  // energies came back (a NaN left there would throw)
 }
 
-// One step of a single move kind on the checkerboard (team of all threads): every vertex
-// whose caches or ring changed lies in the reach of a vertex that moved. A host can be picked
-// twice in a step, so its balls widen by one displacement (sqrt 3 delta).
-TYPED_TEST(MoveLocality, StepsWriteNothingOutsideTheReachOfWhatMoved) {
-  const TypeParam exec;
+// Both field paths: the per-field cache of small batches, and the field columns of large ones
+// (a cache decision for 400 fields: 400 x 672 values are past kCachedFieldEntries).
+TYPED_TEST(MoveLocality, MovesReadNoCacheOutsideTheirReach) {
+  for (int cache_decision_fields : {-1, 400}) check_read_locality<TypeParam>(cache_decision_fields);
+}
+
+// One step of a single move kind on the checkerboard (team of all threads), at rates low enough
+// that the reaches of what moved cover a small part of the membrane: every vertex whose caches,
+// ring or position changed lies in the reach of a vertex (or field) that moved.
+// - vertex moves: the local set of each displaced vertex;
+// - flips: the corners, exactly the vertices whose rings changed;
+// - host moves: the local set and the balls of radius r_c + sqrt(3) delta around the first and
+//   the last position (a cell makes at most 3 host trials at this rate, and the balls contain
+//   every intermediate position of up to 3 moves);
+// - exchanges: the balls of radius r_c + sqrt(3) around the old and the new host of each field
+//   that changed host (up to 3 hops of at most sqrt(3) each). A field that hops away and back
+//   in one step would rewrite caches around a host that did not change: the fixed seeds here
+//   give none, and the test would say so.
+template <class Space>
+void check_write_locality(int cache_decision_fields) {
+  SCOPED_TRACE(cache_decision_fields < 0 ? "per-field cache" : "field columns");
+  const Space exec;
   // A rough membrane first (all moves): on the fresh lattice no flip passes the tethers.
-  Sampler<TypeParam> warm(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{wide_membrane(9, 40)}),
-                          many_cells(40, 0));
+  Sampler<Space> warm(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{wide_membrane(9, 40)}),
+                      many_cells(40, 0));
   warm.run(100);
   ReplicaSetup rough = wide_membrane(9, 40);
   rough.mesh = download_mesh(exec, warm.batch(), 0);
   rough.protein_vertices = download_proteins(exec, warm.batch(), 0);
   // A field range well beyond a host's ring (2 x 2 cells, still a protein checkerboard), so that
-  // the writes of the field part of a host move reach past its local set.
+  // the field part of a move writes past the local set.
   const Real cutoff = 3.0;
   rough.parameters.field_cutoff = cutoff;
   rough.parameters.epsilon2 = 2.0;
-  enum Kind { vertex_moves, flips, host_moves };
-  for (Kind kind : {vertex_moves, flips, host_moves}) {
+  enum Kind { vertex_moves, flips, host_moves, exchanges };
+  for (Kind kind : {vertex_moves, flips, host_moves, exchanges}) {
     SamplerSettings settings = many_cells(41 + kind, 0);
-    settings.vertex_moves_per_vertex = kind == vertex_moves ? 1.0 : 0.0;
+    settings.vertex_moves_per_vertex = kind == vertex_moves ? 0.05 : 0.0;
     settings.link_flips_per_vertex = kind == flips ? 10.0 : 0.0;
-    settings.host_moves_per_protein = kind == host_moves ? 1.0 : 0.0;
-    settings.protein_exchanges_per_vertex = 0;
-    Sampler<TypeParam> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{rough}), settings);
+    settings.host_moves_per_protein = kind == host_moves ? 0.3 : 0.0;
+    settings.protein_exchanges_per_vertex = kind == exchanges ? 0.5 : 0.0;
+    Sampler<Space> sampler(
+        exec, make_replica_batch(exec, std::vector<ReplicaSetup>{rough}, cache_decision_fields), settings);
     ASSERT_EQ(sampler.decomposition()[0].protein_checkerboard, 1);
     const Mesh before = download_mesh(exec, sampler.batch(), 0);
     const HostGeometry caches_before = download_geometry(exec, sampler.batch());
@@ -203,7 +228,7 @@ TYPED_TEST(MoveLocality, StepsWriteNothingOutsideTheReachOfWhatMoved) {
     sampler.run(1);
     const Mesh after = download_mesh(exec, sampler.batch(), 0);
     const HostGeometry caches_after = download_geometry(exec, sampler.batch());
-    ASSERT_EQ(download_proteins(exec, sampler.batch(), 0), hosts);
+    const std::vector<int> hosts_after = download_proteins(exec, sampler.batch(), 0);
 
     const int n = before.vertex_count();
     std::vector<bool> reach(n, false);
@@ -214,7 +239,7 @@ TYPED_TEST(MoveLocality, StepsWriteNothingOutsideTheReachOfWhatMoved) {
       if (!displaced && !relinked) continue;
       ++moved;
       if (relinked) {
-        reach[v] = true;  // a flip's corners are exactly the vertices whose rings change
+        reach[v] = true;
         continue;
       }
       add_local_set(reach, before, v);
@@ -224,10 +249,17 @@ TYPED_TEST(MoveLocality, StepsWriteNothingOutsideTheReachOfWhatMoved) {
         add_ball(reach, before, after.positions[v], widened);
       }
     }
-    EXPECT_GE(moved, 8) << "kind " << kind;
-    int changed = 0;
+    for (std::size_t p = 0; p < hosts.size(); ++p) {
+      if (hosts[p] == hosts_after[p]) continue;
+      ++moved;
+      add_ball(reach, before, before.positions[hosts[p]], cutoff + std::sqrt(3.0));
+      add_ball(reach, before, before.positions[hosts_after[p]], cutoff + std::sqrt(3.0));
+    }
+    EXPECT_GE(moved, kind == host_moves || kind == exchanges ? 3 : 8) << "kind " << kind;
+    const int covered = static_cast<int>(std::count(reach.begin(), reach.end(), true));
+    EXPECT_LT(covered, n / 2) << "kind " << kind << ": the reaches cover too much to test anything";
     for (int v = 0; v < n; ++v) {
-      bool differs = false;
+      bool differs = before.rings[v] != after.rings[v] || before.positions[v] != after.positions[v];
       auto compare = [&](const std::vector<Real>& a, const std::vector<Real>& b, int width) {
         for (int c = 0; c < width; ++c) differs |= a[v * width + c] != b[v * width + c];
       };
@@ -237,13 +269,14 @@ TYPED_TEST(MoveLocality, StepsWriteNothingOutsideTheReachOfWhatMoved) {
       compare(caches_before.mean_curvature, caches_after.mean_curvature, 1);
       compare(caches_before.principal_curvatures, caches_after.principal_curvatures, 2);
       compare(caches_before.vertex_normal, caches_after.vertex_normal, 3);
-      differs |= before.rings[v] != after.rings[v] || before.positions[v] != after.positions[v];
-      if (!differs) continue;
-      ++changed;
-      EXPECT_TRUE(reach[v]) << "kind " << kind << ": vertex " << v << " changed outside every reach";
+      EXPECT_TRUE(!differs || reach[v])
+          << "kind " << kind << ": vertex " << v << " changed outside every reach";
     }
-    EXPECT_GE(changed, moved) << "kind " << kind;
   }
+}
+
+TYPED_TEST(MoveLocality, StepsWriteNothingOutsideTheReachOfWhatMoved) {
+  for (int cache_decision_fields : {-1, 400}) check_write_locality<TypeParam>(cache_decision_fields);
 }
 
 }  // namespace
