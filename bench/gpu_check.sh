@@ -2,13 +2,14 @@
 # GPU check (issue 6): on a machine with an NVIDIA GPU and nothing installed, with the CUDA build
 # carried over, runs (1) the unit tests of the CUDA build, (2) the same config on the CUDA and
 # the OpenMP backend and compares energy, A/A_p, acceptance and mu_ex within error bars, and
-# (3) the throughput benchmarks up to R = 16384 replicas, then prints a short table.
+# (3) the throughput benchmarks up to R = 16384 replicas, (4) one large membrane per replica team
+# (issue "large membranes") on CUDA and on this machine's CPU cores, then prints short tables.
 #
 # Prepare here (no GPU needed):  scripts/setup.sh && scripts/setup.sh --cuda &&
 #   scripts/bundle_runtime.sh build/cuda && scripts/bundle_runtime.sh build/openmp build/cuda/runtime-libs
 # Carry: build/cuda/memtube build/cuda/memtube_bench build/cuda/tests/memtube_tests
 #   build/cuda/tests/memtube_host_tests build/cuda/runtime-libs build/openmp/memtube
-#   (about 45 MB). Results go to $OUT (or gpu_check_out/). MEMTUBE_CHECK_BUILD=build/openmp
+#   build/openmp/memtube_bench (about 48 MB). Results go to $OUT (or gpu_check_out/). MEMTUBE_CHECK_BUILD=build/openmp
 #   runs the same script on a CPU (everything but the GPU itself), as a dry run.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -76,5 +77,19 @@ for r in runs:
     print(f"{r['name'].replace('/manual_time',''):<28} {c('vertex_attempts_per_s'):>13.3e} {c('flip_attempts_per_s'):>12.3e}"
           f" {c('steps_per_s_per_replica'):>12.1f} {c('vertex_acceptance'):>6.3f} {c('flip_acceptance'):>7.4f} {c('insertions_per_s'):>10.3e}")
 PY
+# 4. One large membrane, the warp of its team on many cells (200 warm-up steps, as the CPU
+#    per-attempt comparison in BENCHMARKS.md), and the same benchmarks on all CPU cores here.
+#    Each run alone under its own limit: a slow one loses only its row.
+large_rate() {  # binary, benchmark, extra args -> "vertex attempts/s" or "timeout"
+  timeout 150 "$1" --benchmark_filter="^$2/" --benchmark_format=json "${@:3}" 2>/dev/null |
+    python3 -c 'import json,sys; print("%.3e" % json.load(sys.stdin)["benchmarks"][0]["vertex_attempts_per_s"])' \
+      2>/dev/null || echo "timeout"
+}
+note "one large membrane: benchmark, CUDA, OpenMP ($(nproc) threads) vertex attempts/s"
+for name in SweepLarge/1/100/200 SweepLarge/1/200/200 SweepLargeNoProteins/1/200/200; do
+  cpu="-"
+  [[ -x $openmp/memtube_bench ]] && cpu=$(large_rate "$openmp/memtube_bench" "$name" --kokkos-num-threads="$(nproc)")
+  note "  $name $(large_rate "$cuda/memtube_bench" "$name") $cpu"
+done
 note "done (status $status); files in $out"
 exit $status
