@@ -91,5 +91,11 @@ for name in SweepLarge/1/100/200 SweepLarge/1/200/200 SweepLargeNoProteins/1/200
   [[ -x $openmp/memtube_bench ]] && cpu=$(large_rate "$openmp/memtube_bench" "$name" --kokkos-num-threads="$(nproc)")
   note "  $name $(large_rate "$cuda/memtube_bench" "$name") $cpu"
 done
+# The 2-thread / 1-thread ratio of one 200 x 200 replica on a quieter machine than the CI VM.
+if [[ -x $openmp/memtube_bench ]]; then
+  one=$(large_rate "$openmp/memtube_bench" SweepLarge/1/200/200 --kokkos-num-threads=1)
+  two=$(large_rate "$openmp/memtube_bench" SweepLarge/1/200/200 --kokkos-num-threads=2)
+  note "  SweepLarge/1/200/200 on OpenMP: 1 thread $one, 2 threads $two"
+fi
 note "done (status $status); files in $out"
 exit $status
