@@ -9,8 +9,9 @@
 #   scripts/bundle_runtime.sh build/cuda && scripts/bundle_runtime.sh build/openmp build/cuda/runtime-libs
 # Carry: build/cuda/memtube build/cuda/memtube_bench build/cuda/tests/memtube_tests
 #   build/cuda/tests/memtube_host_tests build/cuda/runtime-libs build/openmp/memtube
-#   build/openmp/memtube_bench (about 48 MB). Results go to $OUT (or gpu_check_out/). MEMTUBE_CHECK_BUILD=build/openmp
-#   runs the same script on a CPU (everything but the GPU itself), as a dry run.
+#   build/openmp/memtube_bench (about 48 MB). Results go to $OUT (or gpu_check_out/).
+#   MEMTUBE_CHECK_BUILD=build/openmp runs the same script on a CPU (everything but the GPU
+#   itself), as a dry run.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cuda="$root/${MEMTUBE_CHECK_BUILD:-build/cuda}"

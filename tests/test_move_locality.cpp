@@ -190,8 +190,9 @@ TYPED_TEST(MoveLocality, MovesReadNoCacheOutsideTheirReach) {
 // - vertex moves: the local set of each displaced vertex;
 // - flips: the corners, exactly the vertices whose rings changed;
 // - host moves: the local set and the balls of radius r_c + sqrt(3) delta around the first and
-//   the last position (a cell makes at most 3 host trials at this rate, and the balls contain
-//   every intermediate position of up to 3 moves);
+//   the last position. The balls contain every intermediate position of up to 3 moves; a cell
+//   of about 10 hosts makes 3-4 host trials at this rate, so a host that moves 4 times in the
+//   step is possible in principle (the fixed seeds here give none, and the test would say so);
 // - exchanges: the balls of radius r_c + sqrt(3) around the old and the new host of each field
 //   that changed host (up to 3 hops of at most sqrt(3) each). A field that hops away and back
 //   in one step would rewrite caches around a host that did not change: the fixed seeds here
