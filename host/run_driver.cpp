@@ -56,10 +56,33 @@ std::uint64_t split_mix(std::uint64_t& state) {
 
 const std::vector<std::string>& move_counter_names() {
   static const std::vector<std::string> names{
-      "vertex_attempts",   "vertex_accepts",    "flip_attempts",    "flip_accepts",     "host_move_attempts",
-      "host_move_accepts", "exchange_attempts", "exchange_accepts", "bucket_overflows", "vertex_cell_exits",
-      "flip_cell_exits",   "teleport_attempts", "teleport_accepts"};
+      "vertex_attempts",    "vertex_accepts",      "flip_attempts",     "flip_accepts",
+      "host_move_attempts", "host_move_accepts",   "exchange_attempts", "exchange_accepts",
+      "bucket_overflows",   "vertex_cell_exits",   "flip_cell_exits",   "teleport_attempts",
+      "teleport_accepts",   "undulation_attempts", "undulation_accepts"};
   return names;
+}
+
+// A results file from before a move counter was added lists a prefix of today's counters: the
+// new ones start at 0 on resume. Anything else is a file this memtube cannot continue.
+void widen_move_counters(RunRecord& record, const std::string& path) {
+  const std::vector<std::string>& names = move_counter_names();
+  const std::size_t old_count = record.move_counter_names.size(), count = names.size();
+  if (record.move_counter_names == names) return;
+  if (old_count == 0 || old_count > count ||
+      !std::equal(record.move_counter_names.begin(), record.move_counter_names.end(), names.begin()))
+    throw ConfigError("--resume: " + path + " counts moves this memtube does not know");
+  auto widen = [&](std::vector<std::int64_t>& counts) {
+    const std::size_t replicas = counts.size() / old_count;
+    std::vector<std::int64_t> widened(replicas * count, 0);
+    for (std::size_t r = 0; r < replicas; ++r)
+      std::copy_n(counts.begin() + r * old_count, old_count, widened.begin() + r * count);
+    counts.swap(widened);
+  };
+  widen(record.chain.move_counts);
+  widen(record.chain.window_counts);
+  widen(record.chain.sample_counts);
+  record.move_counter_names = names;
 }
 
 std::int64_t next_multiple(std::int64_t step, std::int64_t interval) {
@@ -103,6 +126,9 @@ SamplerSettings sampler_settings(const RunConfig& c) {
   s.energy_check_interval = c.run.energy_check_interval;
   s.max_cells_per_axis = c.run.max_cells_per_axis;
   s.test_field_teleports = c.insertion.staged() ? c.insertion.teleports : 0;
+  s.undulation_moves = c.run.undulation_moves;
+  s.undulation_max_mode = c.run.undulation_max_mode;
+  s.undulation_amplitude = c.run.undulation_amplitude;
   return s;
 }
 
@@ -1047,6 +1073,7 @@ bool Run::resume_record() {
                           std::to_string(all.format_version) + " by memtube " + all.code_version +
                           "; this memtube continues format " + std::to_string(results_format_version()) +
                           " runs only (analyse it, or resume it with the memtube that wrote it)");
+      widen_move_counters(all, path_);
       if (all.status == "failed") {
         throw ConfigError("--resume: the run in " + path_ + " failed (" + all.message +
                           "); a failed run is not resumed, start it again or change the config");

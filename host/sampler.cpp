@@ -8,6 +8,7 @@
 
 #include "kernels/mc_sweeps.hpp"
 #include "kernels/test_area.hpp"
+#include "kernels/undulation_move.hpp"
 #include "memtube/backends.hpp"
 #include "memtube/geometry.hpp"
 #include "memtube/topology_validator.hpp"
@@ -42,6 +43,9 @@ void check_settings(const SamplerSettings& s) {
     fail("max_cells_per_axis must be kAutoCells, 0 or even");
   if (!(s.auto_cell_width > 0)) fail("auto_cell_width must be > 0");
   if (s.team_size < 0) fail("team_size must be >= 0");
+  if (s.undulation_moves < 0) fail("undulation_moves must be >= 0");
+  if (s.undulation_max_mode < 1) fail("undulation_max_mode must be >= 1");
+  if (!(s.undulation_amplitude > 0)) fail("undulation_amplitude must be > 0");
 }
 
 TopologyRules mesh_rules(const SamplerSettings& s) {
@@ -168,6 +172,9 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
   state_.move_counts =
       typename S::template View<std::int64_t**>("memtube::move_counts", R, move_counter_count);
   state_.cached_energy_sum = typename S::template View<Real*>("memtube::cached_energy_sum", R);
+  state_.undulation_height = typename S::template View<Real**>("memtube::undulation_height", R,
+                                                               settings_.undulation_moves > 0 ? N : 0);
+  state_.undulation_outcome = typename S::template View<Real* [2]>("memtube::undulation_outcome", R);
   compute_geometry(exec_, batch_);
   exec_.fence("memtube::Sampler");
 }
@@ -214,6 +221,7 @@ void Sampler<ExecutionSpace>::protein_phase() {
 template <class ExecutionSpace>
 void Sampler<ExecutionSpace>::run(std::int64_t steps) {
   for (std::int64_t s = 0; s < steps; ++s) {
+    undulation_phase();
     build_cell_and_bucket_lists();
     vertex_phase();
     flip_phase();
@@ -252,6 +260,54 @@ std::vector<double> Sampler<ExecutionSpace>::test_area_energies(Real epsilon) {
   for (int r = 0; r < R; ++r)
     for (int k = 0; k < 2; ++k) out[2 * r + k] = host(r, k);
   return out;
+}
+
+template <class ExecutionSpace>
+std::vector<TrialResult> Sampler<ExecutionSpace>::evaluate_undulation(int m, int n, Real phase,
+                                                                      Real amplitude) {
+  const int R = batch_.replica_count;
+  build_cell_and_bucket_lists();
+  using S = SamplerState<ExecutionSpace>;
+  // The move kernel's height scratch, sized for this call when the run has no undulation moves.
+  S state = state_;
+  if (state.undulation_height.extent(1) == 0)
+    state.undulation_height =
+        typename S::template View<Real**>("memtube::undulation_height", R, batch_.vertex_count);
+  Kokkos::View<UndulationProposal*, typename S::memory_space> given("memtube::undulation_proposals", R);
+  const auto host_given = Kokkos::create_mirror_view(given);
+  for (int r = 0; r < R; ++r) host_given(r) = UndulationProposal{m, n, phase, amplitude};
+  Kokkos::deep_copy(exec_, given, host_given);
+  Kokkos::parallel_for("memtube::undulation_trial", replica_team_policy(exec_, R, settings_.team_size),
+                       UndulationMove<ReplicaBatch<ExecutionSpace>, S>{
+                           batch_, state, MoveConstraints::from(settings_), settings_.seed, step_, 0,
+                           settings_.undulation_max_mode, settings_.undulation_amplitude, false, given,
+                           state.undulation_outcome});
+  const auto outcome = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.undulation_outcome);
+  std::vector<TrialResult> results(R);
+  for (int r = 0; r < R; ++r) results[r] = TrialResult{outcome(r, 0) != 0, outcome(r, 1)};
+  return results;
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::undulation_phase() {
+  if (settings_.undulation_moves <= 0) return;
+  using S = SamplerState<ExecutionSpace>;
+  const Kokkos::View<UndulationProposal*, typename S::memory_space> none;
+  for (int attempt = 0; attempt < settings_.undulation_moves; ++attempt) {
+    // The bead grid of the current heights (a move changes them), then the caches of the result.
+    build_cell_and_bucket_lists();
+    Kokkos::parallel_for("memtube::undulation_move",
+                         replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
+                         UndulationMove<ReplicaBatch<ExecutionSpace>, S>{
+                             batch_, state_, MoveConstraints::from(settings_), settings_.seed, step_, attempt,
+                             settings_.undulation_max_mode, settings_.undulation_amplitude, true, none,
+                             state_.undulation_outcome});
+    using Refresh =
+        AcceptedUndulationGeometry<ReplicaBatch<ExecutionSpace>, decltype(state_.undulation_outcome)>;
+    Kokkos::parallel_for(
+        "memtube::undulation_geometry", replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
+        Refresh{GeometrySweep<ReplicaBatch<ExecutionSpace>>{batch_}, state_.undulation_outcome});
+  }
 }
 
 template <class ExecutionSpace>

@@ -83,6 +83,35 @@ struct BeadGrid {
     return false;
   }
 
+  // True if `test(other, d)` holds for some bead other than `self` in the 3 x 3 bucket columns
+  // around r in x and y, at every z bucket, with d = r_other - r (minimum image): every bead
+  // closer than a bucket width in x and y, whatever its height (collective height moves).
+  template <class Positions, class Test>
+  KOKKOS_INLINE_FUNCTION bool any_in_columns(const Positions& positions, const Vec3& r, int self,
+                                             const Test& test) const {
+    const int i0 = axis_index(r.x, box.length_x, width_x, buckets_x, box.periodic_x);
+    const int j0 = axis_index(r.y, box.length_y, width_y, buckets_y, box.periodic_y);
+    const int span_x = buckets_x < 3 ? buckets_x : 3, span_y = buckets_y < 3 ? buckets_y : 3;
+    for (int k = 0; k < z_buckets; ++k)
+      for (int dj = 0; dj < span_y; ++dj) {
+        const int j = span_y == 3 ? wrap(j0 + dj - 1, buckets_y) : dj;
+        for (int di = 0; di < span_x; ++di) {
+          const int i = span_x == 3 ? wrap(i0 + di - 1, buckets_x) : di;
+          const int bucket = i + buckets_x * (j + buckets_y * k);
+          const int size = state.bucket_size(replica, bucket);
+          for (int m = 0; m < size; ++m) {
+            const int other = state.bucket_members(replica, bucket, m);
+            if (other == self) continue;
+            const Vec3 d = box.minimum_image(Vec3{positions(replica, other, 0), positions(replica, other, 1),
+                                                  positions(replica, other, 2)} -
+                                             r);
+            if (test(other, d)) return true;
+          }
+        }
+      }
+    return false;
+  }
+
   KOKKOS_INLINE_FUNCTION bool has_room(int bucket) const {
     return state.bucket_size(replica, bucket) < state.bucket_limit;
   }

@@ -22,6 +22,7 @@ enum class RandomPhase : std::uint32_t {
   widom = 6,
   test_field_teleports = 7,
   window_exchanges = 8,  // host side: replica exchange between staged-insertion windows
+  undulation_moves = 9,
 };
 
 struct RandomStream {

@@ -38,6 +38,7 @@ add_executable(memtube_tests
   test_move_locality.cpp
   test_widom.cpp
   test_test_area.cpp
+  test_undulation_moves.cpp
   test_staged_insertion.cpp
   test_run_driver.cpp)
 target_link_libraries(memtube_tests PRIVATE memtube_core memtube_analysis GTest::gtest)
@@ -46,7 +47,7 @@ memtube_kokkos_target(memtube_tests)
 # (RUN_SERIAL): under ctest -j2 two 2-thread OpenMP processes on 2 cores wait out each other's
 # time slices at every barrier, which took those tests from 0.2 s to minutes (OMP_WAIT_POLICY=
 # PASSIVE does not help: it slows every other OpenMP test tenfold).
-set(memtube_serial_tests "DetailedBalance*:TeamCheckerboard*:StagedInsertion*:RunDriver.StagedInsertion*:RunDriver.Checkpoints*")
+set(memtube_serial_tests "DetailedBalance*:TeamCheckerboard*:StagedInsertion*:RunDriver.StagedInsertion*:RunDriver.Checkpoints*:UndulationMoves*")
 foreach(threads 1 2)
   gtest_discover_tests(memtube_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "threads${threads}."
                        TEST_FILTER "-${memtube_serial_tests}" EXTRA_ARGS --kokkos-num-threads=${threads}

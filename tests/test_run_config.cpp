@@ -96,6 +96,13 @@ TEST(RunConfig, BadValuesNameTheKeyTheValueAndTheRange) {
   EXPECT_EQ(error_of("[membrane]\nkappa = []\n"),
             "membrane.kappa = []: expected a value or a non-empty list");
   EXPECT_EQ(error_of("[run]\ntune_vertex_step = 1\n"), "run.tune_vertex_step = 1: expected true or false");
+  EXPECT_EQ(error_of("[run]\nundulation_moves = 4294967297\n"),
+            "run.undulation_moves = 4294967297: allowed range [0, 100] per step");
+  EXPECT_EQ(error_of("[run]\nundulation_max_mode = 0\n"),
+            "run.undulation_max_mode = 0: allowed range [1, 64]");
+  EXPECT_EQ(error_of("[run]\nundulation_amplitude = 0\n"),
+            "run.undulation_amplitude = 0: allowed range [0.01, 10]");
+  EXPECT_EQ(parse_run_config("[run]\nundulation_moves = 3\n").run.undulation_moves, 3);
   // One batch holds one vertex count: sizes are not swept.
   EXPECT_EQ(error_of("[membrane]\nnx = [12, 30]\n"),
             "membrane.nx = an array: expected one integer (this key takes no list)");

@@ -172,6 +172,67 @@ TEST(RunDriver, ResumeIsBitwiseIdenticalToAnUninterruptedRun) {
   }
 }
 
+// Undulation moves resume bitwise like every other move. A file written before their counters
+// existed (a prefix of today's counter names) resumes too, its new counters starting at 0.
+TEST(RunDriver, UndulationMovesResumeBitwiseAndOlderCounterListsAreWidened) {
+  RunFolder dir("undulation");
+  std::string text = kConfig;
+  text.replace(text.find("replicas = 2\n"), 13, "replicas = 2\nundulation_moves = 1\n");
+  const RunConfig config = parse_run_config(text);
+  run_simulation(config, options_for(dir.file("whole.h5")));
+  RunOptions first = options_for(dir.file("split.h5"));
+  first.abort_after_step = 450;
+  run_simulation(config, first);
+  RunOptions again = options_for(dir.file("split.h5"));
+  again.resume = true;
+  EXPECT_TRUE(run_simulation(config, again).completed);
+  const RunRecord a = read_results_file(dir.file("whole.h5")), b = read_results_file(dir.file("split.h5"));
+  EXPECT_EQ(a.chain.positions, b.chain.positions);
+  EXPECT_EQ(a.chain.move_counts, b.chain.move_counts);
+  const std::size_t counters = a.move_counter_names.size();
+  ASSERT_EQ(a.move_counter_names[counters - 1], "undulation_accepts");
+  EXPECT_GT(a.chain.move_counts[counters - 1], 0);
+
+  // The plain config, its checkpoint rewritten with the counters of an older memtube.
+  const RunConfig plain = parse_run_config(kConfig);
+  run_simulation(plain, options_for(dir.file("plain.h5")));
+  RunOptions stop = options_for(dir.file("old.h5"));
+  stop.abort_after_step = 450;
+  run_simulation(plain, stop);
+  RunRecord old = read_results_file(dir.file("old.h5"));
+  const std::size_t kept = counters - 2;
+  old.move_counter_names.resize(kept);
+  for (auto* counts : {&old.chain.move_counts, &old.chain.window_counts, &old.chain.sample_counts}) {
+    std::vector<std::int64_t> narrow;
+    for (std::size_t i = 0; i < counts->size(); ++i)
+      if (i % counters < kept) narrow.push_back((*counts)[i]);
+    *counts = narrow;
+  }
+  write_results_file(dir.file("old.h5"), old);
+  RunOptions resume_old = options_for(dir.file("old.h5"));
+  resume_old.resume = true;
+  EXPECT_TRUE(run_simulation(plain, resume_old).completed);
+  const RunRecord whole = read_results_file(dir.file("plain.h5")),
+                  widened = read_results_file(dir.file("old.h5"));
+  EXPECT_EQ(widened.move_counter_names, whole.move_counter_names);
+  EXPECT_EQ(widened.chain.positions, whole.chain.positions);
+  EXPECT_EQ(widened.chain.move_counts, whole.chain.move_counts);  // the new counters are 0 in both
+  // A counter list that is not a prefix of today's is refused with one clear line.
+  RunRecord foreign = read_results_file(dir.file("old.h5"));
+  foreign.move_counter_names[0] = "jumps";
+  foreign.status = "interrupted";
+  write_results_file(dir.file("foreign.h5"), foreign);
+  RunOptions resume_foreign = options_for(dir.file("foreign.h5"));
+  resume_foreign.resume = true;
+  try {
+    run_simulation(plain, resume_foreign);
+    ADD_FAILURE() << "resumed a file with unknown counters";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("counts moves this memtube does not know"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(RunDriver, ResumeRefusesAnotherConfigAndACompletedRunIsLeftAlone) {
   RunFolder dir("refuse");
   const RunConfig config = parse_run_config(kConfig);

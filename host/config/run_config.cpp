@@ -275,6 +275,14 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.run.replicas = static_cast<int>(run.integer("replicas", c.run.replicas));
   c.run.tune_vertex_step = run.boolean("tune_vertex_step", c.run.tune_vertex_step);
   c.run.vertex_step = run.real("vertex_step", c.run.vertex_step);
+  // Range-checked before narrowing, so that 2^32 + 1 is not read as 1.
+  const std::int64_t undulation_moves = run.integer("undulation_moves", c.run.undulation_moves);
+  check_range<std::int64_t>("run.undulation_moves", undulation_moves, 0, 100, "[0, 100] per step");
+  c.run.undulation_moves = static_cast<int>(undulation_moves);
+  const std::int64_t undulation_max_mode = run.integer("undulation_max_mode", c.run.undulation_max_mode);
+  check_range<std::int64_t>("run.undulation_max_mode", undulation_max_mode, 1, 64, "[1, 64]");
+  c.run.undulation_max_mode = static_cast<int>(undulation_max_mode);
+  c.run.undulation_amplitude = run.real("undulation_amplitude", c.run.undulation_amplitude);
   c.run.energy_check_interval =
       static_cast<int>(run.integer("energy_check_interval", c.run.energy_check_interval));
   if (const toml::node* cells = run.find("max_cells_per_axis"); cells && cells->is_string()) {
@@ -375,6 +383,7 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.run.seed = static_cast<std::uint64_t>(seed);
   check_range("run.replicas", c.run.replicas, 1, 1 << 20, "[1, 2^20]");
   check_range("run.vertex_step", c.run.vertex_step, 1e-4, 0.5, "[1e-4, 0.5] a0");
+  check_range("run.undulation_amplitude", c.run.undulation_amplitude, 0.01, 10.0, "[0.01, 10]");
   check_range("run.energy_check_interval", c.run.energy_check_interval, 0, 1 << 30, "[0, 2^30] (0: off)");
   if (c.run.max_cells_per_axis != kAutoCells &&
       (c.run.max_cells_per_axis < 0 || c.run.max_cells_per_axis % 2 != 0))

@@ -19,6 +19,8 @@ enum MoveCounter : int {
   flip_cell_exits,    // flips rejected because a corner lay outside the active cell
   teleport_attempts,  // test-field teleports (a draw of an occupied vertex counts, rejected)
   teleport_accepts,
+  undulation_attempts,  // collective undulation moves (kernels/undulation_move.hpp)
+  undulation_accepts,
   move_counter_count
 };
 

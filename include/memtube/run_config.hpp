@@ -45,6 +45,9 @@ struct RunLength {
   int replicas = 4;                  // per sweep point
   bool tune_vertex_step = true;      // adapt delta in the first half of equilibration
   Real vertex_step = 0.1;            // initial delta
+  int undulation_moves = 0;          // collective undulation moves per step (0: none)
+  int undulation_max_mode = 2;       // their modes: max(|m|, |n|) <= this
+  Real undulation_amplitude = 0.5;   // their amplitude limit, in units of the mode's 1-kT amplitude
   int energy_check_interval = 1000;  // full recomputation and mesh validation
   int max_cells_per_axis = -1;  // -1: "auto" (kAutoCells)        // checkerboard cells (see SamplerSettings)
 };

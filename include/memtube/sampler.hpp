@@ -87,7 +87,11 @@ struct SamplerState {
   View<int**> protein_cell_offsets;  // (R, max_cells + 1)
   View<int**> protein_cell_members;  // (R, max_proteins)
   View<std::int64_t**> move_counts;  // (R, move_counter_count)
-  View<Real*> cached_energy_sum;     // (R) scratch for the drift check
+  // Undulation moves: each vertex's height change (R, N; (R, 0) without them) and per replica
+  // whether the proposal was allowed and its energy change (R, 2).
+  View<Real**> undulation_height;
+  View<Real* [2]> undulation_outcome;
+  View<Real*> cached_energy_sum;  // (R) scratch for the drift check
 };
 
 template <class ExecutionSpace>
@@ -113,6 +117,10 @@ class Sampler {
   // when x, y and the box are scaled by 1 + epsilon and by 1 - epsilon (0 < epsilon <=
   // kMaxTestAreaEpsilon), +inf where the scaled state breaks a hard constraint; (R, 2) row-major.
   std::vector<double> test_area_energies(Real epsilon);
+
+  // Energy change of every replica's state if its heights moved by amplitude cos(q . r + phase),
+  // q = 2 pi (m / L_x, n / L_y) (an undulation move, evaluated, not applied).
+  std::vector<TrialResult> evaluate_undulation(int m, int n, Real phase, Real amplitude);
 
   // The checkerboard of each replica, part of its trajectory: cells along x and y, and whether
   // the protein phase runs on it (1) or serially (0).
@@ -146,6 +154,7 @@ class Sampler {
   void vertex_phase();
   void flip_phase();
   void protein_phase();
+  void undulation_phase();
 
   ExecutionSpace exec_;
   ReplicaBatch<ExecutionSpace> batch_;

@@ -32,6 +32,12 @@ struct SamplerSettings {
   // Teleports of a replica's staged-insertion test field per step: to a uniformly drawn vertex
   // (symmetric), rejected if occupied, Metropolis otherwise (samples its position at small lambda).
   Real test_field_teleports = 0.0;
+  // Collective undulation moves per step (kernels/undulation_move.hpp): the heights of all
+  // vertices displaced by one Fourier mode of the frame with max(|m|, |n|) <= undulation_max_mode,
+  // amplitude uniform within undulation_amplitude times the mode's 1-kT amplitude. 0: none.
+  int undulation_moves = 0;
+  int undulation_max_mode = 2;
+  Real undulation_amplitude = 0.5;
 
   // Hard constraints of the moves.
   Real min_tether_squared = 1.0;  // bonds keep 1 < l^2 < 3 (a0 = 1)
