@@ -56,43 +56,29 @@ struct BeadGrid {
   template <class Positions, class Test>
   KOKKOS_INLINE_FUNCTION bool any_near(const Positions& positions, const Vec3& r, int self,
                                        const Test& test) const {
-    const int i0 = axis_index(r.x, box.length_x, width_x, buckets_x, box.periodic_x);
-    const int j0 = axis_index(r.y, box.length_y, width_y, buckets_y, box.periodic_y);
-    const int k0 = floor_to_int(r.z);
-    // Fewer than 3 buckets on an axis: visit each bucket once.
-    const int span_x = buckets_x < 3 ? buckets_x : 3, span_y = buckets_y < 3 ? buckets_y : 3;
-    for (int dk = -1; dk <= 1; ++dk) {
-      const int k = wrap_z(k0 + dk);
-      for (int dj = 0; dj < span_y; ++dj) {
-        const int j = span_y == 3 ? wrap(j0 + dj - 1, buckets_y) : dj;
-        for (int di = 0; di < span_x; ++di) {
-          const int i = span_x == 3 ? wrap(i0 + di - 1, buckets_x) : di;
-          const int bucket = i + buckets_x * (j + buckets_y * k);
-          const int size = state.bucket_size(replica, bucket);
-          for (int m = 0; m < size; ++m) {
-            const int other = state.bucket_members(replica, bucket, m);
-            if (other == self) continue;
-            const Vec3 d = box.minimum_image(Vec3{positions(replica, other, 0), positions(replica, other, 1),
-                                                  positions(replica, other, 2)} -
-                                             r);
-            if (test(d)) return true;
-          }
-        }
-      }
-    }
-    return false;
+    return any_in_buckets(positions, r, self, floor_to_int(r.z) - 1, 3,
+                          [&](int, const Vec3& d) { return test(d); });
   }
 
   // True if `test(other, d)` holds for some bead other than `self` in the 3 x 3 bucket columns
-  // around r in x and y, at every z bucket, with d = r_other - r (minimum image): every bead
-  // closer than a bucket width in x and y, whatever its height (collective height moves).
+  // around r in x and y, at every z bucket: every bead closer than a bucket width in x and y,
+  // whatever its height (collective height moves).
   template <class Positions, class Test>
   KOKKOS_INLINE_FUNCTION bool any_in_columns(const Positions& positions, const Vec3& r, int self,
                                              const Test& test) const {
+    return any_in_buckets(positions, r, self, 0, z_buckets, test);
+  }
+
+  // The 3 x 3 buckets around r in x and y (each once where an axis has fewer than 3) at the z
+  // buckets first_z, ..., first_z + z_count - 1 (hashed), in that order.
+  template <class Positions, class Test>
+  KOKKOS_INLINE_FUNCTION bool any_in_buckets(const Positions& positions, const Vec3& r, int self, int first_z,
+                                             int z_count, const Test& test) const {
     const int i0 = axis_index(r.x, box.length_x, width_x, buckets_x, box.periodic_x);
     const int j0 = axis_index(r.y, box.length_y, width_y, buckets_y, box.periodic_y);
     const int span_x = buckets_x < 3 ? buckets_x : 3, span_y = buckets_y < 3 ? buckets_y : 3;
-    for (int k = 0; k < z_buckets; ++k)
+    for (int dk = 0; dk < z_count; ++dk) {
+      const int k = wrap_z(first_z + dk);
       for (int dj = 0; dj < span_y; ++dj) {
         const int j = span_y == 3 ? wrap(j0 + dj - 1, buckets_y) : dj;
         for (int di = 0; di < span_x; ++di) {
@@ -109,6 +95,7 @@ struct BeadGrid {
           }
         }
       }
+    }
     return false;
   }
 
