@@ -18,22 +18,35 @@ double log_sum_exp(const Eigen::VectorXd& x) {
   return top + std::log((x.array() - top).exp().sum());
 }
 
-// ln sum_k N_k exp(f_k - u_kn) for every sample.
+// ln sum_k N_k exp(f_k - u_kn) for every sample: one contiguous column of u per sample.
 Eigen::VectorXd log_denominators(const Eigen::MatrixXd& u, const Eigen::VectorXd& log_counts,
                                  const Eigen::VectorXd& f) {
+  const Eigen::Index states = u.rows();
   Eigen::VectorXd out(u.cols());
-  Eigen::VectorXd terms(u.rows());
+  Eigen::VectorXd offset = log_counts + f;
+  Eigen::ArrayXd terms(states);
   for (Eigen::Index n = 0; n < u.cols(); ++n) {
-    for (Eigen::Index k = 0; k < u.rows(); ++k) terms(k) = log_counts(k) + f(k) - u(k, n);
-    out(n) = log_sum_exp(terms);
+    terms = offset.array() - u.col(n).array();
+    const double top = terms.maxCoeff();
+    out(n) = std::isfinite(top) ? top + std::log((terms - top).exp().sum()) : top;  // Eigen's vector exp
   }
   return out;
 }
 
-// f_k = -ln sum_n exp(-u_kn - L_n), shifted so that f_0 = 0.
+// f_k = -ln sum_n exp(-u_kn - L_n), shifted so that f_0 = 0. Two passes over the columns of u
+// (contiguous in memory): the largest exponent of every state, then the sums.
 Eigen::VectorXd self_consistent_update(const Eigen::MatrixXd& u, const Eigen::VectorXd& log_denominator) {
-  Eigen::VectorXd f(u.rows());
-  for (Eigen::Index k = 0; k < u.rows(); ++k) f(k) = -log_sum_exp(-u.row(k).transpose() - log_denominator);
+  const Eigen::Index states = u.rows();
+  Eigen::VectorXd top = Eigen::VectorXd::Constant(states, -kInfinity), sum = Eigen::VectorXd::Zero(states);
+  for (Eigen::Index n = 0; n < u.cols(); ++n)
+    top = top.cwiseMax(-u.col(n) - Eigen::VectorXd::Constant(states, log_denominator(n)));
+  // States without a finite exponent contribute nothing (their f is +-inf below).
+  const Eigen::ArrayXd shift = top.array().isFinite().select(top.array(), 0.0);
+  for (Eigen::Index n = 0; n < u.cols(); ++n)
+    sum.array() += (-u.col(n).array() - log_denominator(n) - shift).exp();
+  Eigen::VectorXd f(states);
+  for (Eigen::Index k = 0; k < states; ++k)
+    f(k) = std::isfinite(top(k)) ? -(top(k) + std::log(sum(k))) : -top(k);
   return f.array() - f(0);
 }
 
@@ -92,8 +105,9 @@ MbarResult solve_mbar(const Eigen::MatrixXd& reduced_energies, const std::vector
     const double change = (next - f).cwiseAbs().maxCoeff();
     f = next;
     log_denominator = log_denominators(reduced_energies, log_counts, f);
-    // Newton takes over early: the iteration converges linearly, slowly where overlap is poor.
-    if (change < 1e-2 || result.iterations >= 50 || states == 1) break;
+    // Newton takes over early: the iteration converges linearly, slowly where overlap is poor, and
+    // the line-searched Newton steps below converge from any start (the objective is convex).
+    if (change < 1e-2 || result.iterations >= 10 || states == 1) break;
   }
   // Newton on the sampled states but the first (its f fixed); the unsampled ones do not enter the
   // denominators and follow from the solution.
