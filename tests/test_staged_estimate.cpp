@@ -116,6 +116,15 @@ TEST(StagedEstimate, BlockErrorsFollowCorrelatedSamples) {
   EXPECT_GT(blocks.mu_ex_err, 2 * naive.mu_ex_err);
   EXPECT_NEAR(blocks.mu_ex, ex, 4 * blocks.mu_ex_err);
   EXPECT_DOUBLE_EQ(blocks.mu_ex, naive.mu_ex);  // the point estimate does not depend on the blocks
+  // The bootstrap gives the same bits on any number of threads.
+  for (const int threads : {1, 3}) {
+    StagedSettings threaded;
+    threaded.threads = threads;
+    const StagedEstimate again =
+        staged_insertion_estimate(correlated, lambdas, table.n, table.occupied, threaded);
+    EXPECT_EQ(again.mu_ex_err, blocks.mu_ex_err) << threads << " threads";
+    EXPECT_EQ(again.mu_t_err, blocks.mu_t_err) << threads << " threads";
+  }
   // Series of fewer than 10 blocks cannot give an error: flagged.
   StagedSettings long_blocks;
   long_blocks.block_length = 200;

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "memtube/autocorrelation.hpp"
 #include "memtube/mbar.hpp"
@@ -134,21 +136,51 @@ StagedEstimate staged_insertion_estimate(const std::vector<std::vector<StagedSam
   // A bootstrap over a handful of blocks cannot measure the error: unconverged.
   e.converged = e.converged && e.blocks_per_replica >= kMinBlocksPerReplica;
   // Moving-block bootstrap: each replica's series rebuilt from blocks drawn with replacement.
+  // Every block start is drawn first, in one engine's order, so the resamples and their results
+  // do not depend on how many threads evaluate them.
   std::mt19937_64 engine(settings.bootstrap_seed);
-  std::vector<double> mu_ex, mu_p, mu_t;
-  for (int b = 0; b < settings.bootstrap_samples; ++b) {
-    std::vector<const StagedSample*> resample;
+  const int resamples = std::max(settings.bootstrap_samples, 0);
+  std::vector<std::vector<std::size_t>> starts(resamples);
+  for (auto& drawn : starts)
     for (const auto& s : series) {
       if (s.empty()) continue;
       const std::size_t length = std::min<std::size_t>(e.block_length, s.size());
       std::uniform_int_distribution<std::size_t> start(0, s.size() - length);
+      for (std::size_t taken = 0; taken < s.size(); taken += length) drawn.push_back(start(engine));
+    }
+  std::vector<PointValues> values(resamples);
+  auto evaluate_resample = [&](int b) {
+    std::vector<const StagedSample*> resample;
+    std::size_t next = 0;
+    for (const auto& s : series) {
+      if (s.empty()) continue;
+      const std::size_t length = std::min<std::size_t>(e.block_length, s.size());
       for (std::size_t taken = 0; taken < s.size();) {
-        const std::size_t first = start(engine);
+        const std::size_t first = starts[b][next++];
         for (std::size_t i = first; i < first + length && taken < s.size(); ++i, ++taken)
           resample.push_back(&s[i]);
       }
     }
-    const PointValues v = evaluate(resample, lambdas, settings.curvature_cut, &all.mbar.free_energies);
+    values[b] = evaluate(resample, lambdas, settings.curvature_cut, &all.mbar.free_energies);
+  };
+  const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+  const int workers =
+      std::min(resamples, settings.threads > 0 ? settings.threads : static_cast<int>(std::min(hardware, 8u)));
+  std::vector<std::exception_ptr> failures(std::max(workers, 1));
+  std::vector<std::thread> workers_running;
+  for (int w = 0; w < workers; ++w)
+    workers_running.emplace_back([&, w] {
+      try {
+        for (int b = w; b < resamples; b += workers) evaluate_resample(b);
+      } catch (...) {
+        failures[w] = std::current_exception();
+      }
+    });
+  for (std::thread& t : workers_running) t.join();
+  for (const std::exception_ptr& failure : failures)
+    if (failure) std::rethrow_exception(failure);
+  std::vector<double> mu_ex, mu_p, mu_t;
+  for (const PointValues& v : values) {
     mu_ex.push_back(v.mu_ex);
     if (std::isfinite(v.mu_p)) mu_p.push_back(v.mu_p);
     if (std::isfinite(v.mu_t)) mu_t.push_back(v.mu_t);

@@ -34,6 +34,9 @@ struct StagedSettings {
   int bootstrap_samples = 100;
   unsigned bootstrap_seed = 2008;
   int block_length = 0;  // 0: from the statistical inefficiency (2 g + 1 samples)
+  // Threads that evaluate the bootstrap resamples (0: the machine's, at most 8). The result does
+  // not depend on it: every resample is drawn before any is evaluated.
+  int threads = 0;
 };
 
 struct StagedEstimate {
