@@ -409,7 +409,7 @@ std::size_t Sampler<ExecutionSpace>::memory_bytes() const {
       s.grid_error, s.field_columns_per_axis, s.column_offsets, s.column_members, s.host_offsets,
       s.host_members, s.host_drift, s.colour_slack, s.protein_checkerboard, s.protein_cell_offsets,
       s.protein_cell_members, s.trial_field, s.trial_energy, s.trial_contribution, s.visited_vertices,
-      s.move_counts, s.cached_energy_sum);
+      s.move_counts, s.cached_energy_sum, s.undulation_height, s.undulation_outcome);
   return total;
 }
 

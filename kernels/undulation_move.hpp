@@ -46,7 +46,7 @@ KOKKOS_INLINE_FUNCTION void undulation_mode(int index, int max_mode, int& m, int
 }
 
 // Largest amplitude for a mode: `scale` times the amplitude whose mode energy
-// (kappa / 4) q^4 L_x L_y delta^2 is 1 kT, and never more than one bead diameter.
+// (kappa / 4) q^4 L_x L_y delta^2 is 1 kT, and never more than 1 a0.
 KOKKOS_INLINE_FUNCTION Real undulation_amplitude_limit(Real kappa, Real q_squared, Real frame_area,
                                                        Real scale) {
   const Real stiffness = kappa * q_squared * q_squared * frame_area;

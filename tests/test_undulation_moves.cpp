@@ -28,11 +28,17 @@ Mesh undulated(Mesh mesh, int m, int n, double phase, double amplitude) {
   return mesh;
 }
 
-// With exact field sums and with a cutoff (fields then come from the host index).
+// With exact field sums, with a cutoff and few fields (all summed), and with a cutoff and more
+// than kUndulationDirectFields fields (those within r_c from the host index).
 TYPED_TEST(UndulationMoves, ChangeEqualsTheFullEnergyOfTheMovedMembrane) {
-  for (const Real cutoff : {0.0, 3.0}) {
+  struct Case {
+    Real cutoff;
+    int fields;
+  };
+  for (const Case c : {Case{0.0, 6}, Case{3.0, 6}, Case{3.0, 40}}) {
+    const Real cutoff = c.cutoff;
     const TypeParam exec;
-    ReplicaSetup setup = membrane(12, 12, 1.3, 6, 3);
+    ReplicaSetup setup = membrane(12, 12, 1.3, c.fields, 3);
     setup.parameters.sigma_bare = 0.2;
     setup.parameters.field_cutoff = cutoff;
     SamplerSettings settings;
