@@ -45,6 +45,16 @@ inline SamplerSettings many_cells(std::uint64_t seed, int team_size) {
   return settings;
 }
 
+// `setup` with the current mesh and field sites of replica `replica` of a sampler's batch.
+template <class Space>
+ReplicaSetup state_of(const Space& exec, const ReplicaBatch<Space>& batch, const ReplicaSetup& setup,
+                      int replica = 0) {
+  ReplicaSetup now = setup;
+  now.mesh = download_mesh(exec, batch, replica);
+  now.protein_vertices = download_proteins(exec, batch, replica);
+  return now;
+}
+
 // Full energy of a replica (geometry and fields recomputed from scratch), in vertex order.
 template <class Space>
 double total_energy(const ReplicaSetup& setup) {

@@ -52,9 +52,7 @@ void check_scaled_energies(Real cutoff) {
   settings.seed = 5;
   Sampler<TypeParam> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setup}), settings);
   sampler.run(200);
-  ReplicaSetup now = setup;
-  now.mesh = download_mesh(exec, sampler.batch(), 0);
-  now.protein_vertices = download_proteins(exec, sampler.batch(), 0);
+  const ReplicaSetup now = testing_support::state_of(exec, sampler.batch(), setup);
   const double epsilon = 2e-3;
   const auto changes = sampler.test_area_energies(epsilon);
   const double reference = testing_support::total_energy<TypeParam>(now);
