@@ -24,6 +24,8 @@ namespace memtube {
 // index's range query over a disc of radius r_c).
 constexpr int kUndulationDirectFields = 32;
 
+constexpr Real kTwoPi = 6.283185307179586;
+
 // One proposal: the mode (m, n), its phase and its amplitude.
 struct UndulationProposal {
   int m = 0, n = 0;
@@ -72,16 +74,14 @@ struct UndulationMove {
   OutcomeView out;  // (R): allowed (evaluated) or accepted (applied), dE
 
   KOKKOS_INLINE_FUNCTION Vec3 wave_vector(int r, const UndulationProposal& p) const {
-    const Real two_pi = 6.283185307179586;
-    return Vec3{two_pi * p.m / batch.box_length(r, 0), two_pi * p.n / batch.box_length(r, 1), 0};
+    return Vec3{kTwoPi * p.m / batch.box_length(r, 0), kTwoPi * p.n / batch.box_length(r, 1), 0};
   }
 
-  KOKKOS_INLINE_FUNCTION UndulationProposal draw(int r) const {
-    const RandomStream random{seed, batch.replica_id(r), static_cast<std::uint32_t>(step)};
+  KOKKOS_INLINE_FUNCTION UndulationProposal draw(int r, const RandomStream& random) const {
     const auto bits = random.words(RandomPhase::undulation_moves, 0, static_cast<std::uint32_t>(attempt), 0);
     UndulationProposal p;
     undulation_mode(uniform_index(bits[0], undulation_mode_count(max_mode)), max_mode, p.m, p.n);
-    p.phase = 6.283185307179586 * uniform_open(bits[1]);
+    p.phase = kTwoPi * uniform_open(bits[1]);
     const Vec3 q = wave_vector(r, p);
     const Real limit = undulation_amplitude_limit(
         batch.kappa(r), norm_squared(q), batch.box_length(r, 0) * batch.box_length(r, 1), amplitude_scale);
@@ -152,7 +152,8 @@ struct UndulationMove {
   KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
     const int r = member.league_rank();
     Kokkos::single(Kokkos::PerTeam(member), [&]() {
-      const UndulationProposal p = apply ? draw(r) : given(r);
+      const RandomStream random{seed, batch.replica_id(r), static_cast<std::uint32_t>(step)};
+      const UndulationProposal p = apply ? draw(r, random) : given(r);
       const Vec3 q = wave_vector(r, p);
       for (int v = 0; v < batch.vertex_count; ++v)
         state.undulation_height(r, v) = p.amplitude * Kokkos::cos(q.x * batch.positions(r, v, 0) +
@@ -167,7 +168,6 @@ struct UndulationMove {
         if (allowed) out(r, 1) = change;
         return;
       }
-      const RandomStream random{seed, batch.replica_id(r), static_cast<std::uint32_t>(step)};
       const auto bits =
           random.words(RandomPhase::undulation_moves, 0, static_cast<std::uint32_t>(attempt), 1);
       ++state.move_counts(r, undulation_attempts);

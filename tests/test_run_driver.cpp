@@ -180,9 +180,13 @@ TEST(RunDriver, UndulationMovesResumeBitwiseAndOlderCounterListsAreWidened) {
   text.replace(text.find("replicas = 2\n"), 13, "replicas = 2\nundulation_moves = 1\n");
   const RunConfig config = parse_run_config(text);
   run_simulation(config, options_for(dir.file("whole.h5")));
-  RunOptions first = options_for(dir.file("split.h5"));
-  first.abort_after_step = 450;
-  run_simulation(config, first);
+  // A run killed after step 450 (its file holds the step-300 checkpoint).
+  auto killed_at_450 = [](const RunConfig& c, const std::string& file) {
+    RunOptions options = options_for(file);
+    options.abort_after_step = 450;
+    run_simulation(c, options);
+  };
+  killed_at_450(config, dir.file("split.h5"));
   RunOptions again = options_for(dir.file("split.h5"));
   again.resume = true;
   EXPECT_TRUE(run_simulation(config, again).completed);
@@ -196,9 +200,7 @@ TEST(RunDriver, UndulationMovesResumeBitwiseAndOlderCounterListsAreWidened) {
   // The plain config, its checkpoint rewritten with the counters of an older memtube.
   const RunConfig plain = parse_run_config(kConfig);
   run_simulation(plain, options_for(dir.file("plain.h5")));
-  RunOptions stop = options_for(dir.file("old.h5"));
-  stop.abort_after_step = 450;
-  run_simulation(plain, stop);
+  killed_at_450(plain, dir.file("old.h5"));
   RunRecord old = read_results_file(dir.file("old.h5"));
   const std::size_t kept = counters - 2;
   old.move_counter_names.resize(kept);
