@@ -148,7 +148,11 @@ StagedEstimate staged_insertion_estimate(const std::vector<std::vector<StagedSam
       std::uniform_int_distribution<std::size_t> start(0, s.size() - length);
       for (std::size_t taken = 0; taken < s.size(); taken += length) drawn.push_back(start(engine));
     }
-  std::vector<PointValues> values(resamples);
+  // Only the three mu of each resample are kept (its MBAR solution holds N values).
+  struct Mus {
+    double ex, p, t;
+  };
+  std::vector<Mus> values(resamples);
   auto evaluate_resample = [&](int b) {
     std::vector<const StagedSample*> resample;
     std::size_t next = 0;
@@ -161,7 +165,8 @@ StagedEstimate staged_insertion_estimate(const std::vector<std::vector<StagedSam
           resample.push_back(&s[i]);
       }
     }
-    values[b] = evaluate(resample, lambdas, settings.curvature_cut, &all.mbar.free_energies);
+    const PointValues v = evaluate(resample, lambdas, settings.curvature_cut, &all.mbar.free_energies);
+    values[b] = Mus{v.mu_ex, v.mu_p, v.mu_t};
   };
   const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
   const int workers =
@@ -180,10 +185,10 @@ StagedEstimate staged_insertion_estimate(const std::vector<std::vector<StagedSam
   for (const std::exception_ptr& failure : failures)
     if (failure) std::rethrow_exception(failure);
   std::vector<double> mu_ex, mu_p, mu_t;
-  for (const PointValues& v : values) {
-    mu_ex.push_back(v.mu_ex);
-    if (std::isfinite(v.mu_p)) mu_p.push_back(v.mu_p);
-    if (std::isfinite(v.mu_t)) mu_t.push_back(v.mu_t);
+  for (const Mus& v : values) {
+    mu_ex.push_back(v.ex);
+    if (std::isfinite(v.p)) mu_p.push_back(v.p);
+    if (std::isfinite(v.t)) mu_t.push_back(v.t);
   }
   // mu_p, mu_t rest on end-state averages that can be carried by a few reweighted samples.
   e.converged_p = e.converged && std::isfinite(e.mu_p) && e.support_p >= kMinEndStateSupport;
