@@ -73,6 +73,7 @@ add_library(memtube_analysis STATIC
   host/analysis/replica_estimate.cpp
   host/analysis/spectrum_fit.cpp
   host/analysis/staged_estimate.cpp
+  host/analysis/estimate_agreement.cpp
   host/analysis/ladder_spacing.cpp
   host/analysis/replica_flow.cpp
   host/analysis/staged_results.cpp

@@ -9,6 +9,7 @@
 
 #include "memtube/replica_flow.hpp"
 #include "memtube/staged_results.hpp"
+#include "staged_record_fixture.hpp"
 
 namespace memtube {
 namespace {
@@ -128,37 +129,15 @@ TEST(ReplicaFlow, AStepAcrossWindowsNoLabelledReplicaVisitsIsFound) {
 TEST(ReplicaFlow, APointWithoutARoundTripInEveryLadderIsUnconverged) {
   const int K = 3, L = 2, S = 2000;
   auto point = [&](bool rotate_first, bool rotate_second) {
-    RunRecord record;
-    record.point_count = 1;
-    record.chain.vertex_count = 900;
-    for (int r = 0; r < K * L; ++r) {
-      ReplicaInfo info;
-      info.ladder = r / K;
-      info.window = r % K;
-      record.replicas.push_back(info);
-    }
-    StagedRecord& s = record.staged;
-    s.windows = K;
-    s.interval = s.exchange_interval = 10;
-    s.lambdas = {0, 0.5, 1, 0, 0.5, 1};
-    s.members = s.replica_of_window = {0, 1, 2, 3, 4, 5};
-    s.attempts = s.accepts = {100, 100, 100, 100};
-    s.last_end.assign(K * L, -1);
-    s.round_trips.assign(K * L, 7);  // the record's counter: not what the rule reads
     std::mt19937_64 random(17);
     std::normal_distribution<double> b(1.0, 0.3);
-    for (int i = 0; i < S; ++i) {
-      s.step.push_back(10 * (i + 1));
-      for (int r = 0; r < K * L; ++r) {
-        const bool rotate = r < K ? rotate_first : rotate_second;
-        s.window.push_back(rotate ? (r % K + i / 100) % K : r % K);
-        s.a.push_back(4.0);
-        s.b.push_back(b(random));
-        s.host_curvature.push_back(0.0);
-        s.tubular_fraction.push_back(0.0);
-      }
-    }
-    return staged_points(record).at(0);
+    auto window_of = [&](int r, int i) {
+      const bool rotate = r < K ? rotate_first : rotate_second;
+      return rotate ? (r % K + i / 100) % K : r % K;
+    };
+    return staged_points(
+               synthetic_staged_record(K, L, S, {0, 0.5, 1}, window_of, [&](int, int) { return b(random); }))
+        .at(0);
   };
   const StagedPoint stuck = point(false, false);
   EXPECT_FALSE(stuck.ladders_crossed);

@@ -629,9 +629,18 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   ASSERT_EQ(windows[0].size(), 8u);
   EXPECT_EQ(windows[0][6], "up_fraction");
   EXPECT_EQ(windows[1][6], "1");
-  ASSERT_EQ(staged[0].size(), 37u);
+  ASSERT_EQ(staged[0].size(), 41u);
   EXPECT_EQ(staged[0][32], "analysed_round_trips");
   EXPECT_EQ(staged[0][36], "flow_largest_fall");
+  // Each ladder's own mu_ex, and the standard error of the two; a 600-step run gives reasons.
+  EXPECT_EQ(staged[0][37], "ladder_mu_ex_sem");
+  EXPECT_EQ(staged[0][40], "unconverged_reasons");
+  EXPECT_EQ(staged[1][17], "0");
+  EXPECT_NE(staged[1][40], "");
+  const auto ladders = read_csv(dir.file("tables/staged_ladders.csv"));
+  ASSERT_EQ(ladders.size(), 3u);
+  EXPECT_NEAR(std::abs(std::stod(ladders[1][2]) - std::stod(ladders[2][2])) / 2, std::stod(staged[1][37]),
+              1e-6 * mu);
   EXPECT_LE(std::stod(staged[1][32]), std::stod(staged[1][21]));  // seen in the samples: at most the record
   AnalyzeOptions later = options;
   later.out_dir = dir.file("later");

@@ -103,6 +103,9 @@ struct Point {
   std::int64_t analysed_round_trips = 0;
   bool ladders_crossed = false;
   double mu_ex_first_half = std::nan(""), mu_ex_second_half = std::nan("");
+  std::vector<double> ladder_mu_ex;
+  EstimateAgreement ladder_agreement, halves_agreement;
+  std::string unconverged;  // the reasons, ';'-separated ("" when converged)
   bool has_staged() const { return !ladders.empty(); }
   // The chemical potentials the transition rests on: staged where the run has them.
   ChemicalPotentialPoint chemical_potentials() const {
@@ -181,6 +184,12 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     p.ladders_crossed = staged.ladders_crossed;
     p.mu_ex_first_half = staged.mu_ex_first_half;
     p.mu_ex_second_half = staged.mu_ex_second_half;
+    p.ladder_mu_ex = staged.ladder_mu_ex;
+    p.ladder_agreement = staged.ladder_agreement;
+    p.halves_agreement = staged.halves_agreement;
+    p.unconverged = unconverged_reasons(staged);
+    for (std::size_t at = p.unconverged.find(", "); at != std::string::npos; at = p.unconverged.find(", "))
+      p.unconverged.replace(at, 2, ";");
     p.staged = std::move(staged.estimate);
   }
 
@@ -409,7 +418,12 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                                  "ladders_crossed",
                                  "flow_step_from",
                                  "flow_step_to",
-                                 "flow_largest_fall"});
+                                 "flow_largest_fall",
+                                 "ladder_mu_ex_sem",
+                                 "ladders_agree",
+                                 "halves_agree",
+                                 "unconverged_reasons"});
+    Csv ladder_values(out / "staged_ladders.csv", {"point", "ladder", "mu_ex"});
     Csv windows(out / "staged_windows.csv", {"point", "window", "lambda", "free_energy", "overlap_next",
                                              "exchange_acceptance_next", "up_fraction", "labelled_visits"});
     Csv overlaps(out / "staged_overlap.csv", {"point", "i", "j", "overlap"});
@@ -429,7 +443,11 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
           << e.support_t << int(e.converged_p) << int(e.converged_t)
           << static_cast<double>(p.analysed_round_trips) << int(p.ladders_crossed)
           << (p.flow.step_from >= 0 ? double(p.flow.step_from) : std::nan(""))
-          << (p.flow.step_to >= 0 ? double(p.flow.step_to) : std::nan("")) << p.flow.largest_fall;
+          << (p.flow.step_to >= 0 ? double(p.flow.step_to) : std::nan("")) << p.flow.largest_fall
+          << p.ladder_agreement.standard_error << int(p.ladder_agreement.agree)
+          << int(p.halves_agreement.agree) << p.unconverged;
+      for (std::size_t l = 0; l < p.ladder_mu_ex.size(); ++l)
+        ladder_values << int(i) << p.ladders[l] << p.ladder_mu_ex[l];
       const int K = static_cast<int>(p.lambdas.size());
       for (int k = 0; k < K; ++k) {
         const bool last = k + 1 == K;
@@ -446,6 +464,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     report.files.push_back(csv.path());
     report.files.push_back(windows.path());
     report.files.push_back(overlaps.path());
+    report.files.push_back(ladder_values.path());
   }
   {
     // Production means of the time series per replica, then over replicas.

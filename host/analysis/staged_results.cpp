@@ -110,8 +110,38 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
           staged_insertion_estimate(part, p.lambdas, record.chain.vertex_count, n_p, point_only).mu_ex;
       (half == 0 ? p.mu_ex_first_half : p.mu_ex_second_half) = mu;
     }
+    // Independent ladders, and the halves, must agree within the pooled error: the block bootstrap
+    // cannot see ladders stuck in different shapes, each stationary on its own.
+    for (std::size_t l = 0; l < p.ladders.size(); ++l) {
+      const std::vector<std::vector<StagedSample>> one(series.begin() + l * K, series.begin() + (l + 1) * K);
+      p.ladder_mu_ex.push_back(
+          staged_insertion_estimate(one, p.lambdas, record.chain.vertex_count, n_p, point_only).mu_ex);
+    }
+    p.ladder_agreement = agreement_of_parts(p.ladder_mu_ex, p.estimate.mu_ex_err);
+    if (shortest >= 4)
+      p.halves_agreement =
+          agreement_of_parts({p.mu_ex_first_half, p.mu_ex_second_half}, p.estimate.mu_ex_err);
+    if (!p.ladder_agreement.agree || !p.halves_agreement.agree)
+      p.estimate.converged = p.estimate.converged_p = p.estimate.converged_t = false;
   }
   return points;
+}
+
+std::string unconverged_reasons(const StagedPoint& p) {
+  const StagedEstimate& e = p.estimate;
+  std::string reasons;
+  auto add = [&](bool failed, const char* reason) {
+    if (!failed) return;
+    if (!reasons.empty()) reasons += ", ";
+    reasons += reason;
+  };
+  add(!(e.smallest_overlap >= kMinConvergedOverlap), "overlap");
+  add(!(e.blocks_per_replica >= kMinBlocksPerReplica), "blocks");
+  add(!p.ladders_crossed, "no round trip");
+  add(!p.ladder_agreement.agree, "ladders disagree");
+  add(!p.halves_agreement.agree, "halves disagree");
+  if (reasons.empty() && !e.converged) reasons = "MBAR";
+  return reasons;
 }
 
 std::string describe_staged(const RunRecord& record) {
@@ -119,11 +149,13 @@ std::string describe_staged(const RunRecord& record) {
   std::ostringstream out;
   const std::vector<StagedPoint> points = staged_points(record);
   out << "  staged insertion: " << record.staged.windows << " windows, " << record.staged.ladders()
-      << " ladders; mu from MBAR +- block bootstrap (overlap < 0.03 or < 10 blocks per replica: "
-         "unconverged, and without a round trip in every ladder; round trips and the flow step in the "
-         "analysed samples; ?: mu_p or mu_t carried by fewer than 50 effective samples)\n"
+      << " ladders; mu from MBAR +- block bootstrap (overlap < 0.03, < 10 blocks per replica, no "
+         "round trip in a ladder, or ladders or halves of production that disagree with the error "
+         "(99 %): unconverged, reasons given; round trips and the flow step in the analysed samples; "
+         "ladder sem: standard error of the ladders' own mu_ex; ?: mu_p or mu_t carried by fewer than "
+         "50 effective samples)\n"
       << "  point   n_p   mu_ex            mu_p             mu_t             overlap  blocks  round trips  "
-         "flow step\n";
+         "flow step     ladder sem\n";
   for (const StagedPoint& p : points) {
     if (p.ladders.empty() || p.estimate.samples == 0) continue;
     const StagedEstimate& e = p.estimate;
@@ -139,13 +171,15 @@ std::string describe_staged(const RunRecord& record) {
     if (p.flow.step_from >= 0)
       std::snprintf(step, sizeof step, "%.2f at %d|%d", p.flow.largest_fall, p.flow.step_from,
                     p.flow.step_to);
-    char line[320];
-    std::snprintf(line, sizeof line, "  %5d  %4d   %-15s  %-15s  %-15s  %7.3f  %6.1f  %11lld  %-13s%s\n",
-                  p.point, n_p, value(e.mu_ex, e.mu_ex_err).c_str(),
+    char line[480];
+    std::snprintf(line, sizeof line,
+                  "  %5d  %4d   %-15s  %-15s  %-15s  %7.3f  %6.1f  %11lld  %-13s %10.2f%s\n", p.point, n_p,
+                  value(e.mu_ex, e.mu_ex_err).c_str(),
                   (value(e.mu_p, e.mu_p_err) + (std::isfinite(e.mu_p) && !e.converged_p ? "?" : "")).c_str(),
                   (value(e.mu_t, e.mu_t_err) + (std::isfinite(e.mu_t) && !e.converged_t ? "?" : "")).c_str(),
                   e.smallest_overlap, e.blocks_per_replica, static_cast<long long>(p.analysed_round_trips),
-                  step, e.converged ? "" : "  UNCONVERGED");
+                  step, p.ladder_agreement.standard_error,
+                  e.converged ? "" : ("  UNCONVERGED (" + unconverged_reasons(p) + ")").c_str());
     out << line;
   }
   return out.str();

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "memtube/estimate_agreement.hpp"
 #include "memtube/replica_flow.hpp"
 #include "memtube/run_record.hpp"
 #include "memtube/staged_estimate.hpp"
@@ -28,12 +29,21 @@ struct StagedPoint {
   // Forward/backward check: mu_ex from the first and from the second half of production alone
   // (no bootstrap). Halves that differ by much more than the error mean a drifting estimate.
   double mu_ex_first_half = 0, mu_ex_second_half = 0;
+  // mu_ex of each ladder alone (independent chains; no bootstrap), in the order of `ladders`.
+  std::vector<double> ladder_mu_ex;
+  // Whether the ladders and the two halves agree with mu_ex_err (estimate_agreement.hpp); if
+  // either does not, every mu of the point is unconverged.
+  EstimateAgreement ladder_agreement, halves_agreement;
 };
 
 // One entry per sweep point (in point order); empty when the run has no staged insertion.
 // first_step: samples at steps <= max(equilibration steps, first_step) are left out (a later start
 // where the high-lambda windows were still relaxing at the start of production).
 std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t first_step = 0);
+
+// Why a point's mu_ex is unconverged, comma-separated ("" when it is converged): "overlap",
+// "blocks", "no round trip", "ladders disagree", "halves disagree", or "MBAR".
+std::string unconverged_reasons(const StagedPoint& p);
 
 // Lines for `memtube info`: the staged mu of every point with its error and convergence measures
 // ("" without staged insertion).
