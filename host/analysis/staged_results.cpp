@@ -171,15 +171,17 @@ std::string describe_staged(const RunRecord& record) {
     if (p.flow.step_from >= 0)
       std::snprintf(step, sizeof step, "%.2f at %d|%d", p.flow.largest_fall, p.flow.step_from,
                     p.flow.step_to);
+    // The ladders' standard error ("-" with a single ladder).
+    char sem[32] = "-";
+    if (std::isfinite(p.ladder_agreement.standard_error))
+      std::snprintf(sem, sizeof sem, "%.2f", p.ladder_agreement.standard_error);
     char line[480];
-    std::snprintf(line, sizeof line,
-                  "  %5d  %4d   %-15s  %-15s  %-15s  %7.3f  %6.1f  %11lld  %-13s %10.2f%s\n", p.point, n_p,
-                  value(e.mu_ex, e.mu_ex_err).c_str(),
+    std::snprintf(line, sizeof line, "  %5d  %4d   %-15s  %-15s  %-15s  %7.3f  %6.1f  %11lld  %-13s %10s%s\n",
+                  p.point, n_p, value(e.mu_ex, e.mu_ex_err).c_str(),
                   (value(e.mu_p, e.mu_p_err) + (std::isfinite(e.mu_p) && !e.converged_p ? "?" : "")).c_str(),
                   (value(e.mu_t, e.mu_t_err) + (std::isfinite(e.mu_t) && !e.converged_t ? "?" : "")).c_str(),
                   e.smallest_overlap, e.blocks_per_replica, static_cast<long long>(p.analysed_round_trips),
-                  step, p.ladder_agreement.standard_error,
-                  e.converged ? "" : ("  UNCONVERGED (" + unconverged_reasons(p) + ")").c_str());
+                  step, sem, e.converged ? "" : ("  UNCONVERGED (" + unconverged_reasons(p) + ")").c_str());
     out << line;
   }
   return out.str();
