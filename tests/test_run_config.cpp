@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <set>
 #include <string>
 
+#include "memtube/excess_area_calibration.hpp"
 #include "memtube/run_config.hpp"
 
 namespace memtube {
@@ -225,6 +227,29 @@ TEST(RunConfig, ShippedConfigsAreValid) {
     seeds.insert(paper.run.seed);
   }
   EXPECT_EQ(seeds.size(), 3u);  // no two excess areas share random numbers
+  // Every validation config behind docs/validation.md parses (they are how its runs are redone).
+  int validation_configs = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(root + "/configs/validation")) {
+    if (entry.path().extension() != ".toml") continue;
+    EXPECT_NO_THROW(sweep_points(load_run_config(entry.path().string()))) << entry.path();
+    ++validation_configs;
+  }
+  EXPECT_GE(validation_configs, 10);
+}
+
+// The excess-area calibration is a strictly monotone table (interpolation needs it), and the
+// long runs of docs/validation.md section 1 put the paper's A/A_p = 1.029 between l = 1.296
+// (1.039) and 1.304 (1.028), near the buckling point; the first calibration, from 1.2e5-step runs
+// that had not reached their plateau there, gave l = 1.292 (whose A/A_p is 1.042).
+TEST(RunConfig, ExcessAreaCalibrationIsMonotone) {
+  const auto& table = excess_area_calibration();
+  for (std::size_t i = 1; i < table.size(); ++i) {
+    EXPECT_GT(table[i].link_length, table[i - 1].link_length) << i;
+    EXPECT_LT(table[i].excess_area, table[i - 1].excess_area) << i;
+  }
+  const Real l = link_length_for_excess_area(1.029);
+  EXPECT_GT(l, 1.296);
+  EXPECT_LT(l, 1.304);
 }
 
 }  // namespace
