@@ -95,6 +95,8 @@ TEST(EstimateAgreement, LaddersStuckInDifferentPopulationsAreFlagged) {
   EXPECT_FALSE(stuck.ladder_agreement.agree);
   EXPECT_NEAR(stuck.ladder_agreement.standard_error, apart / 2, 1e-12);
   EXPECT_FALSE(stuck.estimate.converged);
+  EXPECT_FALSE(stuck.estimate.converged_p);
+  EXPECT_TRUE(mixed.estimate.converged_p);  // flat membranes: mu_p is mu_ex, supported
   EXPECT_EQ(unconverged_reasons(stuck), "ladders disagree");
 
   // Every membrane shifts by 0.3 in b halfway through production: the halves disagree.

@@ -7,16 +7,19 @@
 // above its 99 % quantile says the pooled error is too small: the parts sample different
 // populations (ladders stuck in different shapes) or the estimate drifts (halves). This is what
 // the block bootstrap cannot see when each part looks stationary on its own. Pure C++.
+#include <limits>
 #include <vector>
 
 namespace memtube {
 
 struct EstimateAgreement {
   int parts = 0;
-  double standard_error = 0;  // s / sqrt(n) over the parts (NaN with fewer than two)
-  double ratio = 0;           // (standard_error / pooled error)^2
-  double limit = 0;           // chi^2_{n-1} quantile at `level`, over n - 1
-  bool agree = true;          // ratio <= limit; true when it cannot be judged (n < 2, no error)
+  double standard_error = std::numeric_limits<double>::quiet_NaN();  // s / sqrt(n) (NaN: n < 2)
+  double ratio = std::numeric_limits<double>::quiet_NaN();           // (standard_error / pooled error)^2
+  double limit = std::numeric_limits<double>::quiet_NaN();  // chi^2_{n-1} quantile at `level`, / (n - 1)
+  // ratio <= limit; true when it cannot be judged (n < 2, or no positive finite pooled error);
+  // false when a part has no finite value (a ladder without an estimate cannot agree).
+  bool agree = true;
 };
 
 constexpr double kAgreementLevel = 0.99;
