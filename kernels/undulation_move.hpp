@@ -24,8 +24,6 @@ namespace memtube {
 // index's range query over a disc of radius r_c).
 constexpr int kUndulationDirectFields = 32;
 
-constexpr Real kTwoPi = 6.283185307179586;
-
 // One proposal: the mode (m, n), its phase and its amplitude.
 struct UndulationProposal {
   int m = 0, n = 0;
@@ -74,14 +72,14 @@ struct UndulationMove {
   OutcomeView out;  // (R): allowed (evaluated) or accepted (applied), dE
 
   KOKKOS_INLINE_FUNCTION Vec3 wave_vector(int r, const UndulationProposal& p) const {
-    return Vec3{kTwoPi * p.m / batch.box_length(r, 0), kTwoPi * p.n / batch.box_length(r, 1), 0};
+    return Vec3{2 * kPi * p.m / batch.box_length(r, 0), 2 * kPi * p.n / batch.box_length(r, 1), 0};
   }
 
   KOKKOS_INLINE_FUNCTION UndulationProposal draw(int r, const RandomStream& random) const {
     const auto bits = random.words(RandomPhase::undulation_moves, 0, static_cast<std::uint32_t>(attempt), 0);
     UndulationProposal p;
     undulation_mode(uniform_index(bits[0], undulation_mode_count(max_mode)), max_mode, p.m, p.n);
-    p.phase = kTwoPi * uniform_open(bits[1]);
+    p.phase = 2 * kPi * uniform_open(bits[1]);
     const Vec3 q = wave_vector(r, p);
     const Real limit = undulation_amplitude_limit(
         batch.kappa(r), norm_squared(q), batch.box_length(r, 0) * batch.box_length(r, 1), amplitude_scale);

@@ -187,9 +187,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     p.ladder_mu_ex = staged.ladder_mu_ex;
     p.ladder_agreement = staged.ladder_agreement;
     p.halves_agreement = staged.halves_agreement;
-    p.unconverged = unconverged_reasons(staged);
-    for (std::size_t at = p.unconverged.find(", "); at != std::string::npos; at = p.unconverged.find(", "))
-      p.unconverged.replace(at, 2, ";");
+    p.unconverged = unconverged_reasons(staged, ";");  // no commas inside a CSV cell
     p.staged = std::move(staged.estimate);
   }
 

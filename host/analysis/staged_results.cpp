@@ -127,12 +127,12 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
   return points;
 }
 
-std::string unconverged_reasons(const StagedPoint& p) {
+std::string unconverged_reasons(const StagedPoint& p, const std::string& separator) {
   const StagedEstimate& e = p.estimate;
   std::string reasons;
   auto add = [&](bool failed, const char* reason) {
     if (!failed) return;
-    if (!reasons.empty()) reasons += ", ";
+    if (!reasons.empty()) reasons += separator;
     reasons += reason;
   };
   add(!(e.smallest_overlap >= kMinConvergedOverlap), "overlap");

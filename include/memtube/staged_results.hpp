@@ -41,9 +41,9 @@ struct StagedPoint {
 // where the high-lambda windows were still relaxing at the start of production).
 std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t first_step = 0);
 
-// Why a point's mu_ex is unconverged, comma-separated ("" when it is converged): "overlap",
+// Why a point's mu_ex is unconverged, joined by `separator` ("" when it is converged): "overlap",
 // "blocks", "no round trip", "ladders disagree", "halves disagree", or "MBAR".
-std::string unconverged_reasons(const StagedPoint& p);
+std::string unconverged_reasons(const StagedPoint& p, const std::string& separator = ", ");
 
 // Lines for `memtube info`: the staged mu of every point with its error and convergence measures
 // ("" without staged insertion).
