@@ -77,7 +77,9 @@ add_library(memtube_analysis STATIC
   host/analysis/ladder_spacing.cpp
   host/analysis/replica_flow.cpp
   host/analysis/staged_results.cpp
+  host/analysis/convergence_advice.cpp
   host/analysis/test_area_tension.cpp
+  host/analysis/thermodynamic_integration.cpp
   host/analysis/transition_analysis.cpp
   host/analysis/tubule_analysis.cpp)
 target_include_directories(memtube_analysis PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -626,10 +626,28 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   EXPECT_NEAR(std::stod(windows[3][3]), mu - std::stod(staged[1][15]), 1e-6 * mu);  // f_{K-1} + exclusion
   EXPECT_EQ(staged[1][20], "180");                                                  // 30 samples x 6 replicas
   // The replica flow: window 0 holds only replicas that came from it; the columns it fills.
-  ASSERT_EQ(windows[0].size(), 8u);
+  ASSERT_EQ(windows[0].size(), 10u);
+  EXPECT_EQ(windows[0][8], "du_dlambda_mean");
   EXPECT_EQ(windows[0][6], "up_fraction");
   EXPECT_EQ(windows[1][6], "1");
-  ASSERT_EQ(staged[0].size(), 41u);
+  ASSERT_EQ(staged[0].size(), 43u);
+  // TI beside MBAR: the trapezoid of the windows' <du/dlambda> plus the exclusion term.
+  EXPECT_EQ(staged[0][41], "ti_mu_ex");
+  {
+    double ti = 0;
+    for (int k = 1; k + 1 < 4; ++k) {
+      const double step = std::stod(windows[k + 1][2]) - std::stod(windows[k][2]);
+      ti += 0.5 * step * (std::stod(windows[k][8]) + std::stod(windows[k + 1][8]));
+    }
+    EXPECT_NEAR(ti + std::stod(staged[1][15]), std::stod(staged[1][41]), 1e-6 * mu);
+  }
+  // Forward/backward convergence: ten fractions each way, meeting at the full estimate.
+  const auto convergence = read_csv(dir.file("tables/staged_convergence.csv"));
+  ASSERT_EQ(convergence.size(), 11u);
+  EXPECT_EQ(convergence[10][1], "1");
+  EXPECT_NEAR(std::stod(convergence[10][2]), mu, 1e-6 * mu);
+  EXPECT_NEAR(std::stod(convergence[10][3]), mu, 1e-6 * mu);
+  EXPECT_NE(convergence[1][2], convergence[1][3]);
   EXPECT_EQ(staged[0][32], "analysed_round_trips");
   EXPECT_EQ(staged[0][36], "flow_largest_fall");
   // Each ladder's own mu_ex, and the standard error of the two; a 600-step run gives reasons.

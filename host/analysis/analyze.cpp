@@ -19,6 +19,7 @@
 #include "memtube/spectrum_fit.hpp"
 #include "memtube/staged_results.hpp"
 #include "memtube/test_area_tension.hpp"
+#include "memtube/thermodynamic_integration.hpp"
 #include "memtube/transition_analysis.hpp"
 #include "memtube/tubule_analysis.hpp"
 
@@ -104,6 +105,7 @@ struct Point {
   bool ladders_crossed = false;
   double mu_ex_first_half = std::nan(""), mu_ex_second_half = std::nan("");
   std::vector<double> ladder_mu_ex;
+  std::vector<double> forward_mu_ex, backward_mu_ex, du_dlambda_mean, du_dlambda_err;
   EstimateAgreement ladder_agreement, halves_agreement;
   std::string unconverged;  // the reasons, ';'-separated ("" when converged)
   bool has_staged() const { return !ladders.empty(); }
@@ -185,6 +187,10 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     p.mu_ex_first_half = staged.mu_ex_first_half;
     p.mu_ex_second_half = staged.mu_ex_second_half;
     p.ladder_mu_ex = staged.ladder_mu_ex;
+    p.forward_mu_ex = staged.forward_mu_ex;
+    p.backward_mu_ex = staged.backward_mu_ex;
+    p.du_dlambda_mean = staged.du_dlambda_mean;
+    p.du_dlambda_err = staged.du_dlambda_err;
     p.ladder_agreement = staged.ladder_agreement;
     p.halves_agreement = staged.halves_agreement;
     p.unconverged = unconverged_reasons(staged, ";");  // no commas inside a CSV cell
@@ -420,10 +426,14 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                                  "ladder_mu_ex_sem",
                                  "ladders_agree",
                                  "halves_agree",
-                                 "unconverged_reasons"});
+                                 "unconverged_reasons",
+                                 "ti_mu_ex",
+                                 "ti_mu_ex_err"});
     Csv ladder_values(out / "staged_ladders.csv", {"point", "ladder", "mu_ex"});
-    Csv windows(out / "staged_windows.csv", {"point", "window", "lambda", "free_energy", "overlap_next",
-                                             "exchange_acceptance_next", "up_fraction", "labelled_visits"});
+    Csv windows(out / "staged_windows.csv",
+                {"point", "window", "lambda", "free_energy", "overlap_next", "exchange_acceptance_next",
+                 "up_fraction", "labelled_visits", "du_dlambda_mean", "du_dlambda_err"});
+    Csv convergence(out / "staged_convergence.csv", {"point", "fraction", "forward_mu_ex", "backward_mu_ex"});
     Csv overlaps(out / "staged_overlap.csv", {"point", "i", "j", "overlap"});
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Point& p = points[i];
@@ -444,6 +454,10 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
           << (p.flow.step_to >= 0 ? double(p.flow.step_to) : std::nan("")) << p.flow.largest_fall
           << p.ladder_agreement.standard_error << int(p.ladder_agreement.agree)
           << int(p.halves_agreement.agree) << p.unconverged;
+      const TrapezoidIntegral ti = trapezoid_integral(p.lambdas, p.du_dlambda_mean, p.du_dlambda_err);
+      csv << ti.value + e.exclusion << ti.error;
+      for (std::size_t f = 0; f < p.forward_mu_ex.size(); ++f)
+        convergence << int(i) << double(f + 1) / 10 << p.forward_mu_ex[f] << p.backward_mu_ex[f];
       for (std::size_t l = 0; l < p.ladder_mu_ex.size(); ++l)
         ladder_values << int(i) << p.ladders[l] << p.ladder_mu_ex[l];
       const int K = static_cast<int>(p.lambdas.size());
@@ -453,7 +467,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                 << (e.free_energies.size() == K ? e.free_energies(k) : std::nan(""))
                 << (!last && e.overlap.rows() == K ? e.overlap(k, k + 1) : std::nan(""))
                 << (!last ? p.exchange_acceptance[k] : std::nan("")) << p.flow.up_fraction[k]
-                << static_cast<double>(p.flow.labelled[k]);
+                << static_cast<double>(p.flow.labelled[k]) << p.du_dlambda_mean[k] << p.du_dlambda_err[k];
       }
       if (e.overlap.rows() == K)
         for (int a = 0; a < K; ++a)
@@ -463,6 +477,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     report.files.push_back(windows.path());
     report.files.push_back(overlaps.path());
     report.files.push_back(ladder_values.path());
+    report.files.push_back(convergence.path());
   }
   {
     // Production means of the time series per replica, then over replicas.

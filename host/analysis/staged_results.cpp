@@ -29,9 +29,54 @@ std::vector<std::vector<StagedSample>> staged_series(const RunRecord& record, co
   return series;
 }
 
-}  // namespace
+// Every `stride`-th sample of each series (the first kept).
+std::vector<std::vector<StagedSample>> thinned(const std::vector<std::vector<StagedSample>>& series,
+                                               std::size_t stride) {
+  std::vector<std::vector<StagedSample>> out(series.size());
+  for (std::size_t r = 0; r < series.size(); ++r)
+    for (std::size_t i = 0; i < series[r].size(); i += stride) out[r].push_back(series[r][i]);
+  return out;
+}
 
-std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t first_step) {
+// <du/dlambda> per window over every sample held in it, with a block standard error (blocks of
+// `block_length` consecutive samples of one replica while it stays in the window count as one).
+void window_derivatives(const std::vector<std::vector<StagedSample>>& series,
+                        const std::vector<double>& lambdas, int block_length, std::vector<double>& mean,
+                        std::vector<double>& err) {
+  const std::size_t K = lambdas.size();
+  std::vector<double> sum(K, 0), count(K, 0);
+  std::vector<std::vector<double>> blocks(K);
+  const std::size_t length = static_cast<std::size_t>(std::max(block_length, 1));
+  for (const auto& one : series)
+    for (std::size_t start = 0; start < one.size(); start += length) {
+      std::vector<double> block_sum(K, 0), block_count(K, 0);
+      for (std::size_t i = start; i < std::min(one.size(), start + length); ++i) {
+        const StagedSample& x = one[i];
+        const double d = 2 * lambdas[x.window] * x.a - 2 * x.b;
+        sum[x.window] += d;
+        count[x.window] += 1;
+        block_sum[x.window] += d;
+        block_count[x.window] += 1;
+      }
+      for (std::size_t k = 0; k < K; ++k)
+        if (block_count[k] > 0) blocks[k].push_back(block_sum[k] / block_count[k]);
+    }
+  mean.assign(K, std::nan(""));
+  err.assign(K, std::nan(""));
+  for (std::size_t k = 0; k < K; ++k) {
+    if (count[k] > 0) mean[k] = sum[k] / count[k];
+    const std::size_t n = blocks[k].size();
+    if (n < 2) continue;
+    double m = 0, square = 0;
+    for (double v : blocks[k]) m += v / n;
+    for (double v : blocks[k]) square += (v - m) * (v - m);
+    err[k] = std::sqrt(square / (n - 1) / n);
+  }
+}
+
+// quick: thinned to about sample_limit samples per point, no bootstrap, no ladder or halves checks.
+std::vector<StagedPoint> points_of(const RunRecord& record, std::int64_t first_step, bool quick,
+                                   std::size_t sample_limit) {
   const StagedRecord& s = record.staged;
   std::vector<StagedPoint> points;
   if (s.windows == 0) return points;
@@ -67,7 +112,7 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
       }
       for (int k = 0; k < K; ++k) p.round_trips += s.round_trips[l * K + k];
     }
-    const auto series = staged_series(record, p.ladders, first_step);
+    auto series = staged_series(record, p.ladders, first_step);
     std::vector<std::vector<int>> windows;
     for (const auto& one : series) {
       windows.emplace_back();
@@ -76,6 +121,13 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
     p.flow = replica_flow(windows, K);
     std::size_t pooled = 0;
     for (const auto& one : series) pooled += one.size();
+    if (quick) {
+      p.quick = true;
+      settings.bootstrap_samples = 0;
+      p.thinning =
+          std::max<std::size_t>(1, (pooled + sample_limit - 1) / std::max<std::size_t>(sample_limit, 1));
+      if (p.thinning > 1) series = thinned(series, p.thinning);
+    }
     p.mu_ex_first_half = p.mu_ex_second_half = std::nan("");
     if (pooled == 0) {  // no sample after first_step: no estimate
       StagedEstimate& e = p.estimate;
@@ -95,6 +147,7 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
       p.ladders_crossed = p.ladders_crossed && trips > 0;
     }
     if (!p.ladders_crossed) p.estimate.converged = p.estimate.converged_p = p.estimate.converged_t = false;
+    if (quick) continue;
     StagedSettings point_only = settings;
     point_only.bootstrap_samples = 0;
     std::size_t shortest = series.empty() ? 0 : series.front().size();
@@ -118,6 +171,19 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
           staged_insertion_estimate(one, p.lambdas, record.chain.vertex_count, n_p, point_only).mu_ex);
     }
     p.ladder_agreement = agreement_of_parts(p.ladder_mu_ex, p.estimate.mu_ex_err);
+    for (int tenth = 1; tenth <= 10 && shortest >= 10; ++tenth)
+      for (int backward = 0; backward < 2; ++backward) {
+        std::vector<std::vector<StagedSample>> part;
+        for (const auto& one : series) {
+          const std::size_t length = one.size() * tenth / 10;
+          part.emplace_back(backward ? one.end() - length : one.begin(),
+                            backward ? one.end() : one.begin() + length);
+        }
+        const double mu =
+            staged_insertion_estimate(part, p.lambdas, record.chain.vertex_count, n_p, point_only).mu_ex;
+        (backward ? p.backward_mu_ex : p.forward_mu_ex).push_back(mu);
+      }
+    window_derivatives(series, p.lambdas, p.estimate.block_length, p.du_dlambda_mean, p.du_dlambda_err);
     if (shortest >= 4)
       p.halves_agreement =
           agreement_of_parts({p.mu_ex_first_half, p.mu_ex_second_half}, p.estimate.mu_ex_err);
@@ -125,6 +191,16 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
       p.estimate.converged = p.estimate.converged_p = p.estimate.converged_t = false;
   }
   return points;
+}
+
+}  // namespace
+
+std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t first_step) {
+  return points_of(record, first_step, false, 0);
+}
+
+std::vector<StagedPoint> staged_points_quick(const RunRecord& record, std::size_t sample_limit) {
+  return points_of(record, 0, true, sample_limit);
 }
 
 std::string unconverged_reasons(const StagedPoint& p, const std::string& separator) {
@@ -144,44 +220,48 @@ std::string unconverged_reasons(const StagedPoint& p, const std::string& separat
   return reasons;
 }
 
+std::string staged_value_text(double mu, double err, bool supported, const char* unsupported) {
+  if (std::isinf(mu)) return std::string("- (") + unsupported + ")";
+  if (!std::isfinite(mu)) return "-";
+  char text[64];
+  if (std::isfinite(err))
+    std::snprintf(text, sizeof text, "%.2f +- %.2f%s", mu, err, supported ? "" : "?");
+  else
+    std::snprintf(text, sizeof text, "%.2f%s", mu, supported ? "" : "?");
+  return text;
+}
+
 std::string describe_staged(const RunRecord& record) {
   if (record.staged.windows == 0) return "";
   std::ostringstream out;
-  const std::vector<StagedPoint> points = staged_points(record);
+  const std::vector<StagedPoint> points = staged_points_quick(record);
   out << "  staged insertion: " << record.staged.windows << " windows, " << record.staged.ladders()
-      << " ladders; mu from MBAR +- block bootstrap (overlap < 0.03, < 10 blocks per replica, no "
-         "round trip in a ladder, or ladders or halves of production that disagree with the error "
-         "(99 %): unconverged, reasons given; round trips and the flow step in the analysed samples; "
-         "ladder sem: standard error of the ladders' own mu_ex; ?: mu_p or mu_t carried by fewer than "
-         "50 effective samples)\n"
-      << "  point   n_p   mu_ex            mu_p             mu_t             overlap  blocks  round trips  "
-         "flow step     ladder sem\n";
+      << " ladders; mu from MBAR, point estimates only (no bootstrap error, no ladder or halves check: "
+         "`memtube analyze` gives them); UNCONVERGED: overlap < 0.03, < 10 blocks per replica or no "
+         "round trip in a ladder; ?: mu_p or mu_t carried by fewer than 50 effective samples; thinned: "
+         "every k-th sample of a long run\n"
+      << "  point   n_p   mu_ex     mu_p                  mu_t                  overlap  blocks  round trips "
+         " "
+         "flow step     thinned\n";
   for (const StagedPoint& p : points) {
     if (p.ladders.empty() || p.estimate.samples == 0) continue;
     const StagedEstimate& e = p.estimate;
-    const int n_p = p.protein_count;
-    auto value = [](double mu, double err) {
-      char text[64];
-      if (!std::isfinite(mu)) return std::string("-");
-      std::snprintf(text, sizeof text, "%.2f +- %.2f", mu, err);
-      return std::string(text);
-    };
     // The largest fall of the replica flow f(k) and where (replica_flow.hpp).
     char step[32] = "-";
     if (p.flow.step_from >= 0)
       std::snprintf(step, sizeof step, "%.2f at %d|%d", p.flow.largest_fall, p.flow.step_from,
                     p.flow.step_to);
-    // The ladders' standard error ("-" with a single ladder).
-    char sem[32] = "-";
-    if (std::isfinite(p.ladder_agreement.standard_error))
-      std::snprintf(sem, sizeof sem, "%.2f", p.ladder_agreement.standard_error);
     char line[480];
-    std::snprintf(line, sizeof line, "  %5d  %4d   %-15s  %-15s  %-15s  %7.3f  %6.1f  %11lld  %-13s %10s%s\n",
-                  p.point, n_p, value(e.mu_ex, e.mu_ex_err).c_str(),
-                  (value(e.mu_p, e.mu_p_err) + (std::isfinite(e.mu_p) && !e.converged_p ? "?" : "")).c_str(),
-                  (value(e.mu_t, e.mu_t_err) + (std::isfinite(e.mu_t) && !e.converged_t ? "?" : "")).c_str(),
-                  e.smallest_overlap, e.blocks_per_replica, static_cast<long long>(p.analysed_round_trips),
-                  step, sem, e.converged ? "" : ("  UNCONVERGED (" + unconverged_reasons(p) + ")").c_str());
+    std::snprintf(
+        line, sizeof line, "  %5d  %4d   %-8s  %-20s  %-20s  %7.3f  %6.1f  %11lld  %-13s %7zu%s\n", p.point,
+        p.protein_count, staged_value_text(e.mu_ex, e.mu_ex_err, true, "").c_str(),
+        staged_value_text(e.mu_p, e.mu_p_err, e.support_p >= kMinEndStateSupport, "no planar support")
+            .c_str(),
+        staged_value_text(e.mu_t, e.mu_t_err, e.support_t >= kMinEndStateSupport, "no tubular support")
+            .c_str(),
+        e.smallest_overlap, e.blocks_per_replica, static_cast<long long>(p.analysed_round_trips), step,
+        p.thinning,
+        e.converged ? "  checks so far passed" : ("  UNCONVERGED (" + unconverged_reasons(p) + ")").c_str());
     out << line;
   }
   return out.str();

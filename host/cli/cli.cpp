@@ -14,6 +14,7 @@
 
 #include "memtube/analyze.hpp"
 #include "memtube/byte_codec.hpp"
+#include "memtube/convergence_advice.hpp"
 #include "memtube/mpi_session.hpp"
 #include "memtube/results_file.hpp"
 #include "memtube/run_config.hpp"
@@ -35,6 +36,14 @@ extern "C" void on_stop_signal(int) { request_stop(); }
 
 // More host threads than this is a typo, not a machine (Kokkos would abort inside its setup).
 int thread_limit() { return 4 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+// Why a --threads value is refused ("" when it is fine); every command that takes it asks this.
+std::string thread_refusal(int threads) {
+  if (threads <= thread_limit()) return "";
+  return "--threads " + std::to_string(threads) + ": more than 4 x the " +
+         std::to_string(std::max(1u, std::thread::hardware_concurrency())) +
+         " hardware threads of this machine";
+}
 
 // Discards what non-root MPI ranks would print a second time.
 std::ostream& quiet_stream() {
@@ -67,10 +76,7 @@ int run_command(const std::string& config_path, const std::string& output, bool 
   try {
     require_regular_file(config_path, "config file");
     config = load_run_config(config_path);
-    if (threads > thread_limit())
-      throw PathError("--threads " + std::to_string(threads) + ": more than 4 x the " +
-                      std::to_string(std::thread::hardware_concurrency()) +
-                      " hardware threads of this machine");
+    if (!thread_refusal(threads).empty()) throw PathError(thread_refusal(threads));
     check_host_memory(config, static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * ::sysconf(_SC_PAGESIZE),
                       comm.size(), mpi.local_size());
     const std::string out = output.empty() ? config.output.file : output;
@@ -107,6 +113,14 @@ int run_command(const std::string& config_path, const std::string& output, bool 
         << summary.last_step << " in " << summary.wall_seconds << " s (MC " << summary.sampling_seconds
         << " s, Widom " << summary.widom_seconds << " s, observables " << summary.observation_seconds
         << " s, output " << summary.output_seconds << " s); results in " << summary.output_file << "\n";
+    if (root) {
+      try {
+        err << describe_convergence_advice(convergence_advice(read_results_file(summary.output_file)),
+                                           config_path, summary.output_file);
+      } catch (const std::exception& error) {
+        err << "memtube run: no convergence summary (" << error.what() << ")\n";
+      }
+    }
     return summary.interrupted ? kExitInterrupted : kExitSuccess;
   } catch (const ConfigError& error) {
     err << "memtube run: " << error.what() << "\n";
@@ -202,9 +216,14 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
     }
   }
   if (*info) {
+    if (!thread_refusal(threads).empty()) {
+      std::cerr << "memtube info: " << thread_refusal(threads) << "\n";
+      return kExitBadInput;
+    }
     if (!results_path.empty()) {
       try {
-        std::cout << describe_results_file(results_path) << describe_staged(read_results_file(results_path));
+        const RunRecord record = read_results_file(results_path);
+        std::cout << describe_results_file(record, results_path) << describe_staged(record);
         return kExitSuccess;
       } catch (const std::exception& error) {
         std::cerr << "memtube info: " << error.what() << "\n";

@@ -1097,7 +1097,10 @@ bool is_results_file(const std::string& path) {
 }
 
 std::string describe_results_file(const std::string& path) {
-  const RunRecord r = read_results_file(path);
+  return describe_results_file(read_results_file(path), path);
+}
+
+std::string describe_results_file(const RunRecord& r, const std::string& path) {
   std::ostringstream out;
   out << path << ": memtube results (format " << r.format_version << "), written by " << r.code_version
       << "\n"

@@ -58,6 +58,7 @@ bool is_results_file(const std::string& path);
 // Human-readable summary for `memtube info FILE`: provenance, status, sweep points, progress,
 // Widom estimates per point.
 std::string describe_results_file(const std::string& path);
+std::string describe_results_file(const RunRecord& record, const std::string& path);
 
 // Per-replica Widom estimates derived from the accumulators (what the file's widom/ group holds).
 struct WidomSummary {

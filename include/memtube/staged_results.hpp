@@ -34,6 +34,17 @@ struct StagedPoint {
   // Whether the ladders and the two halves agree with mu_ex_err (estimate_agreement.hpp); if
   // either does not, every mu of the point is unconverged.
   EstimateAgreement ladder_agreement, halves_agreement;
+  // Forward/backward convergence (alchemlyb's forward_backward_convergence): mu_ex from the first
+  // (forward) and from the last (backward) 10 %, 20 %, ..., 100 % of every replica's production
+  // series, no bootstrap; entry i is the fraction (i + 1) / 10.
+  std::vector<double> forward_mu_ex, backward_mu_ex;
+  // <du/dlambda> = <2 lambda_k a - 2 b> over the samples in window k (K), and its standard error
+  // from blocks of the point's block length (thermodynamic integration; NaN under two blocks).
+  std::vector<double> du_dlambda_mean, du_dlambda_err;
+  // A quick estimate (staged_points_quick): no bootstrap error, no ladder or halves checks, and
+  // every `thinning`-th sample only.
+  bool quick = false;
+  std::size_t thinning = 1;
 };
 
 // One entry per sweep point (in point order); empty when the run has no staged insertion.
@@ -41,12 +52,22 @@ struct StagedPoint {
 // where the high-lambda windows were still relaxing at the start of production).
 std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t first_step = 0);
 
+// The point estimates alone, for `memtube info`: every replica's series thinned to at most about
+// `sample_limit` samples per point in all, MBAR without the bootstrap, and without the ladder and
+// halves checks (they need the error); overlap, blocks and round trips are judged as in
+// staged_points. Seconds on any file length; `memtube analyze` gives the full analysis.
+std::vector<StagedPoint> staged_points_quick(const RunRecord& record, std::size_t sample_limit = 200000);
+
 // Why a point's mu_ex is unconverged, joined by `separator` ("" when it is converged): "overlap",
 // "blocks", "no round trip", "ladders disagree", "halves disagree", or "MBAR".
 std::string unconverged_reasons(const StagedPoint& p, const std::string& separator = ", ");
 
-// Lines for `memtube info`: the staged mu of every point with its error and convergence measures
-// ("" without staged insertion).
+// Lines for `memtube info`: the quick staged estimate of every point (staged_points_quick) with its
+// convergence measures ("" without staged insertion).
 std::string describe_staged(const RunRecord& record);
+
+// "mu +- err" for people: "-" when not a number, "- (unsupported)" when infinite (no sample of that
+// class), "?" appended when not `supported`, no "+- err" when err is not a number.
+std::string staged_value_text(double mu, double err, bool supported, const char* unsupported);
 
 }  // namespace memtube

@@ -145,6 +145,13 @@ printf '[membrane]\nnx = 4096\nny = 4096\n[run]\nreplicas = 64\n' > huge.toml
 check "a run beyond the machine's memory: exit 2 at once" expect_exit 2 huge.log timeout 20 "$memtube" run huge.toml --output huge.h5
 check "a run beyond the machine's memory: the estimate" grep -q "GiB of host memory" huge.log
 check "--threads 600: exit 2" expect_exit 2 threads.log "$memtube" run tiny.toml --output t.h5 --threads 600
+# info validates --threads as run does: before any work, one line (it aborted or hung before).
+for n in 600 513; do
+  check "info --threads $n (self-check): exit 2, one line" bash -c "timeout 20 '$memtube' info --threads $n >ti.out 2>ti.log; [[ \$? -eq 2 && \$(wc -l < ti.log) -eq 1 ]] && grep -q 'hardware threads' ti.log"
+  check "info FILE --threads $n: exit 2" expect_exit 2 tif.log timeout 20 "$memtube" info short.h5 --threads $n
+done
+check "run ends with the convergence of every point and the --extend to continue" \
+  bash -c "grep -q 'convergence of mu_ex per point' short.run.log && grep -q 'point 1  Widom' short.run.log && grep -q -- '--extend [0-9]' short.run.log"
 printf '[membrane]\nlink_length = 1.725\ninitial_noise = 0.1\n' > tether.toml
 check "link length with noise beyond the tether: exit 2" expect_exit 2 tether.log "$memtube" run tether.toml
 check "link length with noise: one line naming both keys" bash -c "[[ \$(wc -l < tether.log) -eq 1 ]] && grep -q 'membrane.initial_noise' tether.log"
