@@ -33,8 +33,8 @@ log() { echo "setup.sh: $*"; }
 # --- Debian packages -------------------------------------------------------------------------
 packages=(cmake g++ make curl ca-certificates libeigen3-dev libhdf5-dev libfftw3-dev libgtest-dev
           libbenchmark-dev librandom123-dev libtomlplusplus-dev libcli11-dev python3-numpy
-          python3-h5py python3-matplotlib python3-pymbar libopenmpi-dev openmpi-bin
-          openssh-client)
+          python3-h5py python3-matplotlib python3-pymbar python3-pandas python3-pytest python3-venv
+          python3-pip python3-setuptools python3-wheel libopenmpi-dev openmpi-bin openssh-client)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -136,3 +136,15 @@ cmake --preset "$flavour" -DKokkos_ROOT="$kokkos_prefix" >"$cache/configure-$fla
   { tail -40 "$cache/configure-$flavour.log" >&2; fail "memtube configure failed (log above)"; }
 cmake --build "$build_dir" -j "$jobs" || fail "memtube build failed (compiler output above)"
 log "built $build_dir/memtube and $build_dir/memtube_bench"
+
+# --- the Python reader (python/, docs/python.md) ---------------------------------------------
+# A virtual environment that sees Debian's numpy, h5py and pandas, with the package installed from
+# the source tree offline (--no-deps: Debian's h5py does not register under the name "h5py").
+python_env="$repo_root/build/python-env"
+if [[ ! -x $python_env/bin/python ]]; then
+  /usr/bin/python3 -m venv --system-site-packages "$python_env" || fail "could not create $python_env"
+fi
+"$python_env/bin/pip" install --quiet --no-index --no-build-isolation --no-deps --disable-pip-version-check \
+  "$repo_root/python" >"$cache/python-install.log" 2>&1 ||
+  { tail -20 "$cache/python-install.log" >&2; fail "pip install ./python failed (log above)"; }
+log "installed the memtube Python package into $python_env (docs/python.md)"

@@ -111,6 +111,14 @@ if(MEMTUBE_HAS_MPI AND MPIEXEC_EXECUTABLE)
   set_tests_properties(mpi.failures PROPERTIES LABELS unit TIMEOUT 120 RUN_SERIAL TRUE ENVIRONMENT "${memtube_mpi_env}")
 endif()
 
+# The Python reader (python/, docs/python.md) against memtube itself, run with the package that
+# scripts/setup.sh installed into build/python-env (pytest from Debian).
+add_test(NAME python.reader
+         COMMAND ${PROJECT_SOURCE_DIR}/build/python-env/bin/python -m pytest -q -p no:cacheprovider
+                 ${PROJECT_SOURCE_DIR}/python/tests --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_reader_work)
+set_tests_properties(python.reader PROPERTIES LABELS unit TIMEOUT 300
+                     ENVIRONMENT "MEMTUBE=$<TARGET_FILE:memtube>;OMP_PROC_BIND=false")
+
 # The install rules and the exported package: install into a temporary prefix and build a
 # downstream project with find_package(memtube) (tests/install).
 add_test(NAME install.package

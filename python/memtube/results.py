@@ -1,0 +1,461 @@
+"""memtube results files in Python: `memtube.open(path)` (docs/python.md, docs/output.md).
+
+The reader checks what memtube's C++ reader checks before it indexes anything (format, string and
+segment hashes, the replica table, array sizes against each other, the staged ladders, the history
+chain) and refuses a damaged file with the same one-line message (`ResultsError`). Arrays come as
+numpy arrays, tables as pandas DataFrames with units in their column names (kT, a0 = the bead
+diameter, 1/a0 for curvatures)."""
+
+import os
+
+import numpy as np
+import pandas as pd
+
+from . import history
+from .errors import ResultsError, require
+from .hdf5_reading import Group, open_hdf5
+
+# The newest results format this reader knows (include/memtube/results_file.hpp).
+SUPPORTED_FORMAT = 2
+
+# Units of the known /series columns (docs/output.md); others keep their bare name.
+SERIES_UNITS = {
+    "energy": "kT",
+    "area": "a0^2",
+    "excess_area": "A/A_p",
+    "vertex_step": "a0",
+    "mean_curvature_squared": "1/a0^2",
+    "test_area_plus": "kT",
+    "test_area_minus": "kT",
+}
+REPLICA_UNITS = {
+    "kappa": "kT",
+    "sigma_bare": "kT/a0^2",
+    "c0": "1/a0",
+    "epsilon2": "a0^2",
+    "field_cutoff": "a0",
+    "link_length": "a0",
+    "box_x": "a0",
+    "box_y": "a0",
+}
+
+
+def with_unit(name: str, unit: str) -> str:
+    return f"{name} [{unit}]" if unit else name
+
+
+def _split_lines(text: str):
+    return [line for line in text.split("\n") if line]
+
+
+def open(path) -> "Results":  # noqa: A001 - the package's entry point, as h5py.File or pandas.read_*
+    """Reads and checks a memtube results file (with its history segments); raises ResultsError."""
+    return Results(os.fspath(path))
+
+
+class Results:
+    """One results file, read whole and checked. Attributes hold the root attributes (`status`,
+    `step`, `total_steps`, ...); methods give tables."""
+
+    def __init__(self, path: str):
+        self.path = path
+        with open_hdf5(path) as h5:
+            root = Group(h5, path)
+            if "checkpoint" not in h5 or "replicas" not in h5:
+                raise ResultsError(f"{path} is not a memtube results file (no replicas/ or checkpoint/ group)")
+            if root.string_attribute("format") != "memtube-results":
+                raise ResultsError(f"{path} is not a memtube results file")
+            self.format_version = root.integer_attribute("format_version")
+            if not 1 <= self.format_version <= SUPPORTED_FORMAT:
+                raise ResultsError(f"{path}: results format version {self.format_version} is not supported "
+                                   f"(this memtube reads versions 1 to {SUPPORTED_FORMAT})")
+            self.code_version = root.string_attribute("code_version")
+            self.config_name = root.string_attribute("config_name")
+            self.seed = root.integer_attribute("seed") & 0xFFFFFFFFFFFFFFFF
+            self.mpi_ranks = root.integer_attribute("mpi_ranks") if "mpi_ranks" in h5.attrs else 1
+            require(self.mpi_ranks >= 1, "mpi_ranks", "not a rank count")
+            self.total_steps = root.integer_attribute("total_steps")
+            self.equilibration_steps = root.integer_attribute("equilibration_steps")
+            self.status = root.string_attribute("status")
+            self.message = root.string_attribute("message")
+            self.point_count = root.integer_attribute("point_count")
+            self.config = root.string("config")
+            self._read_replicas(root.group("replicas"))
+            self._series = self._read_series(root)
+            self._read_histogram(root.group("curvature_histogram"))
+            self._read_widom(root)
+            self._read_spectrum(root)
+            self._read_staged(root)
+            self._read_snapshots(root.group("snapshots"))
+            self._read_checkpoint(root.group("checkpoint"))
+            require(self.total_steps >= 1 and 0 <= self.equilibration_steps < self.total_steps,
+                    "total_steps, equilibration_steps", "out of range")
+            if "history" in h5:
+                self._assemble_history(root)
+            if self.format_version >= 2:
+                g = root.group("checkpoint")
+                listed = g.integer_attribute("series_rows")
+                held = len(self._series["step"])
+                require(listed == held, "checkpoint/series_rows",
+                        f"the run has {listed} series rows, the file and its history hold {held}")
+                listed = g.integer_attribute("staged_rows")
+                held = len(self._staged["step"]) if self._staged else 0
+                require(listed == held, "checkpoint/staged_rows",
+                        f"the run has {listed} staged rows, the file and its history hold {held}")
+            self._check_series_steps()
+            if self._staged:
+                require(bool(np.all(np.diff(self._staged["step"]) > 0)), "staged/step", "steps must increase")
+
+    # --- reading -------------------------------------------------------------------------------
+    def _read_replicas(self, g: Group):
+        names = ["point", "replica_in_point", "n_p"]
+        columns = {n: g.array(n, np.int64) for n in names}
+        columns["replica_id"] = g.array("replica_id", np.uint32)
+        for n in ["kappa", "sigma_bare", "c0", "epsilon2", "field_cutoff", "link_length", "excess_area_target",
+                  "box_x", "box_y"]:
+            columns[n] = g.array(n, np.float64)
+        R = len(columns["point"])
+        require(R >= 1, "replicas/point", "no replicas")
+        for n, values in columns.items():
+            require(len(values) == R, "replicas", f"arrays of different lengths ({len(values)} and {R})")
+        require(self.point_count >= 1, "point_count", "no sweep point")
+        point = columns["point"]
+        for r in range(R):
+            require(0 <= point[r] < self.point_count, "replicas/point",
+                    f"replica {r} names point {point[r]} of {self.point_count}")
+            require(columns["n_p"][r] >= 0, "replicas/n_p", "negative")
+            bx, by = columns["box_x"][r], columns["box_y"][r]
+            require(bx > 0 and by > 0 and np.isfinite(bx) and np.isfinite(by), "replicas/box_x, box_y",
+                    "not a positive box")
+        seen = set(point.tolist())
+        for p in range(self.point_count):
+            require(p in seen, "point_count", f"{self.point_count} points, but point {p} has no replica")
+        if g.has("window"):
+            ladder, window = g.array("ladder", np.int64), g.array("window", np.int64)
+            if len(ladder) != R or len(window) != R:
+                raise ResultsError("replicas/ladder, replicas/window: lengths differ from replicas/point")
+            columns["ladder"], columns["window"] = ladder, window
+        else:
+            columns["ladder"] = np.full(R, -1, np.int64)
+            columns["window"] = np.full(R, -1, np.int64)
+        self._replicas = columns
+
+    def _read_series(self, parent: Group) -> dict:
+        g = parent.group("series")
+        R = len(self._replicas["point"])
+        series = {"step": g.array("step", np.int64), "production": g.array("production", np.int64)}
+        S = len(series["step"])
+        require(len(series["production"]) == S, "series/production", f"{len(series['production'])} for {S} samples")
+        for name in sorted(g.h5.keys()):
+            if name in ("step", "production"):
+                continue
+            values = g.array(name, np.float64)
+            require(len(values) == S * R, f"series/{name}",
+                    f"a (samples, replicas) array holds {len(values)} values, not {S * R}")
+            series[name] = values.reshape(S, R)
+        return series
+
+    def _read_histogram(self, g: Group):
+        R = len(self._replicas["point"])
+        edges = g.array("edges", np.float64)
+        counts = g.array("counts", np.int64)
+        outside = g.array("outside", np.int64)
+        require(len(edges) >= 2 and bool(np.all(np.isfinite(edges))) and edges[-1] > edges[0],
+                "curvature_histogram/edges", "fewer than two increasing edges")
+        B = len(edges) - 1
+        require(len(counts) == R * B, "curvature_histogram/counts",
+                f"{len(counts)} values for {R} replicas x {B} bins")
+        require(len(outside) == 2 * R, "curvature_histogram/outside", "not (replicas, 2)")
+        require(bool(np.all(counts >= 0)), "curvature_histogram/counts", "negative count")
+        require(bool(np.all(outside >= 0)), "curvature_histogram/outside", "negative count")
+        self.curvature_edges = edges
+        self._curvature_counts = counts.reshape(R, B)
+
+    def _read_widom(self, root: Group):
+        g = root.group("widom")
+        R = len(self._replicas["point"])
+        widom = {}
+        for kind in ("ex", "p", "t"):
+            for name, dtype in ((f"mu_{kind}", np.float64), (f"mu_{kind}_block_error", np.float64),
+                                (f"ess_{kind}", np.float64), (f"insertions_{kind}", np.int64)):
+                values = g.array(name, dtype)
+                require(len(values) == R, f"widom/{name}", "not one value per replica")
+                widom[name] = values
+        self._widom = widom
+
+    def _read_spectrum(self, root: Group):
+        g = root.group("spectrum")
+        R = len(self._replicas["point"])
+        offsets = g.array("offsets", np.int64)
+        require(len(offsets) == R + 1 and offsets[0] == 0 and bool(np.all(np.diff(offsets) >= 0)),
+                "spectrum/offsets", "not R + 1 increasing offsets from 0")
+        K = int(offsets[-1])
+        spectrum = {"offsets": offsets}
+        for name in ("n", "m", "qx", "qy", "q", "hh", "h_h0", "h0h0"):
+            values = g.array(name, np.float64 if name not in ("n", "m") else np.int64)
+            require(len(values) == K, f"spectrum/{name}", f"{len(values)} modes, the offsets hold {K}")
+            spectrum[name] = values
+        self._spectrum = spectrum
+
+    def _read_staged_samples(self, g: Group) -> dict:
+        R = len(self._replicas["point"])
+        s = {"step": g.array("step", np.int64), "window": g.array("window", np.int64)}
+        for name in ("a", "b", "host_curvature", "tubular_fraction"):
+            s[name] = g.array(name, np.float64)
+        S = len(s["step"])
+        if any(len(s[n]) != S * R for n in ("window", "a", "b", "host_curvature", "tubular_fraction")):
+            raise ResultsError("staged/sample arrays are inconsistent")
+        if np.any((s["window"] < 0) | (s["window"] >= self.windows)):
+            raise ResultsError("staged/window is inconsistent")
+        for n in ("window", "a", "b", "host_curvature", "tubular_fraction"):
+            s[n] = s[n].reshape(S, R)
+        return s
+
+    def _read_staged(self, root: Group):
+        self.windows = 0
+        self._staged = None
+        if not root.has("staged"):
+            require(bool(np.all(self._replicas["window"] < 0)) and bool(np.all(self._replicas["ladder"] < 0)),
+                    "staged", "missing, while replicas/window names windows")
+            return
+        g = root.group("staged")
+        self.windows = K = int(g.integer_attribute("windows"))
+        members = g.array("members", np.int64)
+        R = len(self._replicas["point"])
+
+        def bad(what):
+            raise ResultsError(f"staged/{what} is inconsistent")
+
+        if K < 2 or K > 256 or len(members) % K != 0 or len(members) != R:
+            bad("windows or members")
+        L = len(members) // K
+        lambdas = g.array("lambdas", np.float64)
+        replica_of_window = g.array("replica_of_window", np.int64)
+        attempts = g.array("exchange_attempts", np.int64)
+        accepts = g.array("exchange_accepts", np.int64)
+        last_end = g.array("last_end", np.int64)
+        round_trips = g.array("round_trips", np.int64)
+        pilot = g.array("pilot_lambdas", np.float64) if g.has("pilot_lambdas") else np.zeros(0)
+        if (len(lambdas) != L * K or len(replica_of_window) != L * K or len(last_end) != L * K
+                or len(round_trips) != L * K or len(attempts) != L * (K - 1) or len(accepts) != L * (K - 1)
+                or (len(pilot) and len(pilot) != L * K)):
+            bad("ladder arrays")
+        ladder, window = self._replicas["ladder"], self._replicas["window"]
+        for r in range(R):
+            if ladder[r] != r // K or window[r] != r % K or members[r] != r:
+                bad("members or replicas/ladder, replicas/window")
+        lam = lambdas.reshape(L, K)
+        for l in range(L):
+            held = replica_of_window[l * K:(l + 1) * K]
+            if len(set(held.tolist())) != K or not set(held.tolist()) <= set(members[l * K:(l + 1) * K].tolist()):
+                bad("replica_of_window")
+            if not np.all(np.diff(lam[l]) > 0):
+                bad("lambdas")
+            if lam[l, 0] != 0 or lam[l, -1] != 1:
+                bad("lambdas (ends 0 and 1)")
+        self.staged_lambdas = lam
+        self._staged_ladders = {
+            "members": members.reshape(L, K), "exchange_attempts": attempts.reshape(L, K - 1),
+            "exchange_accepts": accepts.reshape(L, K - 1), "round_trips": round_trips.reshape(L, K),
+        }
+        self._staged = self._read_staged_samples(g)
+
+    def _read_snapshots(self, g: Group):
+        steps = g.array("step", np.int64)
+        files = _split_lines(g.string("files"))
+        require(len(files) == len(steps), "snapshots/files", f"{len(files)} files for {len(steps)} steps")
+        for i, (step, name) in enumerate(zip(steps, files)):
+            require(0 <= step <= self.total_steps and (i == 0 or step > steps[i - 1]), "snapshots/step",
+                    "steps must increase within [0, total_steps]")
+            require(name and not name.startswith("/") and ".." not in name, "snapshots/files",
+                    f'"{name}" is not a snapshot name next to the results file')
+        self._snapshots = list(zip(steps.tolist(), files))
+
+    def _read_checkpoint(self, g: Group):
+        self.step = g.integer_attribute("step")
+        shape = g.shape("positions")
+        R = len(self._replicas["point"])
+        require(len(shape) >= 1 and shape[0] == R, "checkpoint/positions",
+                f"{shape[0] if shape else 0} replicas, the replica table has {R}")
+        require(len(shape) == 3 and shape[2] == 3 and shape[1] >= 3, "checkpoint/positions",
+                "not (replicas, vertices, 3)")
+        self.vertex_count = int(shape[1])
+        require(0 <= self.step <= self.total_steps, "checkpoint", "step outside [0, total_steps]")
+
+    def _assemble_history(self, root: Group):
+        series_parts, staged_parts, end = history.assemble(
+            root, self.path, self.step, self._read_series, self._read_staged_samples)
+        require(len(self._series["step"]) == 0 or self._series["step"][0] > end, "series/step",
+                "rows of the results file overlap its last history segment")
+        if self._staged and staged_parts:
+            last = max((int(p["step"][-1]) for p in staged_parts if len(p["step"])), default=None)
+            require(last is None or len(self._staged["step"]) == 0 or self._staged["step"][0] > last, "staged/step",
+                    "rows of the results file overlap the staged rows of its history segments")
+        for part in series_parts:
+            require(set(part) == set(self._series) or len(part["step"]) == 0, "history",
+                    "a segment's series columns differ from the results file's")
+        self._series = _concatenate(series_parts + [self._series])
+        if self._staged:
+            self._staged = _concatenate(staged_parts + [self._staged])
+
+    def _check_series_steps(self):
+        step, production = self._series["step"], self._series["production"]
+        for i in range(len(step)):
+            require(0 <= step[i] <= self.total_steps and (i == 0 or step[i] > step[i - 1]), "series/step",
+                    "steps must increase within [0, total_steps]")
+            require(production[i] == (1 if step[i] > self.equilibration_steps else 0), "series/production",
+                    "disagrees with the steps and equilibration_steps")
+
+    # --- tables --------------------------------------------------------------------------------
+    @property
+    def replicas(self) -> pd.DataFrame:
+        """One row per results row (replica): its point, parameters (units in the names), ladder
+        and window (-1 in plain runs)."""
+        frame = pd.DataFrame({with_unit(k, REPLICA_UNITS.get(k, "")): v for k, v in self._replicas.items()})
+        frame.index.name = "replica"
+        return frame
+
+    @property
+    def points(self) -> pd.DataFrame:
+        """One row per sweep point: its parameters and the mean production A/A_p of its lambda = 0
+        replicas."""
+        rows = []
+        area = self._series.get("excess_area")
+        production = self._series["production"] == 1
+        for p in range(self.point_count):
+            members = np.flatnonzero((self._replicas["point"] == p) & (self._replicas["window"] <= 0))
+            first = members[0]
+            row = {"point": p}
+            for k in ("kappa", "sigma_bare", "c0", "epsilon2", "link_length", "n_p", "excess_area_target"):
+                row[with_unit(k, REPLICA_UNITS.get(k, ""))] = self._replicas[k][first]
+            row["replicas"] = len(members)
+            row["excess_area [A/A_p]"] = (float(area[production][:, members].mean())
+                                          if area is not None and production.any() else np.nan)
+            rows.append(row)
+        return pd.DataFrame(rows).set_index("point")
+
+    @property
+    def series(self) -> pd.DataFrame:
+        """The time series in long form: one row per (sample, replica)."""
+        S, R = len(self._series["step"]), len(self._replicas["point"])
+        frame = {"step": np.repeat(self._series["step"], R), "replica": np.tile(np.arange(R), S),
+                 "production": np.repeat(self._series["production"], R).astype(bool)}
+        for name, values in self._series.items():
+            if name not in ("step", "production"):
+                frame[with_unit(name, SERIES_UNITS.get(name, ""))] = values.reshape(-1)
+        return pd.DataFrame(frame)
+
+    @property
+    def widom(self) -> pd.DataFrame:
+        """Plain Widom per replica: mu (kT), block errors, effective sample sizes, insertions."""
+        frame = {}
+        for name, values in self._widom.items():
+            unit = "kT" if name.startswith("mu_") else ""
+            frame[with_unit(name, unit)] = values
+        out = pd.DataFrame(frame)
+        out.insert(0, "point", self._replicas["point"])
+        out.index.name = "replica"
+        return out
+
+    @property
+    def curvature_histogram(self) -> np.ndarray:
+        """(replicas, bins) counts of the vertex mean curvature H; bin edges in `curvature_edges` (1/a0)."""
+        return self._curvature_counts
+
+    @property
+    def spectra(self) -> pd.DataFrame:
+        """Undulation spectrum per replica and mode: q (1/a0), <|h_q|^2> (a0^2), <Re h_q h0_q*>, <|h0_q|^2>."""
+        s = self._spectrum
+        replica = np.repeat(np.arange(len(s["offsets"]) - 1), np.diff(s["offsets"]))
+        return pd.DataFrame({"replica": replica, "n": s["n"], "m": s["m"], "qx [1/a0]": s["qx"],
+                             "qy [1/a0]": s["qy"], "q [1/a0]": s["q"], "hh [a0^2]": s["hh"], "h_h0 [1]": s["h_h0"],
+                             "h0h0 [1/a0^2]": s["h0h0"]})
+
+    @property
+    def snapshots(self) -> list:
+        """(step, path) of every snapshot file, the paths next to the results file."""
+        folder = os.path.dirname(os.path.abspath(self.path))
+        return [(step, os.path.join(folder, name)) for step, name in self._snapshots]
+
+    # --- staged insertion ----------------------------------------------------------------------
+    def _require_staged(self):
+        if not self._staged:
+            raise ResultsError(f"{self.path}: no staged insertion in this run")
+
+    def staged_ladders(self, point: int) -> list:
+        """The ladders of a sweep point (each a row of `staged_lambdas`)."""
+        self._require_staged()
+        K = self.windows
+        firsts = np.flatnonzero((self._replicas["point"] == point) & (self._replicas["window"] == 0))
+        return [int(self._replicas["ladder"][r]) for r in firsts] if len(firsts) else []
+
+    def staged_samples(self, production_only: bool = True) -> pd.DataFrame:
+        """Every test-field sample: step, batch replica, its window and lambda, the couplings a and
+        b (kT; E(lambda) = E_others + lambda^2 a - 2 lambda b), H at the host (1/a0), the tubular
+        fraction."""
+        self._require_staged()
+        s = self._staged
+        S, R = len(s["step"]), len(self._replicas["point"])
+        K = self.windows
+        ladder_of_batch = np.arange(R) // K
+        window = s["window"].reshape(-1)
+        frame = pd.DataFrame({
+            "step": np.repeat(s["step"], R), "batch_replica": np.tile(np.arange(R), S),
+            "point": np.tile(self._replicas["point"][np.arange(R)], S), "ladder": np.tile(ladder_of_batch, S),
+            "window": window, "lambda": self.staged_lambdas[np.tile(ladder_of_batch, S), window],
+            "a [kT]": s["a"].reshape(-1), "b [kT]": s["b"].reshape(-1),
+            "host_curvature [1/a0]": s["host_curvature"].reshape(-1),
+            "tubular_fraction": s["tubular_fraction"].reshape(-1)})
+        if production_only:
+            frame = frame[frame["step"] > self.equilibration_steps]
+        return frame.reset_index(drop=True)
+
+    def exclusion(self, point: int) -> float:
+        """ln(N / (N - n_P)): the term memtube adds to f_{K-1} - f_0 in every staged mu."""
+        n_p = int(self._replicas["n_p"][np.flatnonzero(self._replicas["point"] == point)[0]])
+        return float(np.log(self.vertex_count / (self.vertex_count - n_p)))
+
+    def _point_samples(self, point, ladder, first_step):
+        ladders = self.staged_ladders(point)
+        if ladder is not None:
+            if ladder not in ladders:
+                raise ResultsError(f"{self.path}: point {point} has no ladder {ladder} (it has {ladders})")
+            ladders = [ladder]
+        samples = self.staged_samples(production_only=True)
+        samples = samples[samples["ladder"].isin(ladders) & (samples["step"] > first_step)]
+        return samples.sort_values(["window", "ladder", "step"], kind="stable"), self.staged_lambdas[ladders[0]]
+
+    def u_nk(self, point: int, ladder=None, first_step: int = 0) -> pd.DataFrame:
+        """Reduced energies of every production sample of a point at every window's coupling, in
+        alchemlyb's layout: index (time = step, fep-lambda = the sample's coupling), one column per
+        lambda, values u_k = lambda_k^2 a - 2 lambda_k b in kT (the energy shared by all windows
+        left out). All ladders pooled unless `ladder` is given; with several ladders a (time,
+        lambda) pair repeats, once per ladder (concatenate per-ladder frames for alchemlyb's
+        subsampling). Samples at steps <= max(equilibration, first_step) are left out, as memtube
+        analyze does."""
+        samples, lambdas = self._point_samples(point, ladder, first_step)
+        a, b = samples["a [kT]"].to_numpy(), samples["b [kT]"].to_numpy()
+        u = {float(l): l * l * a - 2 * l * b for l in lambdas}
+        index = pd.MultiIndex.from_arrays([samples["step"].to_numpy(), samples["lambda"].to_numpy()],
+                                          names=["time", "fep-lambda"])
+        frame = pd.DataFrame(u, index=index)
+        frame.attrs = {"temperature": 1.0, "energy_unit": "kT"}
+        return frame
+
+    def dHdl(self, point: int, ladder=None, first_step: int = 0) -> pd.DataFrame:
+        """du/dlambda = 2 lambda a - 2 b (kT) of every production sample at its own coupling, in
+        alchemlyb's layout (index time, fep-lambda; column fep)."""
+        samples, _ = self._point_samples(point, ladder, first_step)
+        lam = samples["lambda"].to_numpy()
+        index = pd.MultiIndex.from_arrays([samples["step"].to_numpy(), lam], names=["time", "fep-lambda"])
+        frame = pd.DataFrame({"fep": 2 * lam * samples["a [kT]"].to_numpy() - 2 * samples["b [kT]"].to_numpy()},
+                             index=index)
+        frame.attrs = {"temperature": 1.0, "energy_unit": "kT"}
+        return frame
+
+
+def _concatenate(parts):
+    out = {}
+    for key in parts[-1]:
+        out[key] = np.concatenate([p[key] for p in parts], axis=0)
+    return out

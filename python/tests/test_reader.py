@@ -1,0 +1,260 @@
+"""The Python reader against memtube itself (ctest python.reader): the same numbers as memtube's
+own tables, pymbar's MBAR on u_nk() reproducing memtube's mu_ex, history segments assembled, and
+damaged files refused with memtube's own message.
+
+Needs MEMTUBE (the memtube executable) in the environment; run by ctest with the installed package."""
+
+import csv
+import os
+import shutil
+import signal
+import subprocess
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+import memtube
+
+MEMTUBE = os.environ.get("MEMTUBE", "")
+ENV = dict(os.environ, OMP_PROC_BIND="false", OMP_NUM_THREADS="1")
+
+STAGED_CONFIG = """
+[membrane]
+nx = 8
+ny = 8
+[proteins]
+c0 = 0.5
+count = [0, 2]
+[run]
+steps = 400
+replicas = 2
+seed = 11
+[widom]
+interval = 20
+insertions = 4
+block_samples = 2
+[insertion]
+method = "both"
+windows = 3
+interval = 5
+exchange_interval = 10
+[output]
+sample_interval = 20
+snapshot_interval = 200
+checkpoint_interval = 100
+"""
+
+
+def run(*args, cwd, timeout=120):
+    return subprocess.run([MEMTUBE, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout, env=ENV)
+
+
+@pytest.fixture(scope="module")
+def work(tmp_path_factory):
+    if not MEMTUBE or not os.access(MEMTUBE, os.X_OK):
+        pytest.fail("set MEMTUBE to the memtube executable")
+    folder = tmp_path_factory.mktemp("reader")
+    (folder / "staged.toml").write_text(STAGED_CONFIG)
+    done = run("run", "staged.toml", "-o", "staged.h5", "--threads", "1", cwd=folder)
+    assert done.returncode == 0, done.stderr
+    tables = run("analyze", "staged.h5", "--out", "tables", cwd=folder)
+    assert tables.returncode == 0, tables.stderr
+    return folder
+
+
+def read_csv(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def test_the_reader_is_the_installed_package_not_the_source_tree():
+    # ctest runs the package pip installed; the source tree must not shadow it.
+    assert "site-packages" in memtube.__file__, memtube.__file__
+
+
+def test_tables_hold_the_numbers_memtube_analyze_writes(work):
+    r = memtube.open(work / "staged.h5")
+    assert r.status == "completed" and r.step == 400 and r.windows == 3
+    # 2 points x 2 ladders x 3 windows rows.
+    assert len(r.replicas) == 12 and r.point_count == 2
+    assert list(r.replicas["c0 [1/a0]"].unique()) == [0.5]
+    mu = read_csv(work / "tables" / "mu_ex.csv")
+    points = r.points
+    for row in mu:
+        p = int(row["point"])
+        assert int(points.loc[p, "n_p"]) == int(row["n_p"])
+        assert points.loc[p, "excess_area [A/A_p]"] == pytest.approx(float(row["excess_area"]), rel=1e-9)
+    series = r.series
+    assert len(series) == 20 * 12 and set(series["replica"]) == set(range(12))
+    assert series.loc[series["production"], "step"].min() > r.equilibration_steps
+    # A value read back against h5py directly (the reader reshapes (S, R) row-major).
+    with h5py.File(work / "staged.h5", "r") as f:
+        energy = f["series/energy"][()]
+    one = series[(series["step"] == 200) & (series["replica"] == 7)]
+    assert one["energy [kT]"].item() == energy[list(f_steps(work)).index(200), 7]
+
+
+def f_steps(work):
+    with h5py.File(work / "staged.h5", "r") as f:
+        return f["series/step"][()].tolist()
+
+
+def test_pymbar_on_u_nk_reproduces_memtube_mu_ex(work):
+    pymbar = pytest.importorskip("pymbar")
+    r = memtube.open(work / "staged.h5")
+    staged = {int(row["point"]): row for row in read_csv(work / "tables" / "staged.csv")}
+    for point in range(r.point_count):
+        u = r.u_nk(point)
+        lambdas = list(u.columns)
+        assert lambdas == sorted(lambdas) and lambdas[0] == 0 and lambdas[-1] == 1
+        states = u.index.get_level_values("fep-lambda")
+        n_k = np.array([(states == l).sum() for l in lambdas])
+        assert n_k.sum() == len(u) and (n_k > 0).all()
+        mbar = pymbar.MBAR(u.to_numpy().T, n_k, relative_tolerance=1e-14, maximum_iterations=100000)
+        f = mbar.f_k[-1] - mbar.f_k[0]
+        mu_ex = f + r.exclusion(point)
+        assert mu_ex == pytest.approx(float(staged[point]["mu_ex"]), abs=1e-6)
+        # The ladders partition the pooled samples.
+        assert sum(len(r.u_nk(point, ladder=l)) for l in r.staged_ladders(point)) == len(u)
+
+
+def test_dhdl_is_the_derivative_of_u_nk(work):
+    r = memtube.open(work / "staged.h5")
+    u, d = r.u_nk(0), r.dHdl(0)
+    assert (u.index == d.index).all()
+    lambdas = np.array(u.columns, dtype=float)
+    # du/dlambda of the quadratic u(lambda) at the sample's lambda, by the exact central difference.
+    own = u.index.get_level_values("fep-lambda").to_numpy()
+    h = 1e-3
+    samples = r.staged_samples()
+    samples = samples[samples["point"] == 0].sort_values(["window", "ladder", "step"], kind="stable")
+    a, b = samples["a [kT]"].to_numpy(), samples["b [kT]"].to_numpy()
+    numeric = (((own + h) ** 2 - (own - h) ** 2) * a - 2 * 2 * h * b) / (2 * h)
+    assert np.allclose(d["fep"].to_numpy(), numeric, rtol=1e-9, atol=1e-9)
+    assert len(lambdas) == r.windows
+
+
+def test_snapshots_read_with_their_display_triangles(work):
+    r = memtube.open(work / "staged.h5")
+    assert [s for s, _ in r.snapshots] == [200, 400]
+    snap = memtube.read_snapshot(r.snapshots[-1][1])
+    assert snap["positions"].shape == (12, 64, 3)
+    assert snap["triangles"].shape == (128, 3)
+    # Every display triangle is small: unwrapped, none spans the box.
+    p = snap["display"][0]["points"][snap["triangles"]]
+    assert np.linalg.norm(p[:, 1] - p[:, 0], axis=1).max() < 2
+
+
+def interrupted_file(work):
+    """A running file with history segments: SIGINT once two segments exist."""
+    folder = work / "interrupted"
+    if (folder / "long.h5").exists():
+        return folder / "long.h5"
+    folder.mkdir()
+    (folder / "long.toml").write_text(STAGED_CONFIG.replace("steps = 400", "steps = 1000000")
+                                      .replace("snapshot_interval = 200", "snapshot_interval = 0"))
+    process = subprocess.Popen([MEMTUBE, "run", "long.toml", "-o", "long.h5", "--threads", "1"], cwd=folder,
+                               env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    history = folder / "long.h5.history"
+    deadline = time.time() + 60
+    while time.time() < deadline and (not history.is_dir() or len(list(history.iterdir())) < 2):
+        time.sleep(0.05)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 3, err
+    return folder / "long.h5"
+
+
+def test_history_segments_are_assembled_like_memtube_does(work):
+    path = interrupted_file(work)
+    r = memtube.open(path)
+    assert r.status == "interrupted"
+    with h5py.File(path, "r") as f:
+        segments = len(f["history/files"][()].split(b"\n")) if "history" in f else 0
+    assert segments >= 2
+    info = run("info", str(path), cwd=work)
+    assert info.returncode == 0, info.stderr
+    # memtube info's count of series samples equals the rows the reader assembled.
+    line = next(l for l in info.stdout.splitlines() if l.strip().startswith("series:"))
+    assert int(line.split()[1]) == len(r.series) // len(r.replicas)
+    steps = r.series["step"].unique()
+    assert (np.diff(steps) == 20).all() and steps[0] == 20
+
+
+# Damage, each applied to a fresh copy; memtube info and the reader must refuse it alike.
+def delete(dataset):
+    def damage(f):
+        del f[dataset]
+    return damage
+
+
+def set_attr(name, value):
+    def damage(f):
+        f.attrs[name] = value
+    return damage
+
+
+def rewrite(dataset, change):
+    def damage(f):
+        data = change(f[dataset][()])
+        del f[dataset]
+        f.create_dataset(dataset, data=data)
+    return damage
+
+
+DAMAGES = {
+    "no staged a": delete("staged/a"),
+    "no replicas kappa": delete("replicas/kappa"),
+    "format": set_attr("format", np.bytes_(b"other")),
+    "newer format": set_attr("format_version", np.int64(99)),
+    "point out of range": rewrite("replicas/point", lambda x: x + 5),
+    "short series": rewrite("series/energy", lambda x: x[:-1]),
+    "staged members": rewrite("staged/members", lambda x: x[:, ::-1]),
+    "lambdas not ending at 1": rewrite("staged/lambdas", lambda x: x * 0.5),
+    "snapshot steps": rewrite("snapshots/step", lambda x: x[::-1]),
+    "negative histogram": rewrite("curvature_histogram/counts", lambda x: -x),
+}
+
+
+@pytest.mark.parametrize("case", sorted(DAMAGES))
+def test_damaged_files_are_refused_with_memtubes_message(work, case):
+    path = work / f"damaged_{case.replace(' ', '_')}.h5"
+    shutil.copy(work / "staged.h5", path)
+    with h5py.File(path, "r+") as f:
+        DAMAGES[case](f)
+    info = run("info", str(path), cwd=work)
+    assert info.returncode == 2, (case, info.stdout)
+    message = info.stderr.strip()
+    assert message.startswith("memtube info: ") and "\n" not in message
+    with pytest.raises(memtube.ResultsError) as refused:
+        memtube.open(path)
+    assert str(refused.value) == message[len("memtube info: "):]
+
+
+def test_a_damaged_history_segment_is_refused_with_memtubes_message(work):
+    source = interrupted_file(work)
+    folder = work / "segment_damage"
+    shutil.rmtree(folder, ignore_errors=True)
+    folder.mkdir()
+    shutil.copy(source, folder / "long.h5")
+    shutil.copytree(str(source) + ".history", folder / "long.h5.history")
+    first = sorted((folder / "long.h5.history").iterdir())[0]
+    data = bytearray(first.read_bytes())
+    data[len(data) // 2] ^= 0x40
+    first.write_bytes(bytes(data))
+    info = run("info", str(folder / "long.h5"), cwd=folder)
+    assert info.returncode == 2
+    with pytest.raises(memtube.ResultsError) as refused:
+        memtube.open(folder / "long.h5")
+    assert str(refused.value) == info.stderr.strip()[len("memtube info: "):]
+    assert "history segment" in str(refused.value)
+
+
+def test_a_missing_file_is_refused_like_memtube_does(work):
+    info = run("info", "nothing.h5", cwd=work)
+    with pytest.raises(memtube.ResultsError) as refused:
+        memtube.open(work / "nothing.h5")
+    assert info.returncode == 2
+    assert str(refused.value).replace(str(work) + "/", "") == info.stderr.strip()[len("memtube info: "):]
