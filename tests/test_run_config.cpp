@@ -213,6 +213,12 @@ TEST(RunConfig, ShippedConfigsAreValid) {
   const std::string root = MEMTUBE_SOURCE_DIR;
   const RunConfig demo = load_run_config(root + "/configs/demo.toml");
   EXPECT_EQ(sweep_points(demo).size() * demo.run.replicas, 12u);
+  // The demo's staged point: one point, four independent ladders of three windows, plain Widom too.
+  const RunConfig staged = load_run_config(root + "/configs/demo_staged.toml");
+  EXPECT_EQ(sweep_points(staged).size(), 1u);
+  EXPECT_EQ(staged.run.replicas, 4);
+  EXPECT_EQ(staged.insertion.method, "both");
+  EXPECT_EQ(staged.insertion.windows, 3);
   std::set<std::uint64_t> seeds;
   for (const char* area : {"1.013", "1.016", "1.029"}) {
     const RunConfig paper = load_run_config(root + "/configs/paper/table1_excess_area_" + area + ".toml");

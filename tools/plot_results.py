@@ -4,7 +4,9 @@
 Usage: tools/plot_results.py TABLE_DIR [--out DIR]
 
 Writes PNG and PDF files: curvature_hist (P(H) per point), mu_vs_np (mu_ex, mu_p, mu_t against
-n_P per parameter set, n_P^crit marked; Widom and, where staged.csv exists, staged values), spectra (A_p <|h_q|^2> q^4 kappa... with both fits),
+n_P per parameter set, n_P^crit marked; Widom and, where staged.csv exists, staged values;
+unconverged values hollow and grey), free_energy (staged runs: MBAR overlap matrix, Delta F per
+window pair, <du/dlambda> against lambda, forward/backward convergence, replica flow), spectra (A_p <|h_q|^2> q^4 kappa... with both fits),
 tubes (tube statistics against n_P) and micelle (n_1 against n_P with the model fit).
 Needs numpy and matplotlib (Debian: python3-numpy, python3-matplotlib).
 """
@@ -84,40 +86,136 @@ def plot_curvature(tables, mu, out):
     save(fig, out, "curvature_hist")
 
 
+def draw_estimates(ax, x, y, err, converged, colour, marker, label, ls="-"):
+    """A line in the quantity's colour (the legend entry), converged values as filled markers with
+    error bars on it, unconverged ones as hollow grey markers with grey error bars, so no
+    unconverged number looks like a result. Returns whether any value was unconverged."""
+    x, y, err = np.asarray(x, float), np.asarray(y, float), np.nan_to_num(np.asarray(err, float))
+    ok = np.isfinite(y)
+    good = ok & np.asarray(converged, bool)
+    bad = ok & ~np.asarray(converged, bool)
+    if ok.any():
+        ax.plot(x[ok], y[ok], color=colour, lw=1, ls=ls, marker=marker, ms=0, label=label)
+    if good.any():
+        ax.errorbar(x[good], y[good], yerr=err[good], marker=marker, ms=4, color=colour, capsize=2, ls="none")
+    if bad.any():
+        ax.errorbar(x[bad], y[bad], yerr=err[bad], marker=marker, ms=5, color="grey", mfc="none", capsize=2,
+                    ls="none")
+    return bool(bad.any())
+
+
+def unconverged_legend_entry(ax):
+    ax.errorbar([], [], yerr=[], marker="o", ms=5, color="grey", mfc="none", ls="none",
+                label="unconverged (hollow grey)")
+
+
 def plot_mu(mu, transition, out, staged=None):
-    """Widom values (open symbols when a staged run also has staged values, filled otherwise) and
-    staged values (filled, from staged.csv) against n_P; unconverged staged points are marked x."""
+    """Widom values (circles) and, where staged.csv exists, staged values (squares) against n_P.
+    Unconverged values of either method are hollow grey markers with an "unconverged" legend entry."""
     groups = groups_of(mu)
-    fig, axes = plt.subplots(1, len(groups), figsize=(4 * len(groups), 3.2), squeeze=False)
+    fig, axes = plt.subplots(1, len(groups), figsize=(4.4 * len(groups), 3.4), squeeze=False)
     for ax, (key, members) in zip(axes[0], groups.items()):
         members = sorted(members, key=lambda i: mu["n_p"][i])
         n = mu["n_p"][members]
-        rows = [list(staged["point"]).index(mu["point"][i]) for i in members if mu["point"][i] in list(staged["point"])] if staged else []
+        staged_points = list(staged["point"]) if staged else []
+        rows = [staged_points.index(mu["point"][i]) for i in members if mu["point"][i] in staged_points]
+        any_unconverged = False
         for name, colour, label in (("mu_ex", "k", "mu_ex"), ("mu_p", "C0", "mu_p"), ("mu_t", "C3", "mu_t")):
-            y = mu[name][members].astype(float)
-            e = np.nan_to_num(mu[name + "_err"][members].astype(float))
-            finite = np.isfinite(y)
-            ax.errorbar(n[finite], y[finite], yerr=e[finite], marker="o", ms=3, color=colour,
-                        label=label + (" Widom" if rows else ""), capsize=2, mfc="none" if rows else colour,
-                        ls=":" if rows else "-")
+            kind = name.split("_")[1]
+            any_unconverged |= draw_estimates(ax, n, mu[name][members], mu[name + "_err"][members],
+                                              mu["converged_" + kind][members].astype(float) >= 1, colour, "o",
+                                              label + " Widom", ls=":" if rows else "-")
             if rows:
-                sn = staged["n_p"][rows].astype(float)
-                sy = staged[name][rows].astype(float)
-                se = np.nan_to_num(staged[name + "_err"][rows].astype(float))
-                ok = np.isfinite(sy)
-                ax.errorbar(sn[ok], sy[ok], yerr=se[ok], marker="s", ms=3, color=colour, label=label + " staged", capsize=2)
-                bad = ok & (staged["converged"][rows].astype(float) < 1)
-                ax.plot(sn[bad], sy[bad], "x", color="grey", ms=7)
+                converged = staged["converged" if name == "mu_ex" else "converged_" + kind][rows].astype(float) >= 1
+                any_unconverged |= draw_estimates(ax, staged["n_p"][rows], staged[name][rows],
+                                                  staged[name + "_err"][rows], converged, colour, "s",
+                                                  label + " staged")
+        if any_unconverged:
+            unconverged_legend_entry(ax)
         for j in range(len(transition["kappa"])):
             same = (transition["kappa"][j], transition["c0"][j], transition["epsilon2"][j], transition["link_length"][j])
             if np.allclose(same, key) and transition["n_p_crit"][j] >= 0:
-                ax.axvline(transition["n_p_crit"][j], color="grey", ls=":", label="n_P^crit")
+                settled = float(transition["converged"][j]) >= 1
+                ax.axvline(transition["n_p_crit"][j], color="k" if settled else "grey", ls=":",
+                           label="n_P^crit" + ("" if settled else " (from unconverged mu)"))
         ax.set_title(f"kappa {key[0]:g}, C0 {key[1]:g}, eps2 {key[2]:g}, l {key[3]:g}", fontsize=8)
         ax.set_xlabel("n_P")
         ax.set_ylabel("mu (kT)")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=6)
     fig.tight_layout()
     save(fig, out, "mu_vs_np")
+
+
+def plot_free_energy(folder, out):
+    """What alchemical tools show, per staged point (one row each): the MBAR overlap matrix, Delta F
+    between neighbouring windows, <du/dlambda> against lambda (TI), forward/backward convergence
+    of mu_ex, and the replica flow f(k) through the ladder."""
+    staged = read_table(folder, "staged.csv")
+    windows = read_table(folder, "staged_windows.csv")
+    overlap = read_table(folder, "staged_overlap.csv")
+    convergence = read_table(folder, "staged_convergence.csv")
+    points = [int(p) for p in staged["point"]]
+    fig, axes = plt.subplots(len(points), 5, figsize=(17, 3.1 * len(points)), squeeze=False)
+    for row, p in zip(axes, points):
+        i = points.index(p)
+        converged = float(staged["converged"][i]) >= 1
+        verdict = "converged" if converged else f"UNCONVERGED ({staged['unconverged_reasons'][i]})"
+        w = windows["point"] == p
+        lam, f = windows["lambda"][w], windows["free_energy"][w]
+        K = len(lam)
+        o = overlap["point"] == p
+        matrix = np.full((K, K), np.nan)
+        for a, b, v in zip(overlap["i"][o], overlap["j"][o], overlap["overlap"][o]):
+            matrix[int(a), int(b)] = v
+        image = row[0].imshow(matrix, cmap="Blues", vmin=0, vmax=max(0.3, np.nanmax(matrix)))
+        for a in range(K):
+            for b in range(K):
+                if np.isfinite(matrix[a, b]) and matrix[a, b] >= 0.01:
+                    row[0].text(b, a, f"{matrix[a, b]:.2f}", ha="center", va="center", fontsize=5)
+        ticks = range(0, K, max(1, K // 8))
+        row[0].set_xticks(ticks)
+        row[0].set_yticks(ticks)
+        row[0].set_title(f"point {p}, n_P {int(staged['n_p'][i])}: MBAR overlap", fontsize=8)
+        row[0].set_xlabel("window")
+        row[0].set_ylabel("window")
+        fig.colorbar(image, ax=row[0], fraction=0.046)
+        row[1].bar(np.arange(K - 1) + 0.5, np.diff(f), width=0.8, color="C0" if converged else "lightgrey",
+                   edgecolor="C0" if converged else "grey")
+        row[1].set_xticks(np.arange(K - 1) + 0.5, [f"{k}|{k + 1}" for k in range(K - 1)], fontsize=6)
+        row[1].set_xlabel("window pair k|k+1")
+        row[1].set_ylabel("f_{k+1} - f_k (kT)")
+        row[1].set_title("Delta F per neighbouring window", fontsize=8)
+        mean, err = windows["du_dlambda_mean"][w], np.nan_to_num(windows["du_dlambda_err"][w])
+        row[2].errorbar(lam, mean, yerr=err, marker="o", ms=3, capsize=2, color="C2" if converged else "grey",
+                        mfc=None if converged else "none")
+        row[2].fill_between(lam, 0, mean, color="C2", alpha=0.12)
+        row[2].axhline(0, color="grey", lw=0.6)
+        row[2].set_xlabel("lambda")
+        row[2].set_ylabel("<du/dlambda> (kT)")
+        ti, ti_err = float(staged["ti_mu_ex"][i]), float(staged["ti_mu_ex_err"][i])
+        row[2].set_title(f"TI: mu_ex {ti:.2f} +- {ti_err:.2f} kT", fontsize=8)
+        c = convergence["point"] == p
+        mu_ex, mu_err = float(staged["mu_ex"][i]), float(staged["mu_ex_err"][i])
+        if c.any():
+            row[3].plot(convergence["fraction"][c], convergence["forward_mu_ex"][c], "o-", ms=3, label="forward")
+            row[3].plot(convergence["fraction"][c], convergence["backward_mu_ex"][c], "s-", ms=3, label="backward")
+        if np.isfinite(mu_err):
+            row[3].axhspan(mu_ex - mu_err, mu_ex + mu_err, color="grey", alpha=0.25, label="mu_ex +- error")
+        row[3].set_xlabel("fraction of production")
+        row[3].set_ylabel("mu_ex (kT)")
+        row[3].set_title(f"MBAR mu_ex {mu_ex:.2f} +- {mu_err:.2f} kT: {verdict}", fontsize=7,
+                         color="k" if converged else "grey")
+        row[3].legend(fontsize=6)
+        up = windows["up_fraction"][w]
+        row[4].plot(np.arange(K), up, "o-", ms=3, color="C4")
+        row[4].plot([0, K - 1], [1, 0], color="grey", ls=":", lw=0.8, label="ideal flow")
+        row[4].set_ylim(-0.05, 1.05)
+        row[4].set_xlabel("window")
+        row[4].set_ylabel("f(k): share on the way up")
+        row[4].set_title(f"replica flow ({int(staged['round_trips'][i])} round trips)", fontsize=8)
+        row[4].legend(fontsize=6)
+    fig.tight_layout()
+    save(fig, out, "free_energy")
 
 
 def plot_spectra(tables, mu, out):
@@ -232,6 +330,8 @@ def main():
     staged_path = os.path.join(args.tables, "staged.csv")
     staged = read_table(args.tables, "staged.csv") if os.path.exists(staged_path) else None
     plot_mu(mu, tables["transition"], out, staged)
+    if staged is not None:
+        plot_free_energy(args.tables, out)
     plot_spectra(tables, mu, out)
     plot_tubes(tables, mu, out)
 
