@@ -56,7 +56,7 @@ std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t fir
 // `sample_limit` samples per point in all, MBAR without the bootstrap, and without the ladder and
 // halves checks (they need the error); overlap, blocks and round trips are judged as in
 // staged_points. Seconds on any file length; `memtube analyze` gives the full analysis.
-std::vector<StagedPoint> staged_points_quick(const RunRecord& record, std::size_t sample_limit = 200000);
+std::vector<StagedPoint> staged_points_quick(const RunRecord& record, std::size_t sample_limit = 100000);
 
 // Why a point's mu_ex is unconverged, joined by `separator` ("" when it is converged): "overlap",
 // "blocks", "no round trip", "ladders disagree", "halves disagree", or "MBAR".
