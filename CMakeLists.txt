@@ -55,6 +55,7 @@ find_package(HDF5 REQUIRED COMPONENTS C HL)
 add_library(memtube_io STATIC
   host/config/run_config.cpp
   host/io/hdf5_io.cpp
+  host/io/atomic_file.cpp
   host/io/record_partition.cpp
   host/io/results_file.cpp
   host/io/series_observables.cpp
@@ -122,7 +123,7 @@ set(MEMTUBE_HAS_MPI ${MPI_C_FOUND})
 
 # Command line: pure C++, reaches Kokkos only through memtube/runtime.hpp.
 find_package(CLI11 CONFIG REQUIRED)
-add_library(memtube_cli STATIC host/cli/cli.cpp host/cli/output_guard.cpp)
+add_library(memtube_cli STATIC host/cli/cli.cpp host/cli/output_guard.cpp host/cli/output_sidecars.cpp)
 target_include_directories(memtube_cli PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(memtube_cli PUBLIC memtube_analysis PRIVATE memtube_core memtube_mpi CLI11::CLI11)
 target_compile_definitions(memtube_cli PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")

@@ -15,6 +15,7 @@
 #include <limits>
 #include <memory>
 #include <ostream>
+#include <regex>
 #include <sstream>
 #include <utility>
 
@@ -1060,6 +1061,17 @@ bool Run::resume_record() {
       if (total < all.chain.step)
         throw ConfigError("--resume: run.steps = " + std::to_string(total) +
                           " is below the checkpoint step " + std::to_string(all.chain.step));
+      // The continued run gets the length and memory checks of a fresh one (a stored total_steps
+      // or an --extend of 2^50 would otherwise start a run that never ends).
+      if (total > kMaxRunSteps)
+        throw ConfigError("--resume: the run would be " + std::to_string(total) +
+                          " steps long, more than run.steps allows ([1, 2^50])");
+      {
+        RunConfig longer = config_;
+        longer.run.steps = total;
+        check_host_memory(longer, static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * ::sysconf(_SC_PAGESIZE),
+                          comm_.size(), 1);
+      }
       if (total != all.total_steps) {
         log("extending " + path_ + " from " + std::to_string(all.total_steps) + " to " +
             std::to_string(total) + " steps (equilibration stays " + std::to_string(all.equilibration_steps) +
@@ -1186,8 +1198,7 @@ RunSummary Run::execute() {
     agree();
     if (root())
       attempt([&] {
-        if (std::filesystem::exists(snapshot_folder(path_)))
-          std::filesystem::remove_all(snapshot_folder(path_));
+        remove_own_snapshots(path_);          // of the run this one replaces, never another file
         remove_unlisted_segments(path_, {});  // segments of a run this one replaces (--force)
       });
     agree();
@@ -1377,6 +1388,26 @@ void request_stop() noexcept { stop_requested = 1; }
 std::string snapshot_folder(const std::string& results_file) {
   std::filesystem::path p(results_file);
   return (p.parent_path() / (p.stem().string() + ".snapshots")).string();
+}
+
+bool is_snapshot_file_name(const std::string& name) {
+  static const std::regex pattern("step_[0-9]{12}\\.h5(\\.tmp)?");
+  return std::regex_match(name, pattern);
+}
+
+void remove_own_snapshots(const std::string& results_file) {
+  const std::string folder = snapshot_folder(results_file);
+  std::error_code error;
+  if (!std::filesystem::is_directory(std::filesystem::symlink_status(folder, error))) return;
+  bool others = false;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, error)) {
+    if (is_snapshot_file_name(entry.path().filename().string()) &&
+        std::filesystem::is_regular_file(entry.symlink_status(error)))
+      std::filesystem::remove(entry.path(), error);
+    else
+      others = true;
+  }
+  if (!others) std::filesystem::remove(folder, error);  // only when that left it empty
 }
 
 std::string text_log_file(const std::string& results_file) {

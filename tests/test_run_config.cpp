@@ -260,3 +260,51 @@ TEST(RunConfig, ExcessAreaCalibrationIsMonotone) {
 
 }  // namespace
 }  // namespace memtube
+
+namespace memtube {
+namespace {
+
+// Every integer key held in an int is range-checked as a 64-bit value: 2^32 + 16 was cut to 16
+// before (a 16 x 8 membrane from nx = 4294967312), 2^32 - 1 was refused as "-1".
+TEST(RunConfig, IntegerKeysAreNeverCutTo32Bits) {
+  const char* keys[][2] = {{"membrane", "nx"},
+                           {"membrane", "ny"},
+                           {"run", "replicas"},
+                           {"run", "energy_check_interval"},
+                           {"widom", "interval"},
+                           {"widom", "insertions"},
+                           {"widom", "block_samples"},
+                           {"output", "sample_interval"},
+                           {"output", "snapshot_interval"},
+                           {"output", "checkpoint_interval"},
+                           {"insertion", "windows"},
+                           {"insertion", "interval"}};
+  for (const auto& [section, key] : keys)
+    for (const char* value : {"4294967312", "4294967295", "-4294967296", "9223372036854775807"}) {
+      std::string text = std::string("[") + section + "]\n" + key + " = " + value + "\n";
+      if (std::string(section) == "insertion") text += "method = \"staged\"\n";
+      try {
+        parse_run_config(text);
+        ADD_FAILURE() << section << "." << key << " = " << value << " was accepted";
+      } catch (const ConfigError& error) {
+        // The message names the key and the value as given.
+        EXPECT_NE(std::string(error.what()).find(std::string(section) + "." + key + " = " + value),
+                  std::string::npos)
+            << error.what();
+      }
+    }
+  // The largest int still reaches the key's own range check.
+  try {
+    parse_run_config("[membrane]\nnx = 2147483647\n");
+    ADD_FAILURE() << "nx = 2^31 - 1 accepted";
+  } catch (const ConfigError& error) {
+    EXPECT_EQ(std::string(error.what()).find("an integer of at most"), std::string::npos) << error.what();
+  }
+  // 2 x insertion.interval no longer overflows past the pilot check.
+  EXPECT_THROW(
+      parse_run_config("[insertion]\nmethod = \"staged\"\ninterval = 1073741824\npilot_steps = 10\n"),
+      ConfigError);
+}
+
+}  // namespace
+}  // namespace memtube

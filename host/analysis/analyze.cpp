@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "memtube/atomic_file.hpp"
 #include "memtube/autocorrelation.hpp"
 #include "memtube/curvature_modes.hpp"
 #include "memtube/replica_estimate.hpp"
@@ -47,10 +48,11 @@ double block_error(const std::vector<double>& series) {
   return std::sqrt(q / (blocks - 1) / blocks);
 }
 
+// A CSV table built in memory and written at once by commit() (atomic_file.hpp): a table is
+// either complete on disk or not there, and a failed write (full disk, file-size limit) throws.
 class Csv {
  public:
-  Csv(const fs::path& path, const std::vector<std::string>& columns) : path_(path), out_(path) {
-    if (!out_) throw std::runtime_error("cannot write " + path.string());
+  Csv(const fs::path& path, const std::vector<std::string>& columns) : path_(path) {
     for (std::size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
     out_ << "\n";
     columns_ = columns.size();
@@ -67,7 +69,11 @@ class Csv {
   }
   Csv& operator<<(int v) { return put(std::to_string(v)); }
   Csv& operator<<(const std::string& v) { return put(v); }
-  std::string path() const { return path_.string(); }
+  // Writes the table and lists it in the report.
+  void commit(AnalyzeReport& report) const {
+    write_file_atomically(path_.string(), out_.str());
+    report.files.push_back(path_.string());
+  }
 
  private:
   Csv& put(const std::string& text) {
@@ -79,7 +85,7 @@ class Csv {
     return *this;
   }
   fs::path path_;
-  std::ofstream out_;
+  std::ostringstream out_;
   std::size_t columns_ = 0, field_ = 0;
 };
 
@@ -383,7 +389,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       for (const PooledWidom& m : p.mu) csv << m.bootstrap_error;
       for (const PooledWidom& m : p.mu) csv << int(m.converged);
     }
-    report.files.push_back(csv.path());
+    csv.commit(report);
   }
   if (record.staged.windows > 0) {
     Csv csv(out / "staged.csv", {"point",
@@ -473,11 +479,11 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
         for (int a = 0; a < K; ++a)
           for (int b = 0; b < K; ++b) overlaps << int(i) << a << b << e.overlap(a, b);
     }
-    report.files.push_back(csv.path());
-    report.files.push_back(windows.path());
-    report.files.push_back(overlaps.path());
-    report.files.push_back(ladder_values.path());
-    report.files.push_back(convergence.path());
+    csv.commit(report);
+    windows.commit(report);
+    overlaps.commit(report);
+    ladder_values.commit(report);
+    convergence.commit(report);
   }
   {
     // Production means of the time series per replica, then over replicas.
@@ -543,7 +549,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       }
       csv << static_cast<double>(detected) << static_cast<double>(record.equilibration_steps);
     }
-    report.files.push_back(csv.path());
+    csv.commit(report);
   }
   std::map<GroupKey, Transition> transitions;
   std::map<GroupKey, bool> converged_transition;
@@ -630,8 +636,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
               << (fit.converged ? fit.zeta : std::nan("")) << fit.zeta_err
               << (fit.converged ? fit.n_star : std::nan("")) << fit.n_star_err << fit.rms << int(n_p.size());
     }
-    report.files.push_back(transition.path());
-    report.files.push_back(micelle.path());
+    transition.commit(report);
+    micelle.commit(report);
   }
   {
     Csv spectrum(out / "spectrum.csv",
@@ -655,8 +661,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                   << points[i].test_area.gamma_err << points[i].test_area.energy
                   << points[i].test_area.energy_err << points[i].test_area.zero_weight_minus;
     }
-    report.files.push_back(spectrum.path());
-    report.files.push_back(tension.path());
+    spectrum.commit(report);
+    tension.commit(report);
   }
   {
     Csv tubes(out / "tubes.csv", {"point", "n_p", "n_tubes", "n_tubes_err", "n_vpt", "n_vpt_err", "n_ppt",
@@ -667,7 +673,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
             << p.vertices_per_tube.error << p.proteins_per_tube.mean << p.proteins_per_tube.error
             << p.free_fields.mean << p.free_fields.error << p.frames << p.free_fields_g << p.free_fields_ess;
     }
-    report.files.push_back(tubes.path());
+    tubes.commit(report);
   }
   {
     Csv hist(out / "curvature_hist.csv", {"point", "h_low", "h_high", "density"});
@@ -692,8 +698,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       modes << int(i) << points[i].info->protein_count << int(m.bimodal) << m.main_mode
             << (m.bimodal ? m.second_mode : std::nan("")) << (m.bimodal ? m.cut : std::nan(""));
     }
-    report.files.push_back(hist.path());
-    report.files.push_back(modes.path());
+    hist.commit(report);
+    modes.commit(report);
   }
   std::ostringstream summary;
   summary << results_file << ": " << points.size() << " points, " << R << " replicas, status "

@@ -1,11 +1,13 @@
 #include "cli.hpp"
 
 #include "output_guard.hpp"
+#include "output_sidecars.hpp"
 
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <exception>
 #include <iostream>
@@ -13,6 +15,7 @@
 #include <thread>
 
 #include "memtube/analyze.hpp"
+#include "memtube/atomic_file.hpp"
 #include "memtube/byte_codec.hpp"
 #include "memtube/convergence_advice.hpp"
 #include "memtube/mpi_session.hpp"
@@ -32,7 +35,35 @@ constexpr int kExitFailure = 1;      // the run or the self-check failed
 constexpr int kExitBadInput = 2;     // bad command line, config or file
 constexpr int kExitInterrupted = 3;  // stopped by SIGINT/SIGTERM after writing a checkpoint
 
-extern "C" void on_stop_signal(int) { request_stop(); }
+// Which command the signals serve: 0 before the command line is parsed, 1 for `run` (a signal
+// stops it at the next step boundary with a checkpoint), 2 for every other command (the signal's
+// default action). A signal before the choice is held and served once the choice is made.
+std::atomic<int> signal_mode{0};
+volatile std::sig_atomic_t pending_signal = 0;
+
+extern "C" void on_signal(int number) {
+  const int mode = signal_mode.load();
+  if (mode == 1) {
+    request_stop();
+  } else if (mode == 2) {
+    std::signal(number, SIG_DFL);
+    std::raise(number);
+  } else {
+    pending_signal = number;
+  }
+}
+
+void serve_signals_for(int mode) {
+  signal_mode.store(mode);
+  const int pending = pending_signal;
+  if (pending == 0) return;
+  if (mode == 1) {
+    request_stop();
+  } else {
+    std::signal(pending, SIG_DFL);
+    std::raise(pending);
+  }
+}
 
 // More host threads than this is a typo, not a machine (Kokkos would abort inside its setup).
 int thread_limit() { return 4 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
@@ -83,6 +114,7 @@ int run_command(const std::string& config_path, const std::string& output, bool 
     // Rank 0 owns the results file and its lock.
     if (root) {
       check_output_path(out, config_path, resume || extend > 0, force);
+      check_output_sidecars(out, config_path);
       lock = std::make_unique<OutputLock>(out);
     }
   } catch (const ConfigError& error) {
@@ -102,10 +134,6 @@ int run_command(const std::string& config_path, const std::string& output, bool 
   options.progress = root && isatty(STDERR_FILENO) != 0;
   options.log = root ? &std::cerr : nullptr;
   if (comm.size() > 1) options.communicator = &comm;
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
-  // Open MPI's mpirun passes SIGUSR1 on to every rank without killing them afterwards (docs/mpi.md).
-  std::signal(SIGUSR1, on_stop_signal);
   try {
     KokkosRuntime runtime(threads, mpi.local_rank());
     const RunSummary summary = run_simulation(config, options);
@@ -135,6 +163,15 @@ int run_command(const std::string& config_path, const std::string& output, bool 
 }
 
 }  // namespace
+
+void install_signal_handlers() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  // Open MPI's mpirun passes SIGUSR1 on to every rank without killing them afterwards (docs/mpi.md).
+  std::signal(SIGUSR1, on_signal);
+  // A file-size limit (ulimit -f) then fails the write with EFBIG: the full-disk path, exit 1.
+  std::signal(SIGXFSZ, SIG_IGN);
+}
 
 int cli_main(int argc, char** argv, MpiSession& mpi) {
   const bool root = mpi.rank() == 0;
@@ -194,6 +231,7 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
+    serve_signals_for(2);
     const int code = root ? app.exit(error) : app.exit(error, quiet_stream(), quiet_stream());
     return code == 0 ? kExitSuccess : kExitBadInput;
   }
@@ -201,6 +239,7 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
     if (root) std::cout << version_string() << (mpi_enabled() ? " with MPI" : "") << "\n";
     return kExitSuccess;
   }
+  serve_signals_for(*run ? 1 : 2);
   if (*run) return run_command(config_path, output, resume, force, extend, run_threads, mpi);
   // Everything but `run` is one process's work: under an MPI launcher rank 0 does it.
   if (!root) return kExitSuccess;
@@ -210,6 +249,9 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
       std::cout << report.summary;
       for (const auto& file : report.files) std::cout << "  wrote " << file << "\n";
       return kExitSuccess;
+    } catch (const FileWriteError& error) {
+      std::cerr << "memtube analyze: " << error.what() << "\n";
+      return kExitFailure;
     } catch (const std::exception& error) {
       std::cerr << "memtube analyze: " << error.what() << "\n";
       return kExitBadInput;

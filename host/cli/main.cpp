@@ -5,6 +5,10 @@
 #include "cli.hpp"
 #include "memtube/mpi_session.hpp"
 
+// Signals are caught before main, as soon as the loader has mapped the libraries and run their
+// constructors (earlier than this, only a statically linked executable could catch them).
+__attribute__((constructor)) static void catch_signals_early() { memtube::install_signal_handlers(); }
+
 int main(int argc, char** argv) {
   std::unique_ptr<memtube::MpiSession> mpi;
   try {

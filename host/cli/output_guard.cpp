@@ -53,7 +53,8 @@ void check_output_path(const std::string& output, const std::string& config_path
 }
 
 OutputLock::OutputLock(const std::string& output) : path_(output + ".lock") {
-  descriptor_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  // O_NOFOLLOW: a link in place of the lock would make the pid overwrite its target.
+  descriptor_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
   if (descriptor_ < 0) throw PathError("cannot create the lock " + path_ + ": " + std::strerror(errno));
   struct flock lock {};
   lock.l_type = F_WRLCK;

@@ -60,6 +60,16 @@ class Section {
     const toml::node* node = find(k);
     return node ? as_integer(*node, key(k)) : fallback;
   }
+  // An integer key held in an int: read as 64 bits and refused when it does not fit, before any
+  // range check (a cut to 32 bits would turn 4294967312 into 16).
+  int small_integer(const std::string& k, int fallback) {
+    const toml::node* node = find(k);
+    if (!node) return fallback;
+    const std::int64_t v = as_integer(*node, key(k));
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+      fail(key(k), std::to_string(v), "out of range (an integer of at most 2147483647)");
+    return static_cast<int>(v);
+  }
   bool boolean(const std::string& k, bool fallback) {
     const toml::node* node = find(k);
     if (!node) return fallback;
@@ -190,7 +200,8 @@ void validate_insertion(RunConfig& c, bool has_windows, bool has_lambdas, bool h
   check_range("insertion.exchange_interval", s.exchange_interval, 1, 1 << 30, "[1, 2^30] steps");
   check_range("insertion.teleports", s.teleports, 0.0, 100.0, "[0, 100] attempts per step");
   const std::int64_t equilibration = equilibration_steps(c);
-  if (s.pilot_steps != 0 && !(s.pilot_steps >= 2 * s.interval && s.pilot_steps <= equilibration))
+  if (s.pilot_steps != 0 &&
+      !(s.pilot_steps >= 2 * std::int64_t(s.interval) && s.pilot_steps <= equilibration))
     fail("insertion.pilot_steps", std::to_string(s.pilot_steps),
          "0 (no pilot) or [2 * insertion.interval, equilibration steps = " + std::to_string(equilibration) +
              "]: the pilot is part of equilibration");
@@ -245,8 +256,8 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.source_name = source_name;
 
   Section membrane(table("membrane"), "membrane");
-  c.membrane.nx = static_cast<int>(membrane.integer("nx", c.membrane.nx));
-  c.membrane.ny = static_cast<int>(membrane.integer("ny", c.membrane.ny));
+  c.membrane.nx = membrane.small_integer("nx", c.membrane.nx);
+  c.membrane.ny = membrane.small_integer("ny", c.membrane.ny);
   const bool has_link = membrane.find("link_length") != nullptr;
   c.membrane.link_length = membrane.reals("link_length", c.membrane.link_length);
   c.membrane.excess_area = membrane.reals("excess_area", {});
@@ -272,7 +283,7 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.run.steps = run.integer("steps", c.run.steps);
   c.run.equilibration_fraction = run.real("equilibration_fraction", c.run.equilibration_fraction);
   const std::int64_t seed = run.integer("seed", static_cast<std::int64_t>(c.run.seed));
-  c.run.replicas = static_cast<int>(run.integer("replicas", c.run.replicas));
+  c.run.replicas = run.small_integer("replicas", c.run.replicas);
   c.run.tune_vertex_step = run.boolean("tune_vertex_step", c.run.tune_vertex_step);
   c.run.vertex_step = run.real("vertex_step", c.run.vertex_step);
   // Range-checked before narrowing, so that 2^32 + 1 is not read as 1.
@@ -283,8 +294,7 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   check_range<std::int64_t>("run.undulation_max_mode", undulation_max_mode, 1, 64, "[1, 64]");
   c.run.undulation_max_mode = static_cast<int>(undulation_max_mode);
   c.run.undulation_amplitude = run.real("undulation_amplitude", c.run.undulation_amplitude);
-  c.run.energy_check_interval =
-      static_cast<int>(run.integer("energy_check_interval", c.run.energy_check_interval));
+  c.run.energy_check_interval = run.small_integer("energy_check_interval", c.run.energy_check_interval);
   if (const toml::node* cells = run.find("max_cells_per_axis"); cells && cells->is_string()) {
     if (*cells->value<std::string>() != "auto")
       fail("run.max_cells_per_axis", describe(*cells), "\"auto\", 0 or an even number");
@@ -300,23 +310,22 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   run.reject_unknown_keys();
 
   Section widom(table("widom"), "widom");
-  c.widom.interval = static_cast<int>(widom.integer("interval", c.widom.interval));
-  c.widom.insertions = static_cast<int>(widom.integer("insertions", c.widom.insertions));
+  c.widom.interval = widom.small_integer("interval", c.widom.interval);
+  c.widom.insertions = widom.small_integer("insertions", c.widom.insertions);
   c.widom.curvature_cut = widom.real("curvature_cut", c.widom.curvature_cut);
-  c.widom.histogram_bins = static_cast<int>(widom.integer("histogram_bins", c.widom.histogram_bins));
+  c.widom.histogram_bins = widom.small_integer("histogram_bins", c.widom.histogram_bins);
   c.widom.histogram_min = widom.real("histogram_min", c.widom.histogram_min);
   c.widom.histogram_max = widom.real("histogram_max", c.widom.histogram_max);
-  c.widom.block_samples = static_cast<int>(widom.integer("block_samples", c.widom.block_samples));
+  c.widom.block_samples = widom.small_integer("block_samples", c.widom.block_samples);
   widom.reject_unknown_keys();
 
   Section insertion(table("insertion"), "insertion");
   c.insertion.method = insertion.string("method", c.insertion.method);
   const bool has_windows = insertion.find("windows") != nullptr, has_lambdas = insertion.find("lambdas");
-  c.insertion.windows = static_cast<int>(insertion.integer("windows", c.insertion.windows));
+  c.insertion.windows = insertion.small_integer("windows", c.insertion.windows);
   c.insertion.lambdas = insertion.reals("lambdas", {});
-  c.insertion.interval = static_cast<int>(insertion.integer("interval", c.insertion.interval));
-  c.insertion.exchange_interval =
-      static_cast<int>(insertion.integer("exchange_interval", c.insertion.exchange_interval));
+  c.insertion.interval = insertion.small_integer("interval", c.insertion.interval);
+  c.insertion.exchange_interval = insertion.small_integer("exchange_interval", c.insertion.exchange_interval);
   c.insertion.teleports = insertion.real("teleports", c.insertion.teleports);
   c.insertion.pilot_steps = insertion.integer("pilot_steps", c.insertion.pilot_steps);
   const bool has_staged_keys =
@@ -325,14 +334,12 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
 
   Section output(table("output"), "output");
   c.output.file = output.string("file", c.output.file);
-  c.output.sample_interval = static_cast<int>(output.integer("sample_interval", c.output.sample_interval));
-  c.output.snapshot_interval =
-      static_cast<int>(output.integer("snapshot_interval", c.output.snapshot_interval));
-  c.output.checkpoint_interval =
-      static_cast<int>(output.integer("checkpoint_interval", c.output.checkpoint_interval));
+  c.output.sample_interval = output.small_integer("sample_interval", c.output.sample_interval);
+  c.output.snapshot_interval = output.small_integer("snapshot_interval", c.output.snapshot_interval);
+  c.output.checkpoint_interval = output.small_integer("checkpoint_interval", c.output.checkpoint_interval);
   c.output.spectrum_q_max = output.real("spectrum_q_max", c.output.spectrum_q_max);
   c.output.test_area_epsilon = output.real("test_area_epsilon", c.output.test_area_epsilon);
-  c.output.curvature_bins = static_cast<int>(output.integer("curvature_bins", c.output.curvature_bins));
+  c.output.curvature_bins = output.small_integer("curvature_bins", c.output.curvature_bins);
   c.output.curvature_min = output.real("curvature_min", c.output.curvature_min);
   c.output.curvature_max = output.real("curvature_max", c.output.curvature_max);
   output.reject_unknown_keys();
@@ -377,7 +384,7 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   }
   if (c.proteins.cutoff != 0)
     check_range("proteins.cutoff", c.proteins.cutoff, 1.0, 1e3, "0 (exact) or [1, 1000] a0");
-  check_range<std::int64_t>("run.steps", c.run.steps, 1, std::int64_t(1) << 50, "[1, 2^50]");
+  check_range<std::int64_t>("run.steps", c.run.steps, 1, kMaxRunSteps, "[1, 2^50]");
   check_range("run.equilibration_fraction", c.run.equilibration_fraction, 0.0, 0.99, "[0, 0.99]");
   if (seed < 0) fail("run.seed", std::to_string(seed), "allowed range [0, 2^63)");
   c.run.seed = static_cast<std::uint64_t>(seed);

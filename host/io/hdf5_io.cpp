@@ -359,7 +359,8 @@ std::uint64_t file_hash(const std::string& path) {
 
 void write_bytes_atomically(const std::string& path, const std::vector<unsigned char>& bytes) {
   const std::string temporary = path + ".tmp";
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // O_NOFOLLOW: a link in place of the temporary file would make the image overwrite its target.
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0644);
   if (fd < 0) throw std::runtime_error("cannot write " + temporary + ": " + std::strerror(errno));
   std::size_t written = 0;
   int error = 0;

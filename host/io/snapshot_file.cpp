@@ -161,13 +161,8 @@ void write_xdmf(const std::string& xdmf_path, const std::vector<std::int64_t>& s
     x << "   </Grid>\n";
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";
-  const std::string temporary = xdmf_path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << x.str();
-    if (!out) throw std::runtime_error("cannot write " + temporary);
-  }
-  hdf5::sync_and_rename(temporary, xdmf_path);
+  const std::string text = x.str();
+  hdf5::write_bytes_atomically(xdmf_path, std::vector<unsigned char>(text.begin(), text.end()));
 }
 
 }  // namespace memtube

@@ -82,6 +82,9 @@ struct InsertionConfig {
   std::vector<double> initial_lambdas() const;
 };
 
+// The longest run (run.steps, and a resumed or extended run's total).
+constexpr std::int64_t kMaxRunSteps = std::int64_t(1) << 50;
+
 struct RunConfig {
   MembraneConfig membrane;
   ProteinConfig proteins;

@@ -59,6 +59,11 @@ void request_stop() noexcept;
 
 // Where the snapshots of a results file go: <stem>.snapshots/ and the sidecar <stem>.xdmf.
 std::string snapshot_folder(const std::string& results_file);
+// step_<12 digits>.h5 (or its .tmp): the name of a snapshot file in that folder.
+bool is_snapshot_file_name(const std::string& name);
+// Removes the snapshot files of the run that wrote `results_file` (names as above, regular files
+// only), and the folder when that leaves it empty; never any other file.
+void remove_own_snapshots(const std::string& results_file);
 std::string xdmf_file(const std::string& results_file);
 // The plain-text log next to the results: <stem>.log, one line per sample.
 std::string text_log_file(const std::string& results_file);

@@ -120,9 +120,59 @@ if mount -t tmpfs -o size=300k tmpfs small_disk 2>/dev/null; then
   check "full disk: says so" grep -q "No space left on device" full.log
   check "full disk: no stale .tmp" test ! -e small_disk/r.h5.tmp
   umount small_disk
+  check "full disk: analyze exits 1 with one line, writes no empty table" \
+    bash -c "mount -t tmpfs -o size=8k tmpfs small_disk; \
+             '$memtube' analyze short.h5 --out small_disk/t >fa.out 2>fa.log; code=\$?; \
+             umount small_disk; [[ \$code -eq 1 && \$(wc -l < fa.log) -eq 1 ]] && grep -q 'No space left' fa.log && ! grep -q wrote fa.out"
+elif [[ $(id -u) -eq 0 ]]; then
+  check "full disk: root could mount a tmpfs to test it" false
 else
-  echo "  (full-disk check skipped: no tmpfs mount on this machine)"
+  echo "  (full-disk check skipped: no tmpfs mount without root)"
 fi
+
+# A file-size limit (ulimit -f) fails the write like a full disk: exit 1 and one line, never SIGXFSZ.
+check "ulimit -f: run exits 1 (not SIGXFSZ), one line" \
+  bash -c "ulimit -f 20; '$memtube' run tiny.toml --output limited.h5 --threads 1 >/dev/null 2>lim.log; [[ \$? -eq 1 ]] && grep -q 'File too large' lim.log && [[ \$(grep -c 'failed:' lim.log) -eq 1 ]]"
+check "ulimit -f: analyze exits 1, one line, no 'wrote'" \
+  bash -c "ulimit -f 1; '$memtube' analyze short.h5 --out limited_tables >la.out 2>la.log; [[ \$? -eq 1 && \$(wc -l < la.log) -eq 1 ]] && ! grep -q wrote la.out"
+
+# Files a run does not own are never deleted, overwritten or written through (docs/cli.md).
+mkdir -p own && cp tiny.toml own/c.toml
+( cd own
+  mkdir out.snapshots && echo notes > out.snapshots/n.txt && cp c.toml out.snapshots/
+  expect_exit 2 a.log "$memtube" run out.snapshots/c.toml -o out.h5 && grep -q "not a memtube snapshot" a.log \
+    && [[ $(cat out.snapshots/n.txt) == notes && -f out.snapshots/c.toml && ! -e out.h5 ]] ) \
+  && echo "ok   - a snapshot folder holding other files: exit 2, nothing deleted" \
+  || { echo "FAIL - a snapshot folder holding other files"; failures=$((failures + 1)); }
+for sidecar in log xdmf; do
+  ( cd own && rm -rf out.* && cp c.toml out.$sidecar && cp c.toml keep.toml
+    expect_exit 2 b.log "$memtube" run out.$sidecar -o out.h5 && cmp -s out.$sidecar keep.toml ) \
+    && echo "ok   - a config named like the run's .$sidecar: exit 2, config kept" \
+    || { echo "FAIL - a config named like the run's .$sidecar"; failures=$((failures + 1)); }
+done
+for sidecar in tmp lock; do
+  ( cd own && rm -rf out.* && echo precious > v.txt && ln -s v.txt out.h5.$sidecar
+    expect_exit 2 c.log "$memtube" run c.toml -o out.h5 && grep -q "symbolic link" c.log && [[ $(cat v.txt) == precious ]] ) \
+    && echo "ok   - out.h5.$sidecar as a symlink: exit 2, its target untouched" \
+    || { echo "FAIL - out.h5.$sidecar as a symlink"; failures=$((failures + 1)); }
+done
+( cd own && rm -rf out.* && echo "my notes" > out.log
+  expect_exit 2 d.log "$memtube" run c.toml -o out.h5 && [[ $(cat out.log) == "my notes" ]] ) \
+  && echo "ok   - a foreign out.log: exit 2, kept" || { echo "FAIL - a foreign out.log"; failures=$((failures + 1)); }
+( cd own && rm -rf out.* && printf '[output]\nsnapshot_interval = 5\n' >> c.toml
+  expect_exit 0 e.log "$memtube" run c.toml -o out.h5 --threads 1 && echo 4242 > out.h5.lock \
+    && expect_exit 0 f.log "$memtube" run c.toml -o out.h5 --force --threads 1 && ls out.snapshots/step_*.h5 >/dev/null ) \
+  && echo "ok   - its own log, xdmf, snapshots and a stale lock: --force replaces them" \
+  || { echo "FAIL - its own sidecars with --force"; failures=$((failures + 1)); }
+
+# Integer keys are range-checked as 64-bit values, before any narrowing; --extend gets the length
+# checks of a fresh run.
+printf '[membrane]\nnx = 4294967312\n' > wide.toml
+check "nx = 2^32 + 16: exit 2 naming the key" bash -c "'$memtube' run wide.toml -o wide.h5 2>wide.log; [[ \$? -eq 2 ]] && grep -q 'membrane.nx = 4294967312' wide.log"
+printf '[run]\nreplicas = 4294967295\n' > wide2.toml
+check "replicas = 2^32 - 1: named as itself, not -1" bash -c "'$memtube' run wide2.toml -o wide.h5 2>wide2.log; [[ \$? -eq 2 ]] && grep -q 'run.replicas = 4294967295' wide2.log"
+check "--extend to more than 2^50 steps: exit 2 at once" \
+  bash -c "timeout 20 '$memtube' run short.toml -o short.h5 --extend 1125899906842624 >/dev/null 2>ext.log; [[ \$? -eq 2 ]] && grep -q '2^50' ext.log"
 
 # Hostile paths: refused up front with exit 2 and one line, nothing overwritten.
 check "output = the config: exit 2" expect_exit 2 self.log "$memtube" run tiny.toml --output tiny.toml

@@ -1,0 +1,99 @@
+#include "output_sidecars.hpp"
+
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include "memtube/run_driver.hpp"
+#include "output_guard.hpp"
+
+namespace memtube {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The first `size` bytes of a regular file ("" when it cannot be read).
+std::string head_of(const fs::path& path, std::size_t size) {
+  std::ifstream in(path, std::ios::binary);
+  std::string text(size, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  text.resize(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+  return text;
+}
+
+struct Sidecar {
+  std::string path;
+  const char* what;  // for the message
+  bool (*ours)(const fs::path&);
+};
+
+bool lock_is_ours(const fs::path& p) {
+  // OutputLock writes its pid; a killed run leaves that file behind.
+  const std::string text = head_of(p, 64);
+  if (text.size() > 32 || fs::file_size(p) > 32) return false;
+  for (char c : text)
+    if (!std::isdigit(static_cast<unsigned char>(c)) && !std::isspace(static_cast<unsigned char>(c)))
+      return false;
+  return true;
+}
+
+// A kill during a write leaves a partial image: empty, or starting with the HDF5 signature.
+bool temporary_is_ours(const fs::path& p) {
+  static const std::string signature("\x89HDF\r\n\x1a\n", 8);
+  return fs::file_size(p) == 0 || head_of(p, signature.size()) == signature;
+}
+
+// An empty file holds nothing to lose (a shell redirect `> out.log` creates one before the run).
+bool log_is_ours(const fs::path& p) { return fs::file_size(p) == 0 || head_of(p, 14) == "# memtube run "; }
+
+bool xdmf_is_ours(const fs::path& p) {
+  static const std::string header =
+      "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n  <Grid Name=\"membranes\"";
+  return fs::file_size(p) == 0 || head_of(p, header.size()) == header;
+}
+
+}  // namespace
+
+void check_output_sidecars(const std::string& output, const std::string& config_path) {
+  const std::vector<Sidecar> files{{output + ".lock", "lock", lock_is_ours},
+                                   {output + ".tmp", "temporary results image", temporary_is_ours},
+                                   {text_log_file(output), "text log", log_is_ours},
+                                   {xdmf_file(output), "XDMF index", xdmf_is_ours}};
+  std::error_code error;
+  for (const std::string& sidecar : {text_log_file(output), xdmf_file(output), snapshot_folder(output)})
+    if (fs::absolute(sidecar, error) == fs::absolute(output, error))
+      throw PathError("output " + output + ": its sidecar " + sidecar +
+                      " would be the results file itself; name the output *.h5");
+  for (const Sidecar& s : files) {
+    const fs::file_status status = fs::symlink_status(s.path, error);
+    if (error || !fs::exists(status)) continue;
+    if (fs::is_symlink(status))
+      throw PathError("the run's " + std::string(s.what) + " " + s.path +
+                      " is a symbolic link; memtube writes no file through a link (remove it)");
+    if (fs::equivalent(s.path, config_path, error))
+      throw PathError("the config " + config_path + " is also the run's " + s.what +
+                      ", which the run writes; copy the config elsewhere or give another --output");
+    if (!fs::is_regular_file(status) || !s.ours(s.path))
+      throw PathError("the run's " + std::string(s.what) + " " + s.path +
+                      " exists and was not written by memtube; move it away (nothing was changed)");
+  }
+  const std::string folder = snapshot_folder(output);
+  const fs::file_status status = fs::symlink_status(folder, error);
+  if (error || !fs::exists(status)) return;
+  if (fs::is_symlink(status))
+    throw PathError("the run's snapshot folder " + folder +
+                    " is a symbolic link; memtube writes no file through a link (remove it)");
+  if (!fs::is_directory(status))
+    throw PathError("the run's snapshot folder " + folder + " exists and is not a folder; move it away");
+  for (const auto& entry : fs::directory_iterator(folder, error)) {
+    const fs::file_status s = entry.symlink_status(error);
+    if (!is_snapshot_file_name(entry.path().filename().string()) || !fs::is_regular_file(s))
+      throw PathError("the run's snapshot folder " + folder + " holds " + entry.path().filename().string() +
+                      ", which is not a memtube snapshot; move it away (nothing was changed)");
+  }
+  if (error) throw PathError("cannot read the snapshot folder " + folder + ": " + error.message());
+}
+
+}  // namespace memtube
