@@ -54,7 +54,8 @@ TEST(RunOnRanks, AFailureOnOneRankStopsEveryRankAndTheFileNamesTheReplica) {
   std::filesystem::remove(file);
   RunConfig config = parse_run_config(kConfig);
   // Rank 1 holds rows 2 and 3 (point 1); only its replicas get a non-finite energy.
-  if (session->rank() == 1) config.membrane.kappa = {std::nan("")};
+  // Beyond the config range: the energy overflows to inf (a stored NaN kappa is refused as damaged).
+  if (session->rank() == 1) config.membrane.kappa = {1e308};
   std::string what;
   try {
     run_simulation(config, options_for(file));

@@ -77,6 +77,11 @@ RunRecord sample_record() {
   spec.nx = 6;
   spec.ny = 6;
   const Mesh mesh = build_hexagonal_lattice(spec);
+  // The spectrum's modes are the replicas' box's (a reader checks them against it).
+  for (ReplicaInfo& info : r.replicas) {
+    info.box_x = mesh.box.length[0];
+    info.box_y = mesh.box.length[1];
+  }
   r.spectrum_q_max = 1.5;
   for (int k = 0; k < 2; ++k) {
     SpectrumAccumulator s(mesh.box, 1.5);

@@ -421,7 +421,9 @@ TEST(RunDriver, TheHistoryFolderIsTheFilesOwnAndOnlyItsSegmentsAreRemoved) {
 TEST(RunDriver, ANonFiniteEnergyStopsTheRunAndTheFileSaysWhy) {
   RunFolder dir("failure");
   RunConfig config = parse_run_config(kConfig);
-  config.membrane.kappa = {std::nan("")};  // cannot come from a config file: validation refuses it
+  // Beyond the config range (validation refuses it): the energy overflows to inf. A NaN kappa
+  // would do too, but a file storing it is refused as damaged.
+  config.membrane.kappa = {1e308};
   try {
     run_simulation(config, options_for(dir.file("r.h5")));
     FAIL() << "a NaN energy did not stop the run";

@@ -1,4 +1,5 @@
 #include "memtube/results_file.hpp"
+#include "memtube/undulation_spectrum.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -275,6 +276,29 @@ void read_spectrum(const Location& file, RunRecord& record) {
           "q_max out of range");
   record.spectrum.clear();
   for (std::size_t r = 0; r + 1 < offsets.size(); ++r) {
+    // The modes are those of the replica's box and q_max, exactly: a resumed run indexes its
+    // transform grid with n and m (a mode out of the grid would write out of bounds).
+    const ReplicaInfo& info = record.replicas[r];
+    const std::vector<WaveVector> expected =
+        record.spectrum_q_max > 0
+            ? wave_vectors(Box{{info.box_x, info.box_y}, {true, true}}, record.spectrum_q_max)
+            : std::vector<WaveVector>{};
+    require(offsets[r + 1] - offsets[r] == static_cast<std::int64_t>(expected.size()), "spectrum/offsets",
+            "replica " + count_text(r) + " holds " + std::to_string(offsets[r + 1] - offsets[r]) +
+                " modes, its box and q_max give " + count_text(expected.size()));
+    for (std::size_t k = 0; k < expected.size(); ++k) {
+      const std::size_t i = static_cast<std::size_t>(offsets[r]) + k;
+      const WaveVector& w = expected[k];
+      const bool same = n[i] == w.n && m[i] == w.m && std::abs(qx[i] - w.qx) <= 1e-9 * (1 + std::abs(w.qx)) &&
+                        std::abs(qy[i] - w.qy) <= 1e-9 * (1 + std::abs(w.qy)) &&
+                        std::abs(q[i] - w.q) <= 1e-9 * (1 + w.q);
+      require(same, "spectrum/n, m, qx, qy, q",
+              "mode " + count_text(i) + " is not mode " + count_text(k) + " of replica " + count_text(r) +
+                  "'s box");
+      require(std::isfinite(hh[i]) && hh[i] >= 0 && std::isfinite(h0h0[i]) && h0h0[i] >= 0 &&
+                  std::isfinite(h_h0[i]),
+              "spectrum/hh_sum, h_h0_sum, h0h0_sum", "mode " + count_text(i) + ": not a sum of squares");
+    }
     SpectrumAccumulator s;
     s.frames = frames[r];
     for (auto i = offsets[r]; i < offsets[r + 1]; ++i) {
@@ -923,6 +947,19 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
                   std::to_string(record.point_count));
       seen[point[r]] = 1;
       require(n_p[r] >= 0, "replicas/n_p", "negative");
+      require(in_point[r] >= 0, "replicas/replica_in_point", "negative");
+      // The parameters under the same rules as the config keys they came from (docs/config.md).
+      const std::string replica = "replica " + count_text(r);
+      require(std::isfinite(kappa[r]) && kappa[r] > 0, "replicas/kappa", replica + ": not a rigidity > 0");
+      require(std::isfinite(sigma[r]), "replicas/sigma_bare", replica + ": not a finite tension");
+      require(std::isfinite(c0[r]), "replicas/c0", replica + ": not a finite curvature");
+      require(std::isfinite(eps2[r]) && eps2[r] > 0, "replicas/epsilon2", replica + ": not an extent > 0");
+      require(std::isfinite(cutoff[r]) && cutoff[r] >= 0, "replicas/field_cutoff",
+              replica + ": not a cutoff >= 0");
+      require(std::isfinite(link[r]) && link[r] > 1 && link[r] < 1.7320509, "replicas/link_length",
+              replica + ": not a link length in (1, sqrt 3)");
+      require(std::isfinite(target[r]) && target[r] >= 0, "replicas/excess_area_target",
+              replica + ": not a target >= 0");
       require(bx[r] > 0 && by[r] > 0 && std::isfinite(bx[r]) && std::isfinite(by[r]), "replicas/box_x, box_y",
               "not a positive box");
     }
@@ -1056,6 +1093,13 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
   require(record.total_steps >= 1 && record.equilibration_steps >= 0 &&
               record.equilibration_steps < record.total_steps,
           "total_steps, equilibration_steps", "out of range");
+  require(record.status == "running" || record.status == "completed" || record.status == "interrupted" ||
+              record.status == "failed",
+          "status", "\"" + record.status + "\" is not running, completed, interrupted or failed");
+  require(
+      record.status != "completed" || record.chain.step == record.total_steps, "status",
+      "completed at step " + std::to_string(record.chain.step) + " of " + std::to_string(record.total_steps));
+  for (std::int64_t c : record.chain.move_counts) require(c >= 0, "checkpoint/move_counts", "negative count");
   if (file.has("history")) {
     require(!part, "history", "in a partial record");
     assemble_history(file, path, record);

@@ -40,6 +40,22 @@ REPLICA_UNITS = {
 }
 
 
+def wave_vectors(box_x: float, box_y: float, q_max: float):
+    """(n, m, qx, qy, |q|) with 0 < |q| <= q_max, one of each +-q pair, sorted by |q| (stable): the
+    modes memtube accumulates (host/analysis/undulation_spectrum.cpp)."""
+    dqx, dqy = 2 * np.pi / box_x, 2 * np.pi / box_y
+    n_max, m_max = int(q_max / dqx), int(q_max / dqy)
+    out = []
+    for m in range(m_max + 1):
+        for n in range(-n_max, n_max + 1):
+            if m == 0 and n <= 0:
+                continue
+            q = float(np.hypot(n * dqx, m * dqy))
+            if q <= q_max:
+                out.append((n, m, n * dqx, m * dqy, q))
+    return sorted(out, key=lambda w: w[4])
+
+
 def with_unit(name: str, unit: str) -> str:
     return f"{name} [{unit}]" if unit else name
 
@@ -90,6 +106,12 @@ class Results:
             self._read_checkpoint(root.group("checkpoint"))
             require(self.total_steps >= 1 and 0 <= self.equilibration_steps < self.total_steps,
                     "total_steps, equilibration_steps", "out of range")
+            require(self.status in ("running", "completed", "interrupted", "failed"), "status",
+                    f'"{self.status}" is not running, completed, interrupted or failed')
+            require(self.status != "completed" or self.step == self.total_steps, "status",
+                    f"completed at step {self.step} of {self.total_steps}")
+            require(bool(np.all(root.group("checkpoint").array("move_counts", np.int64) >= 0)),
+                    "checkpoint/move_counts", "negative count")
             if "history" in h5:
                 self._assemble_history(root)
             if self.format_version >= 2:
@@ -124,6 +146,19 @@ class Results:
             require(0 <= point[r] < self.point_count, "replicas/point",
                     f"replica {r} names point {point[r]} of {self.point_count}")
             require(columns["n_p"][r] >= 0, "replicas/n_p", "negative")
+            require(columns["replica_in_point"][r] >= 0, "replicas/replica_in_point", "negative")
+            c, replica = columns, f"replica {r}"
+            require(np.isfinite(c["kappa"][r]) and c["kappa"][r] > 0, "replicas/kappa", f"{replica}: not a rigidity > 0")
+            require(np.isfinite(c["sigma_bare"][r]), "replicas/sigma_bare", f"{replica}: not a finite tension")
+            require(np.isfinite(c["c0"][r]), "replicas/c0", f"{replica}: not a finite curvature")
+            require(np.isfinite(c["epsilon2"][r]) and c["epsilon2"][r] > 0, "replicas/epsilon2",
+                    f"{replica}: not an extent > 0")
+            require(np.isfinite(c["field_cutoff"][r]) and c["field_cutoff"][r] >= 0, "replicas/field_cutoff",
+                    f"{replica}: not a cutoff >= 0")
+            require(np.isfinite(c["link_length"][r]) and 1 < c["link_length"][r] < 1.7320509, "replicas/link_length",
+                    f"{replica}: not a link length in (1, sqrt 3)")
+            require(np.isfinite(c["excess_area_target"][r]) and c["excess_area_target"][r] >= 0,
+                    "replicas/excess_area_target", f"{replica}: not a target >= 0")
             bx, by = columns["box_x"][r], columns["box_y"][r]
             require(bx > 0 and by > 0 and np.isfinite(bx) and np.isfinite(by), "replicas/box_x, box_y",
                     "not a positive box")
@@ -191,10 +226,27 @@ class Results:
                 "spectrum/offsets", "not R + 1 increasing offsets from 0")
         K = int(offsets[-1])
         spectrum = {"offsets": offsets}
-        for name in ("n", "m", "qx", "qy", "q", "hh", "h_h0", "h0h0"):
+        for name in ("n", "m", "qx", "qy", "q", "hh", "h_h0", "h0h0", "hh_sum", "h_h0_sum", "h0h0_sum"):
             values = g.array(name, np.float64 if name not in ("n", "m") else np.int64)
             require(len(values) == K, f"spectrum/{name}", f"{len(values)} modes, the offsets hold {K}")
             spectrum[name] = values
+        q_max = g.real_attribute("q_max")
+        for r in range(R):
+            # The modes of the replica's box and q_max, exactly (host/io/results_file.cpp).
+            expected = wave_vectors(self._replicas["box_x"][r], self._replicas["box_y"][r], q_max) if q_max > 0 else []
+            held = int(offsets[r + 1] - offsets[r])
+            require(held == len(expected), "spectrum/offsets",
+                    f"replica {r} holds {held} modes, its box and q_max give {len(expected)}")
+            for k, (n, m, qx, qy, q) in enumerate(expected):
+                i = int(offsets[r]) + k
+                same = (spectrum["n"][i] == n and spectrum["m"][i] == m
+                        and abs(spectrum["qx"][i] - qx) <= 1e-9 * (1 + abs(qx))
+                        and abs(spectrum["qy"][i] - qy) <= 1e-9 * (1 + abs(qy))
+                        and abs(spectrum["q"][i] - q) <= 1e-9 * (1 + q))
+                require(same, "spectrum/n, m, qx, qy, q", f"mode {i} is not mode {k} of replica {r}'s box")
+                hh, cross, h0 = spectrum["hh_sum"][i], spectrum["h_h0_sum"][i], spectrum["h0h0_sum"][i]
+                require(np.isfinite(hh) and hh >= 0 and np.isfinite(h0) and h0 >= 0 and np.isfinite(cross),
+                        "spectrum/hh_sum, h_h0_sum, h0h0_sum", f"mode {i}: not a sum of squares")
         self._spectrum = spectrum
 
     def _read_staged_samples(self, g: Group) -> dict:

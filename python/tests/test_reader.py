@@ -171,6 +171,15 @@ DAMAGES = {
     "lambdas not ending at 1": rewrite("staged/lambdas", lambda x: x * 0.5),
     "snapshot steps": rewrite("snapshots/step", lambda x: x[::-1]),
     "negative histogram": rewrite("curvature_histogram/counts", lambda x: -x),
+    # A mode index out of the transform grid crashed --extend (issue: nothing silently wrong).
+    "spectrum mode out of range": rewrite("spectrum/m", lambda x: x + 1000),
+    "spectrum mode negative": rewrite("spectrum/m", lambda x: -1 - x),
+    "NaN kappa": rewrite("replicas/kappa", lambda x: x * np.nan),
+    "negative kappa": rewrite("replicas/kappa", lambda x: -x),
+    "inf link length": rewrite("replicas/link_length", lambda x: x * np.inf),
+    "status bogus": set_attr("status", np.bytes_(b"bogus")),
+    "completed early": set_attr("total_steps", np.int64(800)),
+    "negative move count": rewrite("checkpoint/move_counts", lambda x: -1 - x),
 }
 
 
@@ -214,3 +223,14 @@ def test_a_missing_file_is_refused_like_memtube_does(work):
         memtube.open(work / "nothing.h5")
     assert info.returncode == 2
     assert str(refused.value).replace(str(work) + "/", "") == info.stderr.strip()[len("memtube info: "):]
+
+
+def test_a_spectrum_mode_out_of_the_grid_is_refused_by_extend_not_a_crash(work):
+    # It passed info and analyze and then segfaulted `run --extend` (exit 139) before.
+    path = work / "extend_mode.h5"
+    shutil.copy(work / "staged.h5", path)
+    with h5py.File(path, "r+") as f:
+        rewrite("spectrum/m", lambda x: x + 1000)(f)
+    done = run("run", "staged.toml", "-o", str(path), "--extend", "100", "--threads", "1", cwd=work)
+    assert done.returncode == 2, done.stderr
+    assert "spectrum/n, m, qx, qy, q" in done.stderr
