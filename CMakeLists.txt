@@ -69,6 +69,7 @@ target_compile_options(memtube_io PRIVATE ${MEMTUBE_WARNINGS})
 find_package(Eigen3 3.4 CONFIG REQUIRED)
 add_library(memtube_analysis STATIC
   host/analysis/analyze.cpp
+  host/analysis/bar.cpp
   host/analysis/curvature_modes.cpp
   host/analysis/mbar.cpp
   host/analysis/replica_estimate.cpp

@@ -18,6 +18,7 @@ add_executable(memtube_host_tests
   test_estimate_agreement.cpp
   test_thermodynamic_integration.cpp
   test_convergence_advice.cpp
+  test_bar.cpp
   test_record_partition.cpp)
 target_link_libraries(memtube_host_tests PRIVATE memtube_analysis GTest::gtest_main)
 target_compile_definitions(memtube_host_tests PRIVATE MEMTUBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

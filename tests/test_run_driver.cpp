@@ -632,7 +632,10 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   EXPECT_EQ(windows[0][8], "du_dlambda_mean");
   EXPECT_EQ(windows[0][6], "up_fraction");
   EXPECT_EQ(windows[1][6], "1");
-  ASSERT_EQ(staged[0].size(), 43u);
+  ASSERT_EQ(staged[0].size(), 45u);
+  // BAR over neighbouring windows: the same free energy as MBAR on these samples, within 0.05 kT.
+  EXPECT_EQ(staged[0][43], "bar_mu_ex");
+  EXPECT_NEAR(std::stod(staged[1][43]), mu, 0.05);
   // TI beside MBAR: the trapezoid of the windows' <du/dlambda> plus the exclusion term.
   EXPECT_EQ(staged[0][41], "ti_mu_ex");
   {

@@ -107,6 +107,9 @@ TEST(ThermodynamicIntegration, StagedPointsGiveTheToysDerivativesAndForwardBackw
   // MBAR and TI agree within their errors, and the full forward and backward fractions are MBAR's.
   EXPECT_NEAR(p.estimate.mu_ex, ti.value + p.estimate.exclusion,
               4 * std::hypot(ti.error, p.estimate.mu_ex_err));
+  // BAR over neighbouring windows agrees with MBAR and the exact value within their errors.
+  EXPECT_NEAR(p.bar_mu_ex, kExact + p.estimate.exclusion, 4 * p.bar_mu_ex_err);
+  EXPECT_NEAR(p.bar_mu_ex, p.estimate.mu_ex, 4 * std::hypot(p.bar_mu_ex_err, p.estimate.mu_ex_err));
   ASSERT_EQ(p.forward_mu_ex.size(), 10u);
   ASSERT_EQ(p.backward_mu_ex.size(), 10u);
   EXPECT_NEAR(p.forward_mu_ex.back(), p.estimate.mu_ex, 1e-9);

@@ -46,6 +46,7 @@ def main():
         print(f"  staged insertion (MBAR): mu_ex = {value(mu, err):<20} {verdict}: {row['ladders']} ladders of "
               f"{row['windows']} windows, {number(row['blocks_per_replica']):.1f} blocks per replica, "
               f"{int(number(row['round_trips']))} round trips, smallest overlap {number(row['smallest_overlap']):.2f}")
+        print(f"  BAR over neighbouring windows: mu_ex = {value(number(row['bar_mu_ex']), number(row['bar_mu_ex_err']))}")
         print(f"  thermodynamic integration: mu_ex = {value(number(row['ti_mu_ex']), number(row['ti_mu_ex_err']))}")
         widom, widom_err, ess = number(row["widom_mu_ex"]), number(row["widom_mu_ex_err"]), number(row["widom_ess"])
         if math.isfinite(widom):

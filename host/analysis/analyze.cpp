@@ -112,6 +112,7 @@ struct Point {
   double mu_ex_first_half = std::nan(""), mu_ex_second_half = std::nan("");
   std::vector<double> ladder_mu_ex;
   std::vector<double> forward_mu_ex, backward_mu_ex, du_dlambda_mean, du_dlambda_err;
+  double bar_mu_ex = std::nan(""), bar_mu_ex_err = std::nan("");
   EstimateAgreement ladder_agreement, halves_agreement;
   std::string unconverged;  // the reasons, ';'-separated ("" when converged)
   bool has_staged() const { return !ladders.empty(); }
@@ -197,6 +198,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     p.backward_mu_ex = staged.backward_mu_ex;
     p.du_dlambda_mean = staged.du_dlambda_mean;
     p.du_dlambda_err = staged.du_dlambda_err;
+    p.bar_mu_ex = staged.bar_mu_ex;
+    p.bar_mu_ex_err = staged.bar_mu_ex_err;
     p.ladder_agreement = staged.ladder_agreement;
     p.halves_agreement = staged.halves_agreement;
     p.unconverged = unconverged_reasons(staged, ";");  // no commas inside a CSV cell
@@ -434,7 +437,9 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                                  "halves_agree",
                                  "unconverged_reasons",
                                  "ti_mu_ex",
-                                 "ti_mu_ex_err"});
+                                 "ti_mu_ex_err",
+                                 "bar_mu_ex",
+                                 "bar_mu_ex_err"});
     Csv ladder_values(out / "staged_ladders.csv", {"point", "ladder", "mu_ex"});
     Csv windows(out / "staged_windows.csv",
                 {"point", "window", "lambda", "free_energy", "overlap_next", "exchange_acceptance_next",
@@ -461,7 +466,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
           << p.ladder_agreement.standard_error << int(p.ladder_agreement.agree)
           << int(p.halves_agreement.agree) << p.unconverged;
       const TrapezoidIntegral ti = trapezoid_integral(p.lambdas, p.du_dlambda_mean, p.du_dlambda_err);
-      csv << ti.value + e.exclusion << ti.error;
+      csv << ti.value + e.exclusion << ti.error << p.bar_mu_ex << p.bar_mu_ex_err;
       for (std::size_t f = 0; f < p.forward_mu_ex.size(); ++f)
         convergence << int(i) << double(f + 1) / 10 << p.forward_mu_ex[f] << p.backward_mu_ex[f];
       for (std::size_t l = 0; l < p.ladder_mu_ex.size(); ++l)

@@ -1,5 +1,7 @@
 #include "memtube/staged_results.hpp"
 
+#include "memtube/bar.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -72,6 +74,33 @@ void window_derivatives(const std::vector<std::vector<StagedSample>>& series,
     for (double v : blocks[k]) square += (v - m) * (v - m);
     err[k] = std::sqrt(square / (n - 1) / n);
   }
+}
+
+// BAR between every pair of neighbouring windows from the samples each holds, summed.
+void neighbour_bar(const std::vector<std::vector<StagedSample>>& series, const std::vector<double>& lambdas,
+                   int block_length, double& value, double& error) {
+  const std::size_t K = lambdas.size();
+  std::vector<std::vector<const StagedSample*>> held(K);
+  for (const auto& one : series)
+    for (const StagedSample& x : one) held[x.window].push_back(&x);
+  const double inefficiency = std::max(1.0, (block_length - 1) / 2.0);
+  value = 0;
+  double variance = 0;
+  for (std::size_t k = 0; k + 1 < K; ++k) {
+    if (held[k].empty() || held[k + 1].empty()) {
+      value = error = std::nan("");
+      return;
+    }
+    std::vector<double> forward, reverse;
+    for (const StagedSample* x : held[k])
+      forward.push_back(window_energy(x->a, x->b, lambdas[k + 1]) - window_energy(x->a, x->b, lambdas[k]));
+    for (const StagedSample* x : held[k + 1])
+      reverse.push_back(window_energy(x->a, x->b, lambdas[k]) - window_energy(x->a, x->b, lambdas[k + 1]));
+    const BarEstimate pair = bar_free_energy(forward, reverse);
+    value += pair.delta_f;
+    variance += pair.error * pair.error * inefficiency;
+  }
+  error = std::sqrt(variance);
 }
 
 // quick: thinned to about sample_limit samples per point, no bootstrap, no ladder or halves checks.
@@ -184,6 +213,8 @@ std::vector<StagedPoint> points_of(const RunRecord& record, std::int64_t first_s
         (backward ? p.backward_mu_ex : p.forward_mu_ex).push_back(mu);
       }
     window_derivatives(series, p.lambdas, p.estimate.block_length, p.du_dlambda_mean, p.du_dlambda_err);
+    neighbour_bar(series, p.lambdas, p.estimate.block_length, p.bar_mu_ex, p.bar_mu_ex_err);
+    p.bar_mu_ex += p.estimate.exclusion;
     if (shortest >= 4)
       p.halves_agreement =
           agreement_of_parts({p.mu_ex_first_half, p.mu_ex_second_half}, p.estimate.mu_ex_err);

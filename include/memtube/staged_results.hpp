@@ -3,6 +3,7 @@
 // production samples pooled, MBAR and the block bootstrap (staged_estimate.hpp), with the exchange
 // statistics. Used by `memtube analyze` and `memtube info`. Pure C++.
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,11 @@ struct StagedPoint {
   // <du/dlambda> = <2 lambda_k a - 2 b> over the samples in window k (K), and its standard error
   // from blocks of the point's block length (thermodynamic integration; NaN under two blocks).
   std::vector<double> du_dlambda_mean, du_dlambda_err;
+  // BAR summed over neighbouring windows (bar.hpp), with the exclusion term: each pair's asymptotic
+  // error times sqrt(g), g = (block_length - 1) / 2 the point's statistical inefficiency, summed in
+  // quadrature (NaN when a window has no sample).
+  double bar_mu_ex = std::numeric_limits<double>::quiet_NaN(),
+         bar_mu_ex_err = std::numeric_limits<double>::quiet_NaN();
   // A quick estimate (staged_points_quick): no bootstrap error, no ladder or halves checks, and
   // every `thinning`-th sample only.
   bool quick = false;
