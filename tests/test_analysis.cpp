@@ -458,8 +458,14 @@ TEST(PooledWidom, PoolingBeatsTheMeanOfReplicasAndFlagsLowEss) {
   EXPECT_GT(good.effective_sample_size, 1000);
   EXPECT_GT(good.bootstrap_error, 0);
   EXPECT_NEAR(good.mu, exact_narrow, 3 * good.bootstrap_error);
-  // The bootstrap error over blocks and the replica spread / sqrt(R) measure the same thing.
-  EXPECT_NEAR(good.bootstrap_error, good.replica_spread / 2, good.replica_spread);
+  // Both errors against the exact one: independent lognormal weights give Var(mu) = (e^{s^2} - 1) / N
+  // for N = 8000 pooled insertions. The bootstrap over 80 blocks scatters by about 8 % (within 30 %:
+  // ~4 sd); the spread of 4 replicas over sqrt(4) follows sqrt(chi^2_3 / 3), whose 0.5 % and 99.5 %
+  // points are 0.155 and 2.07.
+  const double exact_error = std::sqrt((std::exp(narrow * narrow) - 1) / 8000);
+  EXPECT_NEAR(good.bootstrap_error, exact_error, 0.3 * exact_error);
+  EXPECT_GT(good.replica_spread / 2, 0.155 * exact_error);
+  EXPECT_LT(good.replica_spread / 2, 2.07 * exact_error);
   EXPECT_DOUBLE_EQ(good.error(), good.replica_spread);
 }
 

@@ -47,7 +47,8 @@ TEST(Mbar, EqualsPymbarOnStoredSamples) {
   ASSERT_TRUE(in) << "truncated reference file";
   const MbarResult result = solve_mbar(u, counts);
   EXPECT_TRUE(result.converged) << "gradient " << result.max_gradient;
-  for (int k = 0; k < states; ++k) EXPECT_NEAR(result.free_energies(k), reference[k], 1e-6) << "state " << k;
+  // docs/analysis.md states the agreement (7e-12 measured); the test holds it to 1e-10.
+  for (int k = 0; k < states; ++k) EXPECT_NEAR(result.free_energies(k), reference[k], 1e-10) << "state " << k;
   for (int k = 0; k < states; ++k) EXPECT_NEAR(result.overlap.row(k).sum(), 1.0, 1e-10);
   // The unsampled state (N_1 = 0) has a free energy but, as in pymbar, no overlap with the others
   // (O_ij carries N_j); the sampled neighbours overlap well.
@@ -96,10 +97,23 @@ TEST(Mbar, ALadderConvergesWhereOneSidedAveragingFails) {
     ladder.centres.push_back(0.5 * k);
     ladder.counts.push_back(300);
   }
-  const MbarResult r = solve_mbar(ladder.sample(engine), ladder.counts);
-  ASSERT_TRUE(r.converged);
-  EXPECT_NEAR(r.free_energies(12), 0.0, 0.1);
-  EXPECT_GT(smallest_neighbour_overlap(r), 0.03);
+  // f_12 = 0 exactly (equal springs). One ladder's estimate scatters by about 0.09 kT, so a fixed
+  // tolerance of 0.1 would be one standard deviation: the tolerance comes from 20 independent
+  // ladders instead (their mean within 4 standard errors of 0, and each within 5 of their sd).
+  std::vector<double> f12;
+  for (int repeat = 0; repeat < 20; ++repeat) {
+    const MbarResult r = solve_mbar(ladder.sample(engine), ladder.counts);
+    ASSERT_TRUE(r.converged);
+    EXPECT_GT(smallest_neighbour_overlap(r), 0.03);
+    f12.push_back(r.free_energies(12));
+  }
+  double mean = 0, variance = 0;
+  for (double f : f12) mean += f / f12.size();
+  for (double f : f12) variance += (f - mean) * (f - mean) / (f12.size() - 1);
+  const double sd = std::sqrt(variance);
+  EXPECT_NEAR(mean, 0.0, 4 * sd / std::sqrt(20.0));
+  for (double f : f12) EXPECT_NEAR(f, 0.0, 5 * sd);
+  EXPECT_LT(sd, 0.3);  // 300 samples per state resolve f_12 to a fraction of a kT
 }
 
 TEST(Mbar, WeightsOfAStateGiveItsAverages) {

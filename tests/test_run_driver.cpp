@@ -254,8 +254,8 @@ TEST(RunDriver, ResumeRefusesAnotherConfigAndACompletedRunIsLeftAlone) {
     EXPECT_NE(std::string(error.what()).find("in run.seed (only run.steps may change"), std::string::npos)
         << error.what();
   }
-  (void)comment;
-  EXPECT_TRUE(run_simulation(config, again).completed);
+  // The comment-edited config resumes the run (it was parsed and dropped before: now it is used).
+  EXPECT_TRUE(run_simulation(comment, again).completed);
   const auto written = fs::last_write_time(dir.file("r.h5"));
   const RunSummary nothing = run_simulation(config, again);
   EXPECT_TRUE(nothing.completed);

@@ -362,8 +362,11 @@ TYPED_TEST(StagedInsertion, FrozenFlatMembraneGivesTheContinuumMu) {
   const StagedEstimate e = staged_insertion_estimate(series, lambdas, n, 0);
   const double continuum = 3.14159265358979 / 2 * 20 * 0.8 * 0.8 * 6.3;
   EXPECT_NEAR(e.mu_ex, continuum, 2e-4 * continuum);
-  EXPECT_LT(e.mu_ex_err, 0.5);
-  EXPECT_GT(e.smallest_overlap, 0.03);
+  // On a frozen flat membrane the samples differ only by the lattice sites the test field visits
+  // (measured: error 0.005 kT, overlap within 2e-6 of 1/K, all windows alike). A membrane that
+  // moves gives errors of 0.1-1 kT and overlaps far from uniform: both checks would fail.
+  EXPECT_LT(e.mu_ex_err, 1e-4 * continuum);
+  EXPECT_NEAR(e.smallest_overlap, 1.0 / K, 1e-4);
   EXPECT_EQ(e.exclusion, 0.0);
 }
 

@@ -180,6 +180,12 @@ started = time.time()
 run("one", 1)
 run("two", 2)
 compare("two")
+# The two ranks shared the work: the file says it was written by 2 ranks, the single run by 1.
+for name, ranks in (("one", 1), ("two", 2)):
+    with h5py.File(os.path.join(work, name, "r.h5"), "r") as f:
+        written_by = int(f.attrs["mpi_ranks"])
+    if written_by != ranks:
+        failures.append(f"{name}: mpi_ranks {written_by}, expected {ranks} (the ranks did not share the run)")
 
 for name, victim in (("kill_rank0_resume_one", 0), ("kill_rank1_resume_one", 1)):
     kill_after_checkpoint(name, 2, victim)

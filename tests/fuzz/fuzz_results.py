@@ -78,9 +78,14 @@ with h5py.File("base.h5", "r+") as f:
 shutil.copy("base.h5", "resumed.h5")
 code, _, err = call("run", "fuzz.toml", "--output", "resumed.h5", "--resume", "--threads", "1")
 assert code == 0, err
-base_info = info_of("base.h5")[1]
-resumed_info = info_of("resumed.h5")[1]
-call("analyze", "base.h5", "--out", "base_tables")
+# Positive controls: the undamaged files are read (a reader that refused everything would pass
+# every damaged case).
+code, base_info, err = info_of("base.h5")
+assert code == 0 and "status:" in base_info, err
+code, resumed_info, err = info_of("resumed.h5")
+assert code == 0 and "status: completed" in resumed_info, err
+code, _, err = call("analyze", "base.h5", "--out", "base_tables")
+assert code == 0, err
 base_tables = tables("base_tables")
 assert base_tables and "staged.csv" in base_tables
 
@@ -182,8 +187,10 @@ with h5py.File("killed.h5", "r") as f:
 assert len(listed) >= 3, listed
 code, killed_info, err = info_of("killed.h5")
 assert code == 0, err
-call("analyze", "killed.h5", "--out", "killed_tables")
+code, _, err = call("analyze", "killed.h5", "--out", "killed_tables")
+assert code == 0, err
 killed_tables = tables("killed_tables")
+assert killed_tables and "staged.csv" in killed_tables
 
 
 def probe_segmented(case):
