@@ -52,13 +52,31 @@ memtube_kokkos_target(memtube_tests)
 # time slices at every barrier, which took those tests from 0.2 s to minutes (OMP_WAIT_POLICY=
 # PASSIVE does not help: it slows every other OpenMP test tenfold).
 set(memtube_serial_tests "DetailedBalance*:TeamCheckerboard*:StagedInsertion*:RunDriver.StagedInsertion*:RunDriver.Checkpoints*:UndulationMoves*")
+# Kokkos::Serial is the first type of every typed suite (include/memtube/backends.hpp), so its
+# instances are "Suite/0.Test": they run once, at one thread (a thread count cannot change them).
+# The long statistical chains carry the label `long` (ctest -L long; .ci/run runs them after the
+# README's test command): every test still runs in CI, and the unit label stays short.
+set(memtube_long_tests "*.TenThousandStepsKeepEveryInvariant:*.CutoffFieldMovesKeepCachesExact:*.ExchangesOnTheProteinCheckerboardKeepBoltzmannWeights:*.ManyCellsSampleTheSameEquilibriumAsTwoByTwo")
 foreach(threads 1 2)
+  set(memtube_not_again "")
+  set(memtube_long_filter "${memtube_long_tests}")
+  if(threads EQUAL 2)
+    set(memtube_not_again ":*/0.*")
+    set(memtube_long_filter "${memtube_long_tests}-*/0.*")
+  endif()
   gtest_discover_tests(memtube_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "threads${threads}."
-                       TEST_FILTER "-${memtube_serial_tests}" EXTRA_ARGS --kokkos-num-threads=${threads}
+                       TEST_FILTER "-${memtube_serial_tests}:${memtube_long_tests}${memtube_not_again}"
+                       EXTRA_ARGS --kokkos-num-threads=${threads}
                        PROPERTIES LABELS unit ENVIRONMENT "OMP_PROC_BIND=false")
   gtest_discover_tests(memtube_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "threads${threads}."
-                       TEST_FILTER "${memtube_serial_tests}" EXTRA_ARGS --kokkos-num-threads=${threads}
+                       TEST_FILTER "${memtube_serial_tests}-${memtube_long_tests}${memtube_not_again}"
+                       EXTRA_ARGS --kokkos-num-threads=${threads}
                        PROPERTIES LABELS unit RUN_SERIAL TRUE
+                                  ENVIRONMENT "OMP_PROC_BIND=false")
+  gtest_discover_tests(memtube_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "threads${threads}."
+                       TEST_FILTER "${memtube_long_filter}"
+                       EXTRA_ARGS --kokkos-num-threads=${threads}
+                       PROPERTIES LABELS long RUN_SERIAL TRUE TIMEOUT 1200
                                   ENVIRONMENT "OMP_PROC_BIND=false")
 endforeach()
 
