@@ -66,6 +66,10 @@ TEST(ConvergenceAdvice, SuggestsTheLengthThatGivesTenBlocksPerReplica) {
   const std::string text = describe_convergence_advice(advice, "c.toml", "out.h5");
   EXPECT_NE(text.find("--extend " + std::to_string(advice[0].more_steps)), std::string::npos);
   EXPECT_NE(text.find("UNCONVERGED (blocks"), std::string::npos);
+  // A run stopped before its end is told to --resume, not to extend.
+  const std::string stopped = describe_convergence_advice(advice, "c.toml", "out.h5", true);
+  EXPECT_EQ(stopped.find("--extend"), std::string::npos);
+  EXPECT_NE(stopped.find("memtube run c.toml -o out.h5 --resume"), std::string::npos);
   // Long enough: converged, nothing to extend, no command printed.
   const RunRecord longer = walking_record(20000, 40, 4);
   const std::vector<PointAdvice> enough = convergence_advice(longer);

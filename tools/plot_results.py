@@ -23,10 +23,16 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def fail(message):
+    """Bad input: one line on stderr, exit 2 (as memtube itself)."""
+    print(message, file=sys.stderr)
+    sys.exit(2)
+
+
 def read_table(folder, name):
     path = os.path.join(folder, name)
     if not os.path.exists(path):
-        sys.exit(f"plot_results: {path} is missing (run memtube analyze first)")
+        fail(f"plot_results: {path} is missing (run memtube analyze first)")
     with open(path) as f:
         header = f.readline().strip().split(",")
         rows = [line.rstrip("\n").split(",") for line in f if line.strip()]
@@ -321,6 +327,17 @@ def main():
     parser.add_argument("tables", help="folder with the CSV tables of memtube analyze")
     parser.add_argument("--out", default=None, help="folder for the plots (default: the tables folder)")
     args = parser.parse_args()
+    if not os.path.isdir(args.tables):
+        fail(f"plot_results: {args.tables} is not a folder of memtube analyze tables")
+    try:
+        plot_all(args)
+    except SystemExit:
+        raise
+    except Exception as error:  # a truncated or hand-edited table: one line, exit 2
+        fail(f"plot_results: the tables in {args.tables} cannot be plotted ({type(error).__name__}: {error})")
+
+
+def plot_all(args):
     out = args.out or args.tables
     os.makedirs(out, exist_ok=True)
     names = ("mu_ex", "transition", "micelle", "spectrum", "tension", "tubes", "curvature_hist", "curvature_modes")

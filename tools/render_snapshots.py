@@ -39,7 +39,13 @@ def draw_surface(ax, snapshot, replica, quantity, norm, cmap):
     """The replica's display triangles (unwrapped corners), each coloured by the mean of its corners'
     `quantity` ("spontaneous_curvature" or "mean_curvature"), lit from above."""
     display = snapshot["display"][replica]
-    corners = display["points"][snapshot["triangles"]]  # (F, 3 corners, 3)
+    corners = display["points"][snapshot["triangles"]].copy()  # (F, 3 corners, 3)
+    box = snapshot["box_length"][replica]
+    # Each triangle moved by whole box lengths so that its centroid lies in [0, L): one periodic
+    # sheet in the box, not triangles scattered where they were unwrapped.
+    centroid = corners.mean(axis=1)
+    for axis in (0, 1):
+        corners[:, :, axis] -= (np.floor(centroid[:, axis] / box[axis]) * box[axis])[:, None]
     values = display[quantity][snapshot["triangles"]].mean(axis=1)
     face = cmap(norm(values))
     if quantity == "spontaneous_curvature":
@@ -50,12 +56,11 @@ def draw_surface(ax, snapshot, replica, quantity, norm, cmap):
     shade = 0.55 + 0.45 * np.abs(normal[:, 2:3] / np.maximum(length, 1e-12))
     face[:, :3] *= shade
     ax.add_collection3d(Poly3DCollection(corners, facecolors=face, edgecolors="none", linewidths=0))
-    box = snapshot["box_length"][replica]
     z = corners[..., 2]
     middle = 0.5 * (z.max() + z.min())
     half = max(box) / 2
-    ax.set_xlim(corners[..., 0].min(), corners[..., 0].min() + box[0])
-    ax.set_ylim(corners[..., 1].min(), corners[..., 1].min() + box[1])
+    ax.set_xlim(0, box[0])
+    ax.set_ylim(0, box[1])
     ax.set_zlim(middle - half, middle + half)
     ax.set_box_aspect((1, box[1] / box[0], 0.8), zoom=1.2)
     ax.view_init(elev=28, azim=-60)
@@ -73,12 +78,26 @@ def first_replicas(results, points):
 
 
 def main():
+    try:
+        render(parse_arguments())
+    except SystemExit:
+        raise
+    except Exception as error:  # a damaged snapshot, an unwritable --out: one line, exit 2
+        fail(f"render_snapshots: {type(error).__name__}: {error}")
+
+
+def parse_arguments():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("results", help="memtube results file (.h5)")
     parser.add_argument("--out", default=".", help="folder for the PNG files (default: .)")
     parser.add_argument("--step", type=int, default=None, help="snapshot step (default: the last)")
     parser.add_argument("--points", default=None, help="comma-separated sweep points (default: all)")
-    args = parser.parse_args()
+    return parser.parse_args()
+
+
+def render(args):
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        fail(f"render_snapshots: --out {args.out} exists and is not a folder")
     try:
         results = memtube.open(args.results)
     except memtube.ResultsError as error:

@@ -76,7 +76,8 @@ std::vector<PointAdvice> convergence_advice(const RunRecord& record) {
 }
 
 std::string describe_convergence_advice(const std::vector<PointAdvice>& advice,
-                                        const std::string& config_path, const std::string& output_file) {
+                                        const std::string& config_path, const std::string& output_file,
+                                        bool unfinished) {
   if (advice.empty()) return "";
   std::ostringstream out;
   std::int64_t most = 0;
@@ -103,7 +104,10 @@ std::string describe_convergence_advice(const std::vector<PointAdvice>& advice,
     most = std::max(most, a.more_steps);
     widom_only = widom_only || (!a.staged && !a.converged);
   }
-  if (most > 0)
+  if (unfinished)
+    out << "  the run stopped before its end: first finish it, memtube run " << config_path << " -o "
+        << output_file << " --resume (the suggestions above count from this step)\n";
+  else if (most > 0)
     out << "  to continue: memtube run " << config_path << " -o " << output_file << " --extend " << most
         << "\n";
   if (widom_only)

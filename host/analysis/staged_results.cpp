@@ -273,9 +273,14 @@ std::string describe_staged(const RunRecord& record) {
          "every k-th sample of a long run\n"
       << "  point   n_p   mu_ex     mu_p                  mu_t                  overlap  blocks  round trips "
          " "
-         "flow step     thinned\n";
+         "flow step     thinned  (round trips and flow: in the analysed samples)\n";
   for (const StagedPoint& p : points) {
-    if (p.ladders.empty() || p.estimate.samples == 0) continue;
+    if (p.ladders.empty()) continue;
+    if (p.estimate.samples == 0) {
+      out << "  " << std::string(5 - std::min<std::size_t>(5, std::to_string(p.point).size()), ' ') << p.point
+          << "  " << p.protein_count << "   - (no production sample yet)\n";
+      continue;
+    }
     const StagedEstimate& e = p.estimate;
     // The largest fall of the replica flow f(k) and where (replica_flow.hpp).
     char step[32] = "-";

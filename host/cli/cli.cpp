@@ -143,8 +143,9 @@ int run_command(const std::string& config_path, const std::string& output, bool 
         << " s, output " << summary.output_seconds << " s); results in " << summary.output_file << "\n";
     if (root) {
       try {
-        err << describe_convergence_advice(convergence_advice(read_results_file(summary.output_file)),
-                                           config_path, summary.output_file);
+        const RunRecord record = read_results_file(summary.output_file);
+        err << describe_convergence_advice(convergence_advice(record), config_path, summary.output_file,
+                                           record.chain.step < record.total_steps);
       } catch (const std::exception& error) {
         err << "memtube run: no convergence summary (" << error.what() << ")\n";
       }

@@ -172,6 +172,9 @@ void read_widom(const Location& file, RunRecord& record) {
   s.block_samples = static_cast<int>(g.integer_attribute("block_samples"));
   record.widom_samples = g.integer_attribute("samples");
   const auto edges = g.read<double>("curvature_edges");
+  // Before front() and back(): an empty edge list crashed every reader.
+  require(edges.size() >= 2 && edges.size() <= 100001 && all_finite(edges) && edges.back() > edges.front(),
+          "widom/curvature_edges", count_text(edges.size()) + " edges");
   s.histogram_bins = static_cast<int>(edges.size()) - 1;
   s.histogram_min = edges.front();
   s.histogram_max = edges.back();
@@ -191,6 +194,13 @@ void read_widom(const Location& file, RunRecord& record) {
                 e.squared_scaled_sum.size() == n && e.insertions.size() == n,
             "widom/" + name, "expected " + count_text(n) + " entries per array");
     for (auto k : e.insertions) require(k >= 0, "widom/" + name + "/insertions", "negative count");
+    // Log-sum-exp parts: a maximum (-inf when empty, never NaN or +inf) and a scaled sum >= 0.
+    for (std::size_t i = 0; i < n; ++i)
+      require(!std::isnan(e.log_max[i]) && e.log_max[i] != INFINITY && !std::isnan(e.squared_log_max[i]) &&
+                  e.squared_log_max[i] != INFINITY && std::isfinite(e.scaled_sum[i]) &&
+                  e.scaled_sum[i] >= 0 && std::isfinite(e.squared_scaled_sum[i]) &&
+                  e.squared_scaled_sum[i] >= 0,
+              "widom/" + name, "entry " + count_text(i) + " is not a log-sum-exp state");
   };
   sized(total, R * slots, "accumulators");
   sized(current, R * 3, "current_block");
@@ -272,8 +282,9 @@ void read_spectrum(const Location& file, RunRecord& record) {
   for (std::size_t r = 0; r + 1 < offsets.size(); ++r)
     require(offsets[r] <= offsets[r + 1], "spectrum/offsets", "not increasing");
   for (auto f : frames) require(f >= 0, "spectrum/frames", "negative frame count");
-  require(std::isfinite(record.spectrum_q_max) && record.spectrum_q_max >= 0, "spectrum",
-          "q_max out of range");
+  // The config's range (output.spectrum_q_max in [0, 10]): the modes below are listed from it.
+  require(std::isfinite(record.spectrum_q_max) && record.spectrum_q_max >= 0 && record.spectrum_q_max <= 10,
+          "spectrum", "q_max out of range");
   record.spectrum.clear();
   for (std::size_t r = 0; r + 1 < offsets.size(); ++r) {
     // The modes are those of the replica's box and q_max, exactly: a resumed run indexes its
@@ -409,6 +420,9 @@ void read_staged_samples(const Location& g, StagedRecord& s, std::size_t R) {
     throw std::runtime_error("staged/sample arrays are inconsistent");
   for (int w : s.window)
     if (w < 0 || w >= s.windows) throw std::runtime_error("staged/window is inconsistent");
+  for (const auto* values : {&s.a, &s.b, &s.host_curvature, &s.tubular_fraction})
+    for (double v : *values)
+      if (!std::isfinite(v)) throw std::runtime_error("staged/sample values are not finite");
 }
 
 // Moves the sample arrays of `from` into `to` (the ladders stay); `from` keeps no samples.
@@ -960,7 +974,7 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
               replica + ": not a link length in (1, sqrt 3)");
       require(std::isfinite(target[r]) && target[r] >= 0, "replicas/excess_area_target",
               replica + ": not a target >= 0");
-      require(bx[r] > 0 && by[r] > 0 && std::isfinite(bx[r]) && std::isfinite(by[r]), "replicas/box_x, box_y",
+      require(bx[r] > 0 && by[r] > 0 && bx[r] <= 1e5 && by[r] <= 1e5, "replicas/box_x, box_y",
               "not a positive box");
     }
     for (int p = 0; p < record.point_count && !part; ++p)
@@ -1007,6 +1021,8 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
   {
     const Location g = file.open_group("curvature_histogram");
     const auto edges = g.read<double>("edges");
+    require(edges.size() >= 2 && edges.size() <= 100001 && all_finite(edges) && edges.back() > edges.front(),
+            "curvature_histogram/edges", "fewer than two increasing edges");
     record.curvature_bins = static_cast<int>(edges.size()) - 1;
     record.curvature_min = edges.front();
     record.curvature_max = edges.back();

@@ -28,7 +28,10 @@ struct PointAdvice {
 std::vector<PointAdvice> convergence_advice(const RunRecord& record);
 
 // The lines printed at the end of `memtube run` (one per point, then how to extend).
+// A run stopped before its end (`unfinished`: its checkpoint short of total_steps) is told to
+// --resume first: an --extend counts from its planned end, not from where it stopped.
 std::string describe_convergence_advice(const std::vector<PointAdvice>& advice,
-                                        const std::string& config_path, const std::string& output_file);
+                                        const std::string& config_path, const std::string& output_file,
+                                        bool unfinished = false);
 
 }  // namespace memtube

@@ -82,22 +82,31 @@ class Group:
         if name not in self.h5.attrs:
             raise ResultsError(f"{self.label}/{name}: missing attribute")
         value = np.asarray(self.h5.attrs[name])
-        if value.ndim > 1 or value.size != 1:
+        if value.ndim > 1:
             raise ResultsError(f"{self.label}/{name}: not a single value (rank {value.ndim})")
+        if value.size != 1:
+            raise ResultsError(f"{self.label}/{name}: not a single value")
         value = value.reshape(-1)[0]
         return value.decode() if isinstance(value, bytes) else value
 
     def string_attribute(self, name: str) -> str:
         value = self.attribute(name)
+        kind = h5py.check_string_dtype(self.h5.attrs.get_id(name).dtype)
+        if kind is None:
+            raise ResultsError(f"{self.label}/{name}: not a string attribute")
+        if kind.length is None:  # variable length (what h5py writes for a str)
+            raise ResultsError(f"{self.label}/{name}: not a fixed-length string attribute")
         if not isinstance(value, str):
             raise ResultsError(f"{self.label}/{name}: not a string attribute")
         return value
 
     def integer_attribute(self, name: str) -> int:
         value = self.attribute(name)
-        if isinstance(value, str):
+        if isinstance(value, str) or not np.isfinite(float(value)):
             raise ResultsError(f"{self.label}/{name}: missing attribute")
-        return int(value)
+        # As HDF5 converts to long long: out-of-range values saturate.
+        return int(min(max(float(value), -2.0**63), 2.0**63 - 1)) if isinstance(value, (float, np.floating)) \
+            else int(value)
 
     def real_attribute(self, name: str) -> float:
         value = self.attribute(name)

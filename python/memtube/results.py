@@ -18,6 +18,14 @@ from .hdf5_reading import Group, open_hdf5
 # The newest results format this reader knows (include/memtube/results_file.hpp).
 SUPPORTED_FORMAT = 2
 
+# The /series observables (host/io/series_observables.cpp): name, the results format that
+# introduced it, and whether it is recorded only with the test-area method.
+SERIES_OBSERVABLES = [
+    ("energy", 1, False), ("area", 1, False), ("excess_area", 1, False), ("vertex_acceptance", 1, False),
+    ("flip_acceptance", 1, False), ("exchange_acceptance", 1, False), ("vertex_step", 1, False),
+    ("mean_curvature_squared", 2, False), ("test_area_plus", 1, True), ("test_area_minus", 1, True),
+]
+
 # Units of the known /series columns (docs/output.md); others keep their bare name.
 SERIES_UNITS = {
     "energy": "kT",
@@ -65,8 +73,16 @@ def _split_lines(text: str):
 
 
 def open(path) -> "Results":  # noqa: A001 - the package's entry point, as h5py.File or pandas.read_*
-    """Reads and checks a memtube results file (with its history segments); raises ResultsError."""
-    return Results(os.fspath(path))
+    """Reads and checks a memtube results file (with its history segments); raises ResultsError, and
+    only ResultsError, for anything it cannot read (a damaged HDF5 object, a value of the wrong kind)."""
+    path = os.fspath(path)
+    try:
+        return Results(path)
+    except ResultsError:
+        raise
+    except (OSError, ValueError, TypeError, KeyError, RuntimeError, OverflowError, IndexError) as error:
+        raise ResultsError(f"damaged results file: {path}: cannot be read ({type(error).__name__}: {error})") \
+            from None
 
 
 class Results:
@@ -112,6 +128,7 @@ class Results:
                     f"completed at step {self.step} of {self.total_steps}")
             require(bool(np.all(root.group("checkpoint").array("move_counts", np.int64) >= 0)),
                     "checkpoint/move_counts", "negative count")
+            self._check_checkerboard(root.group("replicas"))
             if "history" in h5:
                 self._assemble_history(root)
             if self.format_version >= 2:
@@ -160,8 +177,7 @@ class Results:
             require(np.isfinite(c["excess_area_target"][r]) and c["excess_area_target"][r] >= 0,
                     "replicas/excess_area_target", f"{replica}: not a target >= 0")
             bx, by = columns["box_x"][r], columns["box_y"][r]
-            require(bx > 0 and by > 0 and np.isfinite(bx) and np.isfinite(by), "replicas/box_x, box_y",
-                    "not a positive box")
+            require(0 < bx <= 1e5 and 0 < by <= 1e5, "replicas/box_x, box_y", "not a positive box")
         seen = set(point.tolist())
         for p in range(self.point_count):
             require(p in seen, "point_count", f"{self.point_count} points, but point {p} has no replica")
@@ -175,12 +191,33 @@ class Results:
             columns["window"] = np.full(R, -1, np.int64)
         self._replicas = columns
 
+    def _check_checkerboard(self, g: Group):
+        """replicas/checkerboard_* (files since 2026-12-17): one per replica, a real checkerboard."""
+        if not g.has("checkerboard_cells_x"):
+            return
+        R = len(self._replicas["point"])
+        cx, cy = g.array("checkerboard_cells_x", np.int64), g.array("checkerboard_cells_y", np.int64)
+        fields = g.array("protein_checkerboard", np.int64)
+        require(len(cx) == R and len(cy) == R and len(fields) == R, "replicas/checkerboard_cells_x",
+                "not one entry per replica")
+        for r in range(R):
+            require(1 <= cx[r] <= 4096 and 1 <= cy[r] <= 4096 and fields[r] in (0, 1), "replicas/checkerboard_cells_x",
+                    f"replica {r}: not a checkerboard")
+
     def _read_series(self, parent: Group) -> dict:
         g = parent.group("series")
         R = len(self._replicas["point"])
         series = {"step": g.array("step", np.int64), "production": g.array("production", np.int64)}
         S = len(series["step"])
         require(len(series["production"]) == S, "series/production", f"{len(series['production'])} for {S} samples")
+        test_area = "test_area_epsilon" in g.h5.attrs or any(g.has(n) for n, _, ta in SERIES_OBSERVABLES if ta)
+        if test_area:
+            epsilon = g.real_attribute("test_area_epsilon")
+            require(np.isfinite(epsilon) and 0 < epsilon <= 0.005, "series/test_area_epsilon", "out of range")
+        for name, since, needs_test_area in SERIES_OBSERVABLES:
+            if (needs_test_area and not test_area) or self.format_version < since:
+                continue
+            require(g.has(name), f"series/{name}", "missing")
         for name in sorted(g.h5.keys()):
             if name in ("step", "production"):
                 continue
@@ -209,14 +246,55 @@ class Results:
     def _read_widom(self, root: Group):
         g = root.group("widom")
         R = len(self._replicas["point"])
+        interval = g.integer_attribute("interval")
+        insertions = g.integer_attribute("insertions_per_sample")
+        cut = g.real_attribute("curvature_cut")
+        block_samples = g.integer_attribute("block_samples")
+        samples = g.integer_attribute("samples")
+        edges = g.array("curvature_edges", np.float64)
+        require(2 <= len(edges) <= 100001 and bool(np.all(np.isfinite(edges))) and edges[-1] > edges[0],
+                "widom/curvature_edges", f"{len(edges)} edges")
+        require(block_samples >= 1 and interval >= 1 and insertions >= 0 and samples >= 0 and np.isfinite(cut),
+                "widom", "attributes out of range")
+        slots = 3 + len(edges) - 1
+
+        def raw(group):
+            h = g.group(group)
+            return [h.array(n, np.float64) for n in ("log_weight_max", "scaled_weight_sum", "log_squared_weight_max",
+                                                      "scaled_squared_weight_sum")] + [h.array("insertions", np.int64)]
+
+        def sized(parts, n, name):
+            require(all(len(p) == n for p in parts), f"widom/{name}", f"expected {n} entries per array")
+            require(bool(np.all(parts[4] >= 0)), f"widom/{name}/insertions", "negative count")
+            log_max, scaled, log_max2, scaled2 = parts[:4]
+            for i in range(n):
+                ok = (not np.isnan(log_max[i]) and log_max[i] != np.inf and not np.isnan(log_max2[i])
+                      and log_max2[i] != np.inf and np.isfinite(scaled[i]) and scaled[i] >= 0
+                      and np.isfinite(scaled2[i]) and scaled2[i] >= 0)
+                require(ok, f"widom/{name}", f"entry {i} is not a log-sum-exp state")
+
+        total, current = raw("accumulators"), raw("current_block")
+        block_shape = g.group("blocks").shape("insertions")
+        blocks = raw("blocks")
+        sized(total, R * slots, "accumulators")
+        sized(current, R * 3, "current_block")
+        require(len(block_shape) == 3 or block_shape == (0,), "widom/blocks", "expected (blocks, replicas, 3)")
+        block_count = block_shape[0] if len(block_shape) == 3 else 0
+        sized(blocks, block_count * R * 3, "blocks")
+
+    def _read_widom_values(self) -> dict:
+        """The per-replica values memtube stores next to the accumulators (read when asked for)."""
         widom = {}
-        for kind in ("ex", "p", "t"):
-            for name, dtype in ((f"mu_{kind}", np.float64), (f"mu_{kind}_block_error", np.float64),
-                                (f"ess_{kind}", np.float64), (f"insertions_{kind}", np.int64)):
-                values = g.array(name, dtype)
-                require(len(values) == R, f"widom/{name}", "not one value per replica")
-                widom[name] = values
-        self._widom = widom
+        R = len(self._replicas["point"])
+        with open_hdf5(self.path) as h5:
+            g = Group(h5, self.path).group("widom")
+            for kind in ("ex", "p", "t"):
+                for name, dtype in ((f"mu_{kind}", np.float64), (f"mu_{kind}_block_error", np.float64),
+                                    (f"ess_{kind}", np.float64), (f"insertions_{kind}", np.int64)):
+                    values = g.array(name, dtype)
+                    require(len(values) == R, f"widom/{name}", "not one value per replica")
+                    widom[name] = values
+        return widom
 
     def _read_spectrum(self, root: Group):
         g = root.group("spectrum")
@@ -226,11 +304,17 @@ class Results:
                 "spectrum/offsets", "not R + 1 increasing offsets from 0")
         K = int(offsets[-1])
         spectrum = {"offsets": offsets}
-        for name in ("n", "m", "qx", "qy", "q", "hh", "h_h0", "h0h0", "hh_sum", "h_h0_sum", "h0h0_sum"):
+        frames = g.array("frames", np.int64)
+        require(len(frames) == R, "spectrum/frames", f"{len(frames)} entries for {R} replicas")
+        require(bool(np.all(frames >= 0)), "spectrum/frames", "negative frame count")
+        spectrum["frames"] = frames
+        for name in ("n", "m", "qx", "qy", "q", "hh_sum", "h_h0_sum", "h0h0_sum"):
             values = g.array(name, np.float64 if name not in ("n", "m") else np.int64)
             require(len(values) == K, f"spectrum/{name}", f"{len(values)} modes, the offsets hold {K}")
             spectrum[name] = values
         q_max = g.real_attribute("q_max")
+        # The config's range (output.spectrum_q_max in [0, 10]): the modes are listed from it.
+        require(np.isfinite(q_max) and 0 <= q_max <= 10, "spectrum", "q_max out of range")
         for r in range(R):
             # The modes of the replica's box and q_max, exactly (host/io/results_file.cpp).
             expected = wave_vectors(self._replicas["box_x"][r], self._replicas["box_y"][r], q_max) if q_max > 0 else []
@@ -259,6 +343,8 @@ class Results:
             raise ResultsError("staged/sample arrays are inconsistent")
         if np.any((s["window"] < 0) | (s["window"] >= self.windows)):
             raise ResultsError("staged/window is inconsistent")
+        if not all(np.all(np.isfinite(s[n])) for n in ("a", "b", "host_curvature", "tubular_fraction")):
+            raise ResultsError("staged/sample values are not finite")
         for n in ("window", "a", "b", "host_curvature", "tubular_fraction"):
             s[n] = s[n].reshape(S, R)
         return s
@@ -325,14 +411,42 @@ class Results:
 
     def _read_checkpoint(self, g: Group):
         self.step = g.integer_attribute("step")
+        names = _split_lines(g.string("move_counter_names"))
         shape = g.shape("positions")
         R = len(self._replicas["point"])
+        positions = g.array("positions", np.float64)
+        neighbors = g.array("neighbors", np.int64)
+        protein_vertex = g.array("protein_vertex", np.int64)
+        protein_count = g.array("protein_count", np.int64)
+        vertex_step = g.array("vertex_step", np.float64)
+        counts = {n: g.array(n, np.int64) for n in ("move_counts", "window_counts", "sample_counts")}
+        fields_shape = g.shape("protein_vertex")
         require(len(shape) >= 1 and shape[0] == R, "checkpoint/positions",
                 f"{shape[0] if shape else 0} replicas, the replica table has {R}")
         require(len(shape) == 3 and shape[2] == 3 and shape[1] >= 3, "checkpoint/positions",
                 "not (replicas, vertices, 3)")
-        self.vertex_count = int(shape[1])
+        N = int(shape[1])
+        P = int(fields_shape[1]) if len(fields_shape) >= 2 else 0
+        C = len(names)
+        require(len(positions) == R * N * 3 and bool(np.all(np.isfinite(positions))), "checkpoint/positions",
+                "wrong size or not finite")
+        require(len(neighbors) == R * N * 10, "checkpoint/neighbors", "not (replicas, vertices, 10)")
+        require(bool(np.all((neighbors >= -1) & (neighbors < N))), "checkpoint/neighbors", "vertex index out of range")
+        require(len(protein_vertex) == R * P and len(protein_count) == R, "checkpoint/protein_vertex",
+                "not (replicas, fields)")
+        require(bool(np.all((protein_vertex >= -1) & (protein_vertex < N))), "checkpoint/protein_vertex",
+                "vertex index out of range")
+        for r in range(R):
+            require(0 <= protein_count[r] <= P, "checkpoint/protein_count", "out of range")
+            require(bool(np.all(protein_vertex[r * P:r * P + protein_count[r]] >= 0)), "checkpoint/protein_vertex",
+                    "a counted field has no vertex")
+        require(len(vertex_step) == R, "checkpoint/vertex_step", "not one per replica")
+        require(bool(np.all((vertex_step > 0) & (vertex_step <= 1))), "checkpoint/vertex_step", "out of range")
+        require(C >= 1, "checkpoint/move_counter_names", "no counters")
+        require(all(len(c) == R * C for c in counts.values()), "checkpoint/move_counts", "not (replicas, counters)")
         require(0 <= self.step <= self.total_steps, "checkpoint", "step outside [0, total_steps]")
+        self.vertex_count = N
+        self.move_counter_names = names
 
     def _assemble_history(self, root: Group):
         series_parts, staged_parts, end = history.assemble(
@@ -401,7 +515,7 @@ class Results:
     def widom(self) -> pd.DataFrame:
         """Plain Widom per replica: mu (kT), block errors, effective sample sizes, insertions."""
         frame = {}
-        for name, values in self._widom.items():
+        for name, values in self._read_widom_values().items():
             unit = "kT" if name.startswith("mu_") else ""
             frame[with_unit(name, unit)] = values
         out = pd.DataFrame(frame)
@@ -419,9 +533,11 @@ class Results:
         """Undulation spectrum per replica and mode: q (1/a0), <|h_q|^2> (a0^2), <Re h_q h0_q*>, <|h0_q|^2>."""
         s = self._spectrum
         replica = np.repeat(np.arange(len(s["offsets"]) - 1), np.diff(s["offsets"]))
+        frames = np.maximum(s["frames"][replica], 1).astype(float)  # no frame: sums are 0
         return pd.DataFrame({"replica": replica, "n": s["n"], "m": s["m"], "qx [1/a0]": s["qx"],
-                             "qy [1/a0]": s["qy"], "q [1/a0]": s["q"], "hh [a0^2]": s["hh"], "h_h0 [1]": s["h_h0"],
-                             "h0h0 [1/a0^2]": s["h0h0"]})
+                             "qy [1/a0]": s["qy"], "q [1/a0]": s["q"], "hh [a0^2]": s["hh_sum"] / frames,
+                             "h_h0 [1]": s["h_h0_sum"] / frames, "h0h0 [1/a0^2]": s["h0h0_sum"] / frames,
+                             "frames": s["frames"][replica]})
 
     @property
     def snapshots(self) -> list:

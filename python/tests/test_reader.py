@@ -180,7 +180,38 @@ DAMAGES = {
     "status bogus": set_attr("status", np.bytes_(b"bogus")),
     "completed early": set_attr("total_steps", np.int64(800)),
     "negative move count": rewrite("checkpoint/move_counts", lambda x: -1 - x),
+    # From the independent review's fuzz: each was a crash, a hang or accepted by one reader only.
+    "empty widom edges": rewrite("widom/curvature_edges", lambda x: x[:0]),
+    "empty histogram edges": rewrite("curvature_histogram/edges", lambda x: x[:0]),
+    "huge q_max": lambda f: f["spectrum"].attrs.__setitem__("q_max", np.float64(1e5)),
+    "series column deleted": delete("series/energy"),
+    "NaN staged a": rewrite("staged/a", lambda x: x * np.nan),
+    "widom accumulator NaN": rewrite("widom/accumulators/scaled_weight_sum", lambda x: x * np.nan),
+    "neighbors out of range": rewrite("checkpoint/neighbors", lambda x: x + 1000),
+    "NaN positions": rewrite("checkpoint/positions", lambda x: x * np.nan),
+    "no counter names": delete("checkpoint/move_counter_names"),
+    "status as a variable-length string": lambda f: f.attrs.__setitem__("status", "completed"),
+    "NaN vertex step": rewrite("checkpoint/vertex_step", lambda x: x * np.nan),
+    "checkerboard zero": rewrite("replicas/checkerboard_cells_x", lambda x: x * 0),
 }
+
+# Refused by both, the messages worded by each reader's own layer (HDF5 conversion, Python types).
+REFUSED_BY_BOTH = {
+    "NaN total_steps": set_attr("total_steps", np.float64(np.nan)),
+    "inf windows": lambda f: f["staged"].attrs.__setitem__("windows", np.float64(np.inf)),
+}
+
+
+@pytest.mark.parametrize("case", sorted(REFUSED_BY_BOTH))
+def test_damage_refused_by_both_readers_as_results_errors(work, case):
+    path = work / f"refused_{case.replace(' ', '_')}.h5"
+    shutil.copy(work / "staged.h5", path)
+    with h5py.File(path, "r+") as f:
+        REFUSED_BY_BOTH[case](f)
+    info = run("info", str(path), cwd=work)
+    assert info.returncode == 2 and info.stderr.strip().count("\n") == 0, (case, info.stdout, info.stderr)
+    with pytest.raises(memtube.ResultsError):
+        memtube.open(path)
 
 
 @pytest.mark.parametrize("case", sorted(DAMAGES))
