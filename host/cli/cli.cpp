@@ -8,7 +8,9 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <memory>
@@ -175,6 +177,19 @@ void install_signal_handlers() {
 }
 
 int cli_main(int argc, char** argv, MpiSession& mpi) {
+  // Range validators that refuse NaN too (CLI11's PositiveNumber lets "nan" through).
+  const CLI::Validator finite_positive(
+      [](std::string& text) {
+        const double v = std::strtod(text.c_str(), nullptr);
+        return std::isfinite(v) && v > 0 ? std::string() : "Value " + text + " is not a finite number > 0";
+      },
+      "POSITIVE");
+  const CLI::Validator finite_number(
+      [](std::string& text) {
+        const double v = std::strtod(text.c_str(), nullptr);
+        return std::isfinite(v) ? std::string() : "Value " + text + " is not a finite number";
+      },
+      "NUMBER");
   const bool root = mpi.rank() == 0;
   CLI::App app{"memtube: Monte Carlo sampler for membranes remodelled by curvature-inducing proteins"};
   app.require_subcommand(0, 1);
@@ -187,14 +202,18 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
   int run_threads = 0;
   run->add_option("CONFIG", config_path, "TOML run config")->required();
   run->add_option("--output,-o", output, "Results file (default: the config's output.file)");
-  run->add_flag("--resume", resume, "Continue the run from the checkpoint in the results file");
-  run->add_flag("--force", force, "Replace an existing results file (a fresh run; refused without it)");
+  auto* resume_flag =
+      run->add_flag("--resume", resume, "Continue the run from the checkpoint in the results file");
+  auto* force_flag =
+      run->add_flag("--force", force, "Replace an existing results file (a fresh run; refused without it)");
+  force_flag->excludes(resume_flag);
   std::int64_t extend = 0;
   run->add_option("--extend", extend,
                   "Continue a completed or interrupted run by this many more steps (implies --resume)")
-      ->check(CLI::Range(std::int64_t(1), std::int64_t(1) << 50));
+      ->check(CLI::Range(std::int64_t(1), kMaxRunSteps))
+      ->excludes(force_flag);
   run->add_option("--threads", run_threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 1 << 16));
 
   auto* analyze =
       app.add_subcommand("analyze", "The paper's tables from a results file, as CSV (docs/analysis.md)");
@@ -203,17 +222,18 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
   analyze->add_option("RESULTS", analyze_path, "memtube results file (.h5)")->required();
   analyze->add_option("--out", analyze_options.out_dir, "Folder for the CSV tables (default: .)");
   analyze->add_option("--q-max", analyze_options.fit_q_max, "Largest |q| of the kappa, sigma fits (1/a0)")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_positive);
   analyze
       ->add_option("--bin-width", analyze_options.spectrum_bin_width, "|q| bin width of the spectrum (1/a0)")
-      ->check(CLI::PositiveNumber);
-  analyze->add_option("--tube-cut", analyze_options.tube_cut, "H threshold of tubule vertices (1/a0)");
+      ->check(finite_positive);
+  analyze->add_option("--tube-cut", analyze_options.tube_cut, "H threshold of tubule vertices (1/a0)")
+      ->check(finite_number);
   analyze->add_option("--tube-min-size", analyze_options.tube_min_size, "Vertices of the smallest tubule")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 1 << 30));
   analyze
       ->add_option("--staged-from", analyze_options.staged_from,
                    "Staged estimates from the samples after this step (default: the production start)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(std::int64_t(0), kMaxRunSteps));
 
   auto* info =
       app.add_subcommand("info", "What a results file holds, or (without FILE) the build and a self-check");
@@ -223,7 +243,7 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
   double link_length = 1.3;
   info->add_option("FILE", results_path, "memtube results file (.h5)");
   info->add_option("--threads", threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 1 << 16));
   info->add_option("--nx", nx, "Self-check lattice vertices per row")->check(CLI::Range(3, 10000));
   info->add_option("--ny", ny, "Self-check lattice rows (even)")->check(CLI::Range(4, 10000));
   info->add_option("--link-length", link_length, "Self-check link length l in a0, in (1, sqrt 3)")
@@ -233,8 +253,16 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     serve_signals_for(2);
-    const int code = root ? app.exit(error) : app.exit(error, quiet_stream(), quiet_stream());
-    return code == 0 ? kExitSuccess : kExitBadInput;
+    // --help prints its page; an error is one line (CLI11 adds a second, "Run with --help").
+    if (error.get_exit_code() == 0)
+      return root ? app.exit(error) : app.exit(error, quiet_stream(), quiet_stream());
+    if (root) std::cerr << "memtube: " << error.what() << " (memtube --help lists the options)\n";
+    return kExitBadInput;
+  }
+  if (*run && run->count("--output") > 0 && output.empty()) {
+    if (root)
+      std::cerr << "memtube run: --output '': give a file name (or leave --output out for output.file)\n";
+    return kExitBadInput;
   }
   if (show_version) {
     if (root) std::cout << version_string() << (mpi_enabled() ? " with MPI" : "") << "\n";

@@ -165,6 +165,14 @@ done
   && echo "ok   - its own log, xdmf, snapshots and a stale lock: --force replaces them" \
   || { echo "FAIL - its own sidecars with --force"; failures=$((failures + 1)); }
 
+# Command-line errors: exit 2 and one line, numbers readable, NaN refused, no contradictory flags.
+for args in "analyze short.h5 --q-max nan" "analyze short.h5 --bin-width inf" "analyze short.h5 --tube-cut nan" \
+            "run tiny.toml --resume --force" "run tiny.toml --extend 10 --force" "info --threads -1" "bogus" \
+            "run tiny.toml -o ''"; do
+  check "memtube $args: exit 2, one line" \
+    bash -c "eval \"'$memtube' $args\" >cl.out 2>cl.log; [[ \$? -eq 2 && \$(wc -l < cl.log) -eq 1 ]] && ! grep -q '1797693' cl.log"
+done
+
 # Integer keys are range-checked as 64-bit values, before any narrowing; --extend gets the length
 # checks of a fresh run.
 printf '[membrane]\nnx = 4294967312\n' > wide.toml
