@@ -113,6 +113,11 @@ add_test(NAME cli.kill_resume
                  ${CMAKE_CURRENT_BINARY_DIR}/kill_resume_work)
 set_tests_properties(cli.kill_resume PROPERTIES LABELS unit TIMEOUT 300)
 
+# A reader polling runs while they checkpoint and consolidate: never "damaged" (label long: about
+# a minute of repeated short runs).
+add_test(NAME cli.reader_race COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reader_race.sh $<TARGET_FILE:memtube>)
+set_tests_properties(cli.reader_race PROPERTIES LABELS long TIMEOUT 400 RUN_SERIAL TRUE)
+
 # memtube run under mpirun -n 2 (oversubscribed on 2 cores): 1 and 2 ranks give the same results,
 # kill -9 and SIGTERM with resumes across rank counts, a config error (tests/cli/mpi_runs.py), and
 # a failure on one rank stopping both (tests/test_mpi_run.cpp).

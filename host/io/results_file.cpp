@@ -1,4 +1,6 @@
 #include "memtube/results_file.hpp"
+
+#include <sys/stat.h>
 #include "memtube/undulation_spectrum.hpp"
 
 #include <algorithm>
@@ -1139,8 +1141,32 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
 
 }  // namespace
 
+namespace {
+
+// Which file `path` names now. A writer replaces it by rename; the inode number alone can be
+// reused at once, so the change times and the size come with it.
+std::vector<long long> file_identity(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return {};
+  return {static_cast<long long>(st.st_ino),         static_cast<long long>(st.st_size),
+          static_cast<long long>(st.st_mtim.tv_sec), static_cast<long long>(st.st_mtim.tv_nsec),
+          static_cast<long long>(st.st_ctim.tv_sec), static_cast<long long>(st.st_ctim.tv_nsec)};
+}
+
+}  // namespace
+
 RunRecord read_results_file(const std::string& path) {
-  return read_record(Location::open_file(path), path, false);
+  // A running file lists history segments; when the run completes it is replaced by the
+  // consolidated file and the segments are removed. A reader between the two finds a listed
+  // segment gone: if the results file was replaced meanwhile, the new one is read (once).
+  const auto before = file_identity(path);
+  try {
+    return read_record(Location::open_file(path), path, false);
+  } catch (const std::runtime_error& error) {
+    const bool segment = std::string(error.what()).find("history segment") != std::string::npos;
+    if (!segment || file_identity(path) == before) throw;
+    return read_record(Location::open_file(path), path, false);
+  }
 }
 
 RunRecord read_results_image(const std::vector<unsigned char>& image) {

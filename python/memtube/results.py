@@ -72,10 +72,30 @@ def _split_lines(text: str):
     return [line for line in text.split("\n") if line]
 
 
+def _identity(path):
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return (st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
+
+
 def open(path) -> "Results":  # noqa: A001 - the package's entry point, as h5py.File or pandas.read_*
     """Reads and checks a memtube results file (with its history segments); raises ResultsError, and
     only ResultsError, for anything it cannot read (a damaged HDF5 object, a value of the wrong kind)."""
     path = os.fspath(path)
+    before = _identity(path)
+    try:
+        return _read(path)
+    except ResultsError as error:
+        # A run that completed while we read: the consolidated file replaced the one that listed
+        # the segments, which are gone. Read the new file once (as memtube info does).
+        if "history segment" in str(error) and _identity(path) != before:
+            return _read(path)
+        raise
+
+
+def _read(path):
     try:
         return Results(path)
     except ResultsError:
