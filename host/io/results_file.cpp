@@ -474,6 +474,8 @@ void read_staged(const Location& file, RunRecord& record, bool part) {
   s.interval = static_cast<int>(g.integer_attribute("interval"));
   s.exchange_interval = static_cast<int>(g.integer_attribute("exchange_interval"));
   s.pilot_steps = g.integer_attribute("pilot_steps");
+  require(s.interval >= 1 && s.exchange_interval >= 1 && s.pilot_steps >= 0, "staged",
+          "interval, exchange_interval or pilot_steps out of range");
   s.lambdas = g.read<double>("lambdas");
   if (g.has("pilot_lambdas")) s.pilot_lambdas = g.read<double>("pilot_lambdas");
   s.members = g.read<int>("members");
@@ -1086,6 +1088,9 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
             "not (replicas, vertices, 3)");
     require(c.positions.size() == R * N * 3 && all_finite(c.positions), "checkpoint/positions",
             "wrong size or not finite");
+    for (std::size_t r = 0; r < R; ++r)
+      require(record.replicas[r].protein_count < static_cast<int>(N), "replicas/n_p",
+              "replica " + count_text(r) + ": more fields than vertices");
     require(c.neighbors.size() == R * N * kMaxDegree, "checkpoint/neighbors", "not (replicas, vertices, 10)");
     for (int v : c.neighbors)
       require(v >= -1 && v < static_cast<int>(N), "checkpoint/neighbors", "vertex index out of range");

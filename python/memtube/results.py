@@ -64,6 +64,11 @@ def wave_vectors(box_x: float, box_y: float, q_max: float):
     return sorted(out, key=lambda w: w[4])
 
 
+def as_int32(value: int) -> int:
+    """The value as the C++ reader holds it in an int (an attribute read as 64 bits, then narrowed)."""
+    return (int(value) + 2**31) % 2**32 - 2**31
+
+
 def with_unit(name: str, unit: str) -> str:
     return f"{name} [{unit}]" if unit else name
 
@@ -117,20 +122,20 @@ class Results:
                 raise ResultsError(f"{path} is not a memtube results file (no replicas/ or checkpoint/ group)")
             if root.string_attribute("format") != "memtube-results":
                 raise ResultsError(f"{path} is not a memtube results file")
-            self.format_version = root.integer_attribute("format_version")
+            self.format_version = as_int32(root.integer_attribute("format_version"))
             if not 1 <= self.format_version <= SUPPORTED_FORMAT:
                 raise ResultsError(f"{path}: results format version {self.format_version} is not supported "
                                    f"(this memtube reads versions 1 to {SUPPORTED_FORMAT})")
             self.code_version = root.string_attribute("code_version")
             self.config_name = root.string_attribute("config_name")
             self.seed = root.integer_attribute("seed") & 0xFFFFFFFFFFFFFFFF
-            self.mpi_ranks = root.integer_attribute("mpi_ranks") if "mpi_ranks" in h5.attrs else 1
+            self.mpi_ranks = as_int32(root.integer_attribute("mpi_ranks")) if "mpi_ranks" in h5.attrs else 1
             require(self.mpi_ranks >= 1, "mpi_ranks", "not a rank count")
             self.total_steps = root.integer_attribute("total_steps")
             self.equilibration_steps = root.integer_attribute("equilibration_steps")
             self.status = root.string_attribute("status")
             self.message = root.string_attribute("message")
-            self.point_count = root.integer_attribute("point_count")
+            self.point_count = as_int32(root.integer_attribute("point_count"))
             self.config = root.string("config")
             self._read_replicas(root.group("replicas"))
             self._series = self._read_series(root)
@@ -266,10 +271,10 @@ class Results:
     def _read_widom(self, root: Group):
         g = root.group("widom")
         R = len(self._replicas["point"])
-        interval = g.integer_attribute("interval")
-        insertions = g.integer_attribute("insertions_per_sample")
+        interval = as_int32(g.integer_attribute("interval"))
+        insertions = as_int32(g.integer_attribute("insertions_per_sample"))
         cut = g.real_attribute("curvature_cut")
-        block_samples = g.integer_attribute("block_samples")
+        block_samples = as_int32(g.integer_attribute("block_samples"))
         samples = g.integer_attribute("samples")
         edges = g.array("curvature_edges", np.float64)
         require(2 <= len(edges) <= 100001 and bool(np.all(np.isfinite(edges))) and edges[-1] > edges[0],
@@ -377,7 +382,11 @@ class Results:
                     "staged", "missing, while replicas/window names windows")
             return
         g = root.group("staged")
-        self.windows = K = int(g.integer_attribute("windows"))
+        self.windows = K = as_int32(g.integer_attribute("windows"))
+        interval, exchange = as_int32(g.integer_attribute("interval")), as_int32(g.integer_attribute("exchange_interval"))
+        pilot = g.integer_attribute("pilot_steps")
+        require(interval >= 1 and exchange >= 1 and pilot >= 0, "staged",
+                "interval, exchange_interval or pilot_steps out of range")
         members = g.array("members", np.int64)
         R = len(self._replicas["point"])
 
@@ -450,6 +459,8 @@ class Results:
         C = len(names)
         require(len(positions) == R * N * 3 and bool(np.all(np.isfinite(positions))), "checkpoint/positions",
                 "wrong size or not finite")
+        for r in range(R):
+            require(self._replicas["n_p"][r] < N, "replicas/n_p", f"replica {r}: more fields than vertices")
         require(len(neighbors) == R * N * 10, "checkpoint/neighbors", "not (replicas, vertices, 10)")
         require(bool(np.all((neighbors >= -1) & (neighbors < N))), "checkpoint/neighbors", "vertex index out of range")
         require(len(protein_vertex) == R * P and len(protein_count) == R, "checkpoint/protein_vertex",
