@@ -52,6 +52,10 @@ class Group:
         except (OSError, ValueError, TypeError):
             raise ResultsError(f"{self.label}/{name}: cannot read") from None
 
+    def int_array(self, name: str) -> np.ndarray:
+        """A dataset the C++ reader holds in an int: HDF5's conversion saturates at the int range."""
+        return np.clip(self.array(name, np.int64), -2**31, 2**31 - 1)
+
     def shape(self, name: str) -> tuple:
         if name not in self.h5 or not isinstance(self.h5[name], h5py.Dataset):
             raise ResultsError(f"{self.label}/{name}: missing dataset")
@@ -102,11 +106,13 @@ class Group:
 
     def integer_attribute(self, name: str) -> int:
         value = self.attribute(name)
-        if isinstance(value, str) or not np.isfinite(float(value)):
+        if isinstance(value, str):
             raise ResultsError(f"{self.label}/{name}: missing attribute")
-        # As HDF5 converts to long long: out-of-range values saturate.
-        return int(min(max(float(value), -2.0**63), 2.0**63 - 1)) if isinstance(value, (float, np.floating)) \
-            else int(value)
+        if isinstance(value, (float, np.floating)):
+            # As HDF5 converts a double to long long on x86: NaN and values out of range become -2^63.
+            v = float(value)
+            return int(v) if np.isfinite(v) and -2.0**63 <= v < 2.0**63 else -2**63
+        return int(value)
 
     def real_attribute(self, name: str) -> float:
         value = self.attribute(name)

@@ -173,7 +173,7 @@ class Results:
     # --- reading -------------------------------------------------------------------------------
     def _read_replicas(self, g: Group):
         names = ["point", "replica_in_point", "n_p"]
-        columns = {n: g.array(n, np.int64) for n in names}
+        columns = {n: g.int_array(n) for n in names}
         columns["replica_id"] = g.array("replica_id", np.uint32)
         for n in ["kappa", "sigma_bare", "c0", "epsilon2", "field_cutoff", "link_length", "excess_area_target",
                   "box_x", "box_y"]:
@@ -207,7 +207,7 @@ class Results:
         for p in range(self.point_count):
             require(p in seen, "point_count", f"{self.point_count} points, but point {p} has no replica")
         if g.has("window"):
-            ladder, window = g.array("ladder", np.int64), g.array("window", np.int64)
+            ladder, window = g.int_array("ladder"), g.int_array("window")
             if len(ladder) != R or len(window) != R:
                 raise ResultsError("replicas/ladder, replicas/window: lengths differ from replicas/point")
             columns["ladder"], columns["window"] = ladder, window
@@ -221,8 +221,8 @@ class Results:
         if not g.has("checkerboard_cells_x"):
             return
         R = len(self._replicas["point"])
-        cx, cy = g.array("checkerboard_cells_x", np.int64), g.array("checkerboard_cells_y", np.int64)
-        fields = g.array("protein_checkerboard", np.int64)
+        cx, cy = g.int_array("checkerboard_cells_x"), g.int_array("checkerboard_cells_y")
+        fields = g.int_array("protein_checkerboard")
         require(len(cx) == R and len(cy) == R and len(fields) == R, "replicas/checkerboard_cells_x",
                 "not one entry per replica")
         for r in range(R):
@@ -232,7 +232,7 @@ class Results:
     def _read_series(self, parent: Group) -> dict:
         g = parent.group("series")
         R = len(self._replicas["point"])
-        series = {"step": g.array("step", np.int64), "production": g.array("production", np.int64)}
+        series = {"step": g.array("step", np.int64), "production": g.int_array("production")}
         S = len(series["step"])
         require(len(series["production"]) == S, "series/production", f"{len(series['production'])} for {S} samples")
         test_area = "test_area_epsilon" in g.h5.attrs or any(g.has(n) for n, _, ta in SERIES_OBSERVABLES if ta)
@@ -325,18 +325,18 @@ class Results:
         g = root.group("spectrum")
         R = len(self._replicas["point"])
         offsets = g.array("offsets", np.int64)
-        require(len(offsets) == R + 1 and offsets[0] == 0 and bool(np.all(np.diff(offsets) >= 0)),
-                "spectrum/offsets", "not R + 1 increasing offsets from 0")
-        K = int(offsets[-1])
-        spectrum = {"offsets": offsets}
         frames = g.array("frames", np.int64)
-        require(len(frames) == R, "spectrum/frames", f"{len(frames)} entries for {R} replicas")
-        require(bool(np.all(frames >= 0)), "spectrum/frames", "negative frame count")
-        spectrum["frames"] = frames
+        spectrum = {"offsets": offsets, "frames": frames}
         for name in ("n", "m", "qx", "qy", "q", "hh_sum", "h_h0_sum", "h0h0_sum"):
-            values = g.array(name, np.float64 if name not in ("n", "m") else np.int64)
-            require(len(values) == K, f"spectrum/{name}", f"{len(values)} modes, the offsets hold {K}")
-            spectrum[name] = values
+            spectrum[name] = g.array(name, np.float64) if name not in ("n", "m") else g.int_array(name)
+        K = len(spectrum["q"])
+        require(len(offsets) == R + 1, "spectrum/offsets", f"{len(offsets)} entries for {R} replicas")
+        require(len(frames) == R, "spectrum/frames", f"{len(frames)} entries for {R} replicas")
+        require(all(len(spectrum[n]) == K for n in ("n", "m", "qx", "qy", "hh_sum", "h_h0_sum", "h0h0_sum")),
+                "spectrum", "mode arrays of different lengths")
+        require(offsets[0] == 0 and offsets[-1] == K, "spectrum/offsets", f"must run from 0 to the mode count {K}")
+        require(bool(np.all(np.diff(offsets) >= 0)), "spectrum/offsets", "not increasing")
+        require(bool(np.all(frames >= 0)), "spectrum/frames", "negative frame count")
         q_max = g.real_attribute("q_max")
         # The config's range (output.spectrum_q_max in [0, 10]): the modes are listed from it.
         require(np.isfinite(q_max) and 0 <= q_max <= 10, "spectrum", "q_max out of range")
@@ -360,7 +360,7 @@ class Results:
 
     def _read_staged_samples(self, g: Group) -> dict:
         R = len(self._replicas["point"])
-        s = {"step": g.array("step", np.int64), "window": g.array("window", np.int64)}
+        s = {"step": g.array("step", np.int64), "window": g.int_array("window")}
         for name in ("a", "b", "host_curvature", "tubular_fraction"):
             s[name] = g.array(name, np.float64)
         S = len(s["step"])
@@ -387,7 +387,7 @@ class Results:
         pilot = g.integer_attribute("pilot_steps")
         require(interval >= 1 and exchange >= 1 and pilot >= 0, "staged",
                 "interval, exchange_interval or pilot_steps out of range")
-        members = g.array("members", np.int64)
+        members = g.int_array("members")
         R = len(self._replicas["point"])
 
         def bad(what):
@@ -397,10 +397,10 @@ class Results:
             bad("windows or members")
         L = len(members) // K
         lambdas = g.array("lambdas", np.float64)
-        replica_of_window = g.array("replica_of_window", np.int64)
+        replica_of_window = g.int_array("replica_of_window")
         attempts = g.array("exchange_attempts", np.int64)
         accepts = g.array("exchange_accepts", np.int64)
-        last_end = g.array("last_end", np.int64)
+        last_end = g.int_array("last_end")
         round_trips = g.array("round_trips", np.int64)
         pilot = g.array("pilot_lambdas", np.float64) if g.has("pilot_lambdas") else np.zeros(0)
         if (len(lambdas) != L * K or len(replica_of_window) != L * K or len(last_end) != L * K
@@ -444,9 +444,9 @@ class Results:
         shape = g.shape("positions")
         R = len(self._replicas["point"])
         positions = g.array("positions", np.float64)
-        neighbors = g.array("neighbors", np.int64)
-        protein_vertex = g.array("protein_vertex", np.int64)
-        protein_count = g.array("protein_count", np.int64)
+        neighbors = g.int_array("neighbors")
+        protein_vertex = g.int_array("protein_vertex")
+        protein_count = g.int_array("protein_count")
         vertex_step = g.array("vertex_step", np.float64)
         counts = {n: g.array(n, np.int64) for n in ("move_counts", "window_counts", "sample_counts")}
         fields_shape = g.shape("protein_vertex")
