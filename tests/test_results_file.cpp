@@ -39,7 +39,7 @@ RunRecord sample_record() {
     info.point = k;
     info.replica_id = 10 + k;
     info.parameters.c0 = 0.5 + k;
-    info.protein_count = 3 * k;
+    info.protein_count = k;  // as the checkpoint: 0 and 1 fields on 3 vertices
     info.box_x = 39;
     info.box_y = 33.77;
     info.cells_x = 2 + 2 * k;
@@ -211,7 +211,7 @@ TEST(ResultsFile, RoundTripIsExact) {
   ASSERT_EQ(read.replicas.size(), 2u);
   EXPECT_EQ(read.replicas[1].replica_id, 11u);
   EXPECT_EQ(read.replicas[1].parameters.c0, 1.5);
-  EXPECT_EQ(read.replicas[1].protein_count, 3);
+  EXPECT_EQ(read.replicas[1].protein_count, 1);
   EXPECT_EQ(read.replicas[1].cells_x, 4);
   EXPECT_EQ(read.replicas[1].cells_y, 2);
   EXPECT_EQ(read.replicas[1].protein_checkerboard, 1);
