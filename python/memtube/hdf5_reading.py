@@ -111,7 +111,11 @@ class Group:
         if isinstance(value, (float, np.floating)):
             # As HDF5 converts a double to long long on x86: NaN and values out of range become -2^63.
             v = float(value)
-            return int(v) if np.isfinite(v) and -2.0**63 <= v < 2.0**63 else -2**63
+            if np.isnan(v):
+                return -2**63
+            if v >= 2.0**63:
+                return 2**63 - 1
+            return -2**63 if v < -2.0**63 else int(v)
         return int(value)
 
     def real_attribute(self, name: str) -> float:

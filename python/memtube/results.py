@@ -299,6 +299,7 @@ class Results:
                 require(ok, f"widom/{name}", f"entry {i} is not a log-sum-exp state")
 
         total, current = raw("accumulators"), raw("current_block")
+        self._widom_raw = {"total": total, "blocks": None, "slots": slots}
         block_shape = g.group("blocks").shape("insertions")
         blocks = raw("blocks")
         sized(total, R * slots, "accumulators")
@@ -306,20 +307,42 @@ class Results:
         require(len(block_shape) == 3 or block_shape == (0,), "widom/blocks", "expected (blocks, replicas, 3)")
         block_count = block_shape[0] if len(block_shape) == 3 else 0
         sized(blocks, block_count * R * 3, "blocks")
+        self._widom_raw["blocks"] = blocks
+        self._widom_raw["block_count"] = block_count
 
-    def _read_widom_values(self) -> dict:
-        """The per-replica values memtube stores next to the accumulators (read when asked for)."""
-        widom = {}
+    def _widom_values(self) -> dict:
+        """Per-replica Widom estimates from the stored accumulators, as memtube computes them
+        (host/analysis/widom.cpp, summarize_widom): mu = -(ln sum w - ln K), +inf without weight;
+        ESS = (sum w)^2 / sum w^2; block error = sd of the block mu over sqrt(blocks)."""
+        raw = self._widom_raw
         R = len(self._replicas["point"])
-        with open_hdf5(self.path) as h5:
-            g = Group(h5, self.path).group("widom")
-            for kind in ("ex", "p", "t"):
-                for name, dtype in ((f"mu_{kind}", np.float64), (f"mu_{kind}_block_error", np.float64),
-                                    (f"ess_{kind}", np.float64), (f"insertions_{kind}", np.int64)):
-                    values = g.array(name, dtype)
-                    require(len(values) == R, f"widom/{name}", "not one value per replica")
-                    widom[name] = values
-        return widom
+        log_max, scaled, log_max2, scaled2, insertions = raw["total"]
+        b_log_max, b_scaled, _, _, b_insertions = raw["blocks"]
+
+        def mu_of(m, sc, k):
+            if not (sc > 0 and np.isfinite(m)) or k == 0:  # no weight: an empty log-sum-exp
+                return np.inf
+            return -(m + np.log(sc) - np.log(float(k)))
+
+        out = {}
+        for kind, slot in (("ex", 0), ("p", 1), ("t", 2)):
+            mu, error, ess, count = [], [], [], []
+            for r in range(R):
+                i = r * raw["slots"] + slot
+                mu.append(mu_of(log_max[i], scaled[i], insertions[i]))
+                empty = not (scaled[i] > 0 and np.isfinite(log_max[i]))
+                ess.append(0.0 if empty else float(np.exp(2 * (log_max[i] + np.log(scaled[i]))
+                                                         - (log_max2[i] + np.log(scaled2[i])))))
+                count.append(int(insertions[i]))
+                blocks = [mu_of(b_log_max[(b * R + r) * 3 + slot], b_scaled[(b * R + r) * 3 + slot],
+                                b_insertions[(b * R + r) * 3 + slot]) for b in range(raw["block_count"])]
+                blocks = [m for m in blocks if np.isfinite(m)]
+                error.append(float(np.std(blocks, ddof=1) / np.sqrt(len(blocks))) if len(blocks) >= 2 else np.nan)
+            out[f"mu_{kind}"] = np.array(mu)
+            out[f"mu_{kind}_block_error"] = np.array(error)
+            out[f"ess_{kind}"] = np.array(ess)
+            out[f"insertions_{kind}"] = np.array(count, dtype=np.int64)
+        return out
 
     def _read_spectrum(self, root: Group):
         g = root.group("spectrum")
@@ -544,9 +567,10 @@ class Results:
 
     @property
     def widom(self) -> pd.DataFrame:
-        """Plain Widom per replica: mu (kT), block errors, effective sample sizes, insertions."""
+        """Plain Widom per replica: mu (kT), block errors, effective sample sizes, insertions, from
+        the accumulators (the derived datasets of /widom are not read, as memtube does not)."""
         frame = {}
-        for name, values in self._read_widom_values().items():
+        for name, values in self._widom_values().items():
             unit = "kT" if name.startswith("mu_") else ""
             frame[with_unit(name, unit)] = values
         out = pd.DataFrame(frame)

@@ -76,6 +76,25 @@ def test_pymbar_on_u_nk_reproduces_memtube_mu_ex(work):
         assert sum(len(r.u_nk(point, ladder=l)) for l in r.staged_ladders(point)) == len(u)
 
 
+def test_widom_values_are_computed_from_the_accumulators_as_memtube_does(work):
+    # The derived /widom datasets are written by memtube from the accumulators; the reader computes
+    # the same numbers itself (and so does not depend on datasets the C++ reader ignores).
+    r = memtube.open(work / "staged.h5")
+    w = r.widom
+    with h5py.File(work / "staged.h5", "r") as f:
+        for name in ("mu_ex", "mu_p", "mu_t", "mu_ex_block_error", "ess_ex", "ess_t", "insertions_ex"):
+            stored = f["widom/" + name][()]
+            column = next(c for c in w.columns if c.split(" ")[0] == name)
+            assert np.allclose(w[column].to_numpy(), stored, rtol=1e-12, atol=0, equal_nan=True), name
+    # Deleting a derived dataset changes nothing for either reader.
+    path = work / "no_derived.h5"
+    shutil.copy(work / "staged.h5", path)
+    with h5py.File(path, "r+") as f:
+        del f["widom/mu_ex"]
+    assert run("info", str(path), cwd=work).returncode == 0
+    assert memtube.open(path).widom.equals(w)
+
+
 def test_dhdl_is_the_derivative_of_u_nk(work):
     r = memtube.open(work / "staged.h5")
     u, d = r.u_nk(0), r.dHdl(0)
