@@ -439,10 +439,11 @@ class Results:
             held = replica_of_window[l * K:(l + 1) * K]
             if len(set(held.tolist())) != K or not set(held.tolist()) <= set(members[l * K:(l + 1) * K].tolist()):
                 bad("replica_of_window")
-            if not np.all(np.diff(lam[l]) > 0):
-                bad("lambdas")
-            if lam[l, 0] != 0 or lam[l, -1] != 1:
-                bad("lambdas (ends 0 and 1)")
+            for k in range(K):  # in the C++ order, so a NaN gets the same message
+                if k > 0 and not lam[l, k] > lam[l, k - 1]:
+                    bad("lambdas")
+                if (k == 0 and lam[l, 0] != 0) or (k == K - 1 and lam[l, k] != 1):
+                    bad("lambdas (ends 0 and 1)")
         self.staged_lambdas = lam
         self._staged_ladders = {
             "members": members.reshape(L, K), "exchange_attempts": attempts.reshape(L, K - 1),
