@@ -214,6 +214,15 @@ DAMAGES = {
     "checkerboard zero": rewrite("replicas/checkerboard_cells_x", lambda x: x * 0),
 }
 
+def damaged_copy(work, prefix, case, damage):
+    """A copy of the staged file with `damage` applied through h5py, and memtube info's answer."""
+    path = work / f"{prefix}_{case.replace(' ', '_')}.h5"
+    shutil.copy(work / "staged.h5", path)
+    with h5py.File(path, "r+") as f:
+        damage(f)
+    return path, run("info", str(path), cwd=work)
+
+
 # Refused by both, the messages worded by each reader's own layer (HDF5 conversion, Python types).
 REFUSED_BY_BOTH = {
     "NaN total_steps": set_attr("total_steps", np.float64(np.nan)),
@@ -223,11 +232,7 @@ REFUSED_BY_BOTH = {
 
 @pytest.mark.parametrize("case", sorted(REFUSED_BY_BOTH))
 def test_damage_refused_by_both_readers_as_results_errors(work, case):
-    path = work / f"refused_{case.replace(' ', '_')}.h5"
-    shutil.copy(work / "staged.h5", path)
-    with h5py.File(path, "r+") as f:
-        REFUSED_BY_BOTH[case](f)
-    info = run("info", str(path), cwd=work)
+    path, info = damaged_copy(work, "refused", case, REFUSED_BY_BOTH[case])
     assert info.returncode == 2 and info.stderr.strip().count("\n") == 0, (case, info.stdout, info.stderr)
     with pytest.raises(memtube.ResultsError):
         memtube.open(path)
@@ -235,11 +240,7 @@ def test_damage_refused_by_both_readers_as_results_errors(work, case):
 
 @pytest.mark.parametrize("case", sorted(DAMAGES))
 def test_damaged_files_are_refused_with_memtubes_message(work, case):
-    path = work / f"damaged_{case.replace(' ', '_')}.h5"
-    shutil.copy(work / "staged.h5", path)
-    with h5py.File(path, "r+") as f:
-        DAMAGES[case](f)
-    info = run("info", str(path), cwd=work)
+    path, info = damaged_copy(work, "damaged", case, DAMAGES[case])
     assert info.returncode == 2, (case, info.stdout)
     message = info.stderr.strip()
     assert message.startswith("memtube info: ") and "\n" not in message
