@@ -1069,8 +1069,7 @@ bool Run::resume_record() {
       {
         RunConfig longer = config_;
         longer.run.steps = total;
-        check_host_memory(longer, static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * ::sysconf(_SC_PAGESIZE),
-                          comm_.size(), 1);
+        check_host_memory(longer, physical_memory_bytes(), comm_.size(), options_.ranks_on_node);
       }
       if (total != all.total_steps) {
         log("extending " + path_ + " from " + std::to_string(all.total_steps) + " to " +

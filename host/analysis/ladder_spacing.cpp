@@ -37,7 +37,7 @@ LadderSpacing space_by_thermodynamic_length(const std::vector<StagedSample>& sam
       const Eigen::VectorXd w = mbar_weights(mbar, state);
       double mean = 0, square = 0;
       for (Eigen::Index n = 0; n < N; ++n) {
-        const double slope = 2 * lambda * samples[n].a - 2 * samples[n].b;
+        const double slope = window_energy_slope(samples[n].a, samples[n].b, lambda);
         mean += w(n) * slope;
         square += w(n) * slope * slope;
       }

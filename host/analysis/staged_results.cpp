@@ -54,7 +54,7 @@ void window_derivatives(const std::vector<std::vector<StagedSample>>& series,
       std::vector<double> block_sum(K, 0), block_count(K, 0);
       for (std::size_t i = start; i < std::min(one.size(), start + length); ++i) {
         const StagedSample& x = one[i];
-        const double d = 2 * lambdas[x.window] * x.a - 2 * x.b;
+        const double d = window_energy_slope(x.a, x.b, lambdas[x.window]);
         sum[x.window] += d;
         count[x.window] += 1;
         block_sum[x.window] += d;
@@ -200,8 +200,13 @@ std::vector<StagedPoint> points_of(const RunRecord& record, std::int64_t first_s
           staged_insertion_estimate(one, p.lambdas, record.chain.vertex_count, n_p, point_only).mu_ex);
     }
     p.ladder_agreement = agreement_of_parts(p.ladder_mu_ex, p.estimate.mu_ex_err);
+    // Fraction 1 in both directions is the pooled estimate itself: no solve for it.
     for (int tenth = 1; tenth <= 10 && shortest >= 10; ++tenth)
       for (int backward = 0; backward < 2; ++backward) {
+        if (tenth == 10) {
+          (backward ? p.backward_mu_ex : p.forward_mu_ex).push_back(p.estimate.mu_ex);
+          continue;
+        }
         std::vector<std::vector<StagedSample>> part;
         for (const auto& one : series) {
           const std::size_t length = one.size() * tenth / 10;
@@ -251,6 +256,10 @@ std::string unconverged_reasons(const StagedPoint& p, const std::string& separat
   return reasons;
 }
 
+namespace {
+
+// "mu +- err" for people: "-" when not a number, "- (unsupported)" when infinite (no sample of that
+// class), "?" appended when not `supported`, no "+- err" when err is not a number.
 std::string staged_value_text(double mu, double err, bool supported, const char* unsupported) {
   if (std::isinf(mu)) return std::string("- (") + unsupported + ")";
   if (!std::isfinite(mu)) return "-";
@@ -262,6 +271,8 @@ std::string staged_value_text(double mu, double err, bool supported, const char*
   return text;
 }
 
+}  // namespace
+
 std::string describe_staged(const RunRecord& record) {
   if (record.staged.windows == 0) return "";
   std::ostringstream out;
@@ -271,14 +282,15 @@ std::string describe_staged(const RunRecord& record) {
          "`memtube analyze` gives them); UNCONVERGED: overlap < 0.03, < 10 blocks per replica or no "
          "round trip in a ladder; ?: mu_p or mu_t carried by fewer than 50 effective samples; thinned: "
          "every k-th sample of a long run\n"
-      << "  point   n_p   mu_ex     mu_p                  mu_t                  overlap  blocks  round trips "
-         " "
-         "flow step     thinned  (round trips and flow: in the analysed samples)\n";
+      << "  point   n_p   mu_ex     mu_p                  mu_t                  overlap  blocks  "
+         "round trips  flow step     thinned  (round trips and flow: in the analysed samples)\n";
   for (const StagedPoint& p : points) {
     if (p.ladders.empty()) continue;
     if (p.estimate.samples == 0) {
-      out << "  " << std::string(5 - std::min<std::size_t>(5, std::to_string(p.point).size()), ' ') << p.point
-          << "  " << p.protein_count << "   - (no production sample yet)\n";
+      char line[96];
+      std::snprintf(line, sizeof line, "  %5d  %4d   - (no production sample yet)\n", p.point,
+                    p.protein_count);
+      out << line;
       continue;
     }
     const StagedEstimate& e = p.estimate;

@@ -110,8 +110,7 @@ int run_command(const std::string& config_path, const std::string& output, bool 
     require_regular_file(config_path, "config file");
     config = load_run_config(config_path);
     if (!thread_refusal(threads).empty()) throw PathError(thread_refusal(threads));
-    check_host_memory(config, static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * ::sysconf(_SC_PAGESIZE),
-                      comm.size(), mpi.local_size());
+    check_host_memory(config, physical_memory_bytes(), comm.size(), mpi.local_size());
     const std::string out = output.empty() ? config.output.file : output;
     // Rank 0 owns the results file and its lock.
     if (root) {
@@ -133,6 +132,7 @@ int run_command(const std::string& config_path, const std::string& output, bool 
   options.output_file = output;
   options.resume = resume || extend > 0;
   options.extend_steps = extend;
+  options.ranks_on_node = mpi.local_size();
   options.progress = root && isatty(STDERR_FILENO) != 0;
   options.log = root ? &std::cerr : nullptr;
   if (comm.size() > 1) options.communicator = &comm;

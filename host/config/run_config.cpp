@@ -1,5 +1,7 @@
 #include "memtube/run_config.hpp"
 
+#include <unistd.h>
+
 #include "memtube/sampler_settings.hpp"
 
 #include <toml++/toml.h>
@@ -506,6 +508,10 @@ double estimated_host_memory(const RunConfig& c, int ranks, int ranks_on_node) {
   const double unit = c.insertion.staged() ? c.insertion.windows : 1;
   const double share = std::ceil(R / unit / ranks) * unit;
   return ranks_on_node * (share * replica + process) + 3 * R * (record + 80.0 * N);
+}
+
+double physical_memory_bytes() {
+  return static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
 }
 
 void check_host_memory(const RunConfig& c, double available_bytes, int ranks, int ranks_on_node) {

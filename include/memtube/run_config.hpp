@@ -133,5 +133,7 @@ std::int64_t batch_replica_count(const RunConfig& config);
 double estimated_host_memory(const RunConfig& config, int ranks = 1, int ranks_on_node = 1);
 // Throws ConfigError with the estimate when the run cannot fit in `available_bytes` (80 % of it).
 void check_host_memory(const RunConfig& config, double available_bytes, int ranks = 1, int ranks_on_node = 1);
+// This machine's physical memory in bytes (what check_host_memory is given).
+double physical_memory_bytes();
 
 }  // namespace memtube

@@ -31,6 +31,8 @@ struct RunOptions {
   // The ranks of an MPI run (run_communicator.hpp): each runs its share of the replicas and rank 0
   // writes the one results file. Null: this process runs everything.
   RunCommunicator* communicator = nullptr;
+  // Ranks sharing this node's memory (the host-memory check of a resumed or extended run).
+  int ranks_on_node = 1;
 };
 
 struct RunSummary {

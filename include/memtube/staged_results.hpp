@@ -72,8 +72,4 @@ std::string unconverged_reasons(const StagedPoint& p, const std::string& separat
 // convergence measures ("" without staged insertion).
 std::string describe_staged(const RunRecord& record);
 
-// "mu +- err" for people: "-" when not a number, "- (unsupported)" when infinite (no sample of that
-// class), "?" appended when not `supported`, no "+- err" when err is not a number.
-std::string staged_value_text(double mu, double err, bool supported, const char* unsupported);
-
 }  // namespace memtube

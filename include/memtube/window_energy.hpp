@@ -7,4 +7,7 @@ inline double window_energy(double a, double b, double lambda) {
   return lambda * lambda * a - 2 * lambda * b;
 }
 
+// Its derivative du/dlambda = 2 lambda a - 2 b (thermodynamic integration, thermodynamic length).
+inline double window_energy_slope(double a, double b, double lambda) { return 2 * lambda * a - 2 * b; }
+
 }  // namespace memtube

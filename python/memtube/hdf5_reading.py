@@ -9,6 +9,11 @@ from .errors import ResultsError
 from .hashing import fnv1a64, stored_hash
 
 
+def split_lines(text: str) -> list:
+    """The non-empty lines of a stored list (segment names, snapshot files, counter names)."""
+    return [line for line in text.split("\n") if line]
+
+
 def open_hdf5(path: str) -> h5py.File:
     """Opens `path` read-only, refusing what memtube refuses before HDF5 sees it."""
     if not os.path.lexists(path):

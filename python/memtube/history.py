@@ -7,22 +7,19 @@ import numpy as np
 
 from .errors import ResultsError, require
 from .hashing import fnv1a64, stored_hash
-from .hdf5_reading import Group, open_hdf5
+from .hdf5_reading import Group, open_hdf5, split_lines
 
 
 def history_folder(results_path: str) -> str:
     return results_path + ".history"
 
 
-def _split_lines(text: str):
-    return [line for line in text.split("\n") if line]
-
 
 def assemble(root: Group, path: str, checkpoint_step: int, read_series, read_staged_samples):
     """The series and staged rows of every listed segment, in order, as two lists of dicts of arrays.
     read_series(group) / read_staged_samples(group) read one segment's rows."""
     g = root.group("history")
-    files = _split_lines(g.string("files"))
+    files = split_lines(g.string("files"))
     series_rows = g.array("series_rows", np.int64)
     staged_rows = g.array("staged_rows", np.int64)
     after_step = g.array("after_step", np.int64)

@@ -13,7 +13,7 @@ import pandas as pd
 
 from . import history
 from .errors import ResultsError, require
-from .hdf5_reading import Group, open_hdf5
+from .hdf5_reading import Group, open_hdf5, split_lines
 
 # The newest results format this reader knows (include/memtube/results_file.hpp).
 SUPPORTED_FORMAT = 2
@@ -72,9 +72,6 @@ def as_int32(value: int) -> int:
 def with_unit(name: str, unit: str) -> str:
     return f"{name} [{unit}]" if unit else name
 
-
-def _split_lines(text: str):
-    return [line for line in text.split("\n") if line]
 
 
 def _identity(path):
@@ -453,7 +450,7 @@ class Results:
 
     def _read_snapshots(self, g: Group):
         steps = g.array("step", np.int64)
-        files = _split_lines(g.string("files"))
+        files = split_lines(g.string("files"))
         require(len(files) == len(steps), "snapshots/files", f"{len(files)} files for {len(steps)} steps")
         for i, (step, name) in enumerate(zip(steps, files)):
             require(0 <= step <= self.total_steps and (i == 0 or step > steps[i - 1]), "snapshots/step",
@@ -464,7 +461,7 @@ class Results:
 
     def _read_checkpoint(self, g: Group):
         self.step = g.integer_attribute("step")
-        names = _split_lines(g.string("move_counter_names"))
+        names = split_lines(g.string("move_counter_names"))
         shape = g.shape("positions")
         R = len(self._replicas["point"])
         positions = g.array("positions", np.float64)
