@@ -52,8 +52,17 @@ target_link_libraries(memtube_host PRIVATE PkgConfig::FFTW3)
 # Pure C++ configs and files: TOML run configs (toml++), HDF5 results and snapshots, XDMF.
 find_package(tomlplusplus CONFIG REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C HL)
+# The results-file layout both readers check (python/memtube/results_layout.toml), compiled in.
+set(MEMTUBE_LAYOUT_FILE ${PROJECT_SOURCE_DIR}/python/memtube/results_layout.toml)
+file(READ ${MEMTUBE_LAYOUT_FILE} MEMTUBE_RESULTS_LAYOUT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MEMTUBE_LAYOUT_FILE})
+configure_file(host/io/results_layout_text.cpp.in ${PROJECT_BINARY_DIR}/generated/results_layout_text.cpp @ONLY)
 add_library(memtube_io STATIC
   host/config/run_config.cpp
+  host/config/replica_table.cpp
+  host/io/record_consistency.cpp
+  host/io/results_layout.cpp
+  ${PROJECT_BINARY_DIR}/generated/results_layout_text.cpp
   host/io/hdf5_io.cpp
   host/io/atomic_file.cpp
   host/io/record_partition.cpp

@@ -24,6 +24,7 @@
 #include "memtube/ladder_spacing.hpp"
 #include "memtube/lattice.hpp"
 #include "memtube/record_partition.hpp"
+#include "memtube/replica_table.hpp"
 #include "memtube/results_file.hpp"
 #include "memtube/run_communicator.hpp"
 #include "memtube/runtime.hpp"
@@ -133,8 +134,6 @@ SamplerSettings sampler_settings(const RunConfig& c) {
   return s;
 }
 
-int windows_per_ladder(const RunConfig& c) { return c.insertion.staged() ? c.insertion.windows : 1; }
-
 // The replica table and starting configurations of a fresh run: replica id = (point * replicas +
 // k) * windows + window keys the lattice noise, the protein placement and every random number of
 // the chain (windows = 1 without staged insertion). A staged-insertion window gets its test field
@@ -142,59 +141,35 @@ int windows_per_ladder(const RunConfig& c) { return c.insertion.staged() ? c.ins
 // table entry; only the rows in `rows` (this rank's) get a starting configuration.
 std::vector<ReplicaSetup> fresh_replicas(const RunConfig& c, const std::vector<SweepPoint>& points,
                                          std::vector<ReplicaInfo>& infos, RowRange rows) {
-  const int windows = windows_per_ladder(c);
   const std::vector<double> lambdas = c.insertion.initial_lambdas();
+  infos = replica_table(c, points);
   std::vector<ReplicaSetup> setups;
-  for (std::size_t p = 0; p < points.size(); ++p) {
-    for (int k = 0; k < c.run.replicas; ++k) {
-      for (int w = 0; w < windows; ++w) {
-        const int ladder = static_cast<int>(p) * c.run.replicas + k;
-        const std::uint32_t id = static_cast<std::uint32_t>(ladder * windows + w);
-        const int row = static_cast<int>(infos.size());
-        const bool built = row >= rows.first && row < rows.first + rows.count;
-        std::uint64_t stream = c.run.seed ^ (0xD1B54A32D192ED03ull * (id + 1));
-        LatticeSpec spec;
-        spec.nx = c.membrane.nx;
-        spec.ny = c.membrane.ny;
-        spec.link_length = points[p].parameters.link_length;
-        spec.z_noise = c.membrane.initial_noise;
-        spec.seed = split_mix(stream);
-        // A row without a configuration here keeps the box of its lattice (lattice.hpp). (A
-        // conditional expression in the braces crashes nvcc 13's device front end.)
-        ReplicaSetup setup{Mesh{}, points[p].parameters, {}, id};
-        if (built)
-          setup.mesh = build_hexagonal_lattice(spec);
-        else
-          setup.mesh.box = hexagonal_lattice_box(spec);
-        // Distinct random host vertices (partial Fisher-Yates).
-        const int fields = points[p].protein_count + (c.insertion.staged() ? 1 : 0);
-        std::vector<int> sites(built ? setup.mesh.vertex_count() : 0);
-        for (std::size_t v = 0; v < sites.size(); ++v) sites[v] = static_cast<int>(v);
-        for (int f = 0; f < fields && built; ++f) {
-          const std::size_t j = f + split_mix(stream) % (sites.size() - f);
-          std::swap(sites[f], sites[j]);
-          setup.protein_vertices.push_back(sites[f]);
-        }
-        ReplicaInfo info;
-        if (c.insertion.staged()) {
-          setup.test_field = points[p].protein_count;
-          setup.protein_strengths.assign(fields, 1.0);
-          setup.protein_strengths.back() = static_cast<Real>(lambdas[w]);
-          info.ladder = ladder;
-          info.window = w;
-        }
-        info.point = static_cast<int>(p);
-        info.replica_in_point = k;
-        info.replica_id = id;
-        info.parameters = points[p].parameters;
-        info.protein_count = points[p].protein_count;
-        info.excess_area_target = points[p].excess_area_target;
-        info.box_x = setup.mesh.box.length[0];
-        info.box_y = setup.mesh.box.length[1];
-        infos.push_back(info);
-        if (built) setups.push_back(std::move(setup));
-      }
+  for (int row = rows.first; row < rows.first + rows.count; ++row) {
+    const ReplicaInfo& info = infos[row];
+    const std::uint32_t id = info.replica_id;
+    std::uint64_t stream = c.run.seed ^ (0xD1B54A32D192ED03ull * (id + 1));
+    LatticeSpec spec;
+    spec.nx = c.membrane.nx;
+    spec.ny = c.membrane.ny;
+    spec.link_length = info.parameters.link_length;
+    spec.z_noise = c.membrane.initial_noise;
+    spec.seed = split_mix(stream);
+    ReplicaSetup setup{build_hexagonal_lattice(spec), info.parameters, {}, id};
+    // Distinct random host vertices (partial Fisher-Yates).
+    const int fields = info.protein_count + (c.insertion.staged() ? 1 : 0);
+    std::vector<int> sites(setup.mesh.vertex_count());
+    for (std::size_t v = 0; v < sites.size(); ++v) sites[v] = static_cast<int>(v);
+    for (int f = 0; f < fields; ++f) {
+      const std::size_t j = f + split_mix(stream) % (sites.size() - f);
+      std::swap(sites[f], sites[j]);
+      setup.protein_vertices.push_back(sites[f]);
     }
+    if (c.insertion.staged()) {
+      setup.test_field = info.protein_count;
+      setup.protein_strengths.assign(fields, 1.0);
+      setup.protein_strengths.back() = static_cast<Real>(lambdas[info.window]);
+    }
+    setups.push_back(std::move(setup));
   }
   return setups;
 }

@@ -45,7 +45,10 @@ add_executable(memtube_tests
   test_undulation_moves.cpp
   test_staged_insertion.cpp
   test_run_driver.cpp)
-target_link_libraries(memtube_tests PRIVATE memtube_core memtube_analysis GTest::gtest)
+target_link_libraries(memtube_tests PRIVATE memtube_core memtube_analysis GTest::gtest ${HDF5_HL_LIBRARIES}
+                      ${HDF5_C_LIBRARIES})
+# The HDF5 C API, to read and set a results file's attributes beside memtube's own reader.
+target_include_directories(memtube_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 memtube_kokkos_target(memtube_tests)
 # The chain tests made of many small kernels (detailed balance, window exchange, staged runs) run alone
 # (RUN_SERIAL): under ctest -j2 two 2-thread OpenMP processes on 2 cores wait out each other's
@@ -105,6 +108,13 @@ add_test(NAME fuzz.results_files
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_results.py $<TARGET_FILE:memtube>
                  ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work)
 set_tests_properties(fuzz.results_files PROPERTIES LABELS unit TIMEOUT 180)
+# Impossible stored values (tests/fuzz/fuzz_values.py): one value of every dataset of a plain and
+# a staged file made NaN, inf, negative, 2^31-1, 2^63-1, 1e300, or the dataset retyped or reshaped
+# (valid HDF5 checksums), through info, analyze, --resume and --extend (about 1,200 files, 90 s).
+add_test(NAME fuzz.stored_values
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_values.py $<TARGET_FILE:memtube>
+                 ${CMAKE_CURRENT_BINARY_DIR}/fuzz_values_work)
+set_tests_properties(fuzz.stored_values PROPERTIES LABELS long TIMEOUT 900 RUN_SERIAL TRUE)
 
 # kill -9 at 20 random moments, each followed by --resume: the finished file is bitwise the file
 # of an uninterrupted run (tests/cli/kill_resume.py).

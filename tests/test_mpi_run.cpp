@@ -52,13 +52,15 @@ TEST(RunOnRanks, AFailureOnOneRankStopsEveryRankAndTheFileNamesTheReplica) {
   ASSERT_EQ(session->size(), 2);
   const std::string file = work_file("failure.h5");
   std::filesystem::remove(file);
-  RunConfig config = parse_run_config(kConfig);
-  // Rank 1 holds rows 2 and 3 (point 1); only its replicas get a non-finite energy.
-  // Beyond the config range: the energy overflows to inf (a stored NaN kappa is refused as damaged).
-  if (session->rank() == 1) config.membrane.kappa = {1e308};
+  const RunConfig config = parse_run_config(kConfig);
+  // Rank 1 holds rows 2 and 3 (point 1); only its replicas fail, before the first checkpoint.
+  // (A kappa beyond the config range would overflow the energy, but a rank's rows holding it are
+  // refused as damaged when they reach rank 0: the failure file must be a valid one.)
+  RunOptions options = options_for(file);
+  if (session->rank() == 1) options.fail_at_step = 50;
   std::string what;
   try {
-    run_simulation(config, options_for(file));
+    run_simulation(config, options);
   } catch (const RunFailure& failure) {
     what = failure.what();
   }
@@ -69,7 +71,7 @@ TEST(RunOnRanks, AFailureOnOneRankStopsEveryRankAndTheFileNamesTheReplica) {
   const RunRecord record = read_results_file(file);
   EXPECT_EQ(record.status, "failed");
   EXPECT_NE(record.message.find("replica 2"), std::string::npos) << record.message;
-  EXPECT_NE(record.message.find("not finite"), std::string::npos) << record.message;
+  EXPECT_NE(record.message.find("failure injected at step 50"), std::string::npos) << record.message;
   EXPECT_EQ(record.replicas.size(), 4u);  // every rank's rows, up to the last good state
 }
 

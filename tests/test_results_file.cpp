@@ -7,7 +7,9 @@
 #include <fstream>
 
 #include "memtube/lattice.hpp"
+#include "memtube/replica_table.hpp"
 #include "memtube/results_file.hpp"
+#include "memtube/run_config.hpp"
 #include "memtube/series_observables.hpp"
 #include "memtube/snapshot_file.hpp"
 
@@ -24,40 +26,43 @@ fs::path scratch_folder(const std::string& name) {
   return folder;
 }
 
-RunRecord sample_record() {
+// A record of the run its config text describes (the readers check the replica table, the
+// settings and every count against it): two sweep points of a 6 x 6 membrane, two production
+// samples, three Widom samples of five insertions.
+RunRecord sample_record(const std::string& extra_output = "") {
   RunRecord r;
   r.code_version = "test";
-  r.config_text = "[run]\nsteps = 10\n";
+  r.config_text =
+      "[membrane]\nnx = 6\nny = 6\n[proteins]\nc0 = [0.5, 1.5]\ncount = [1]\n[run]\nsteps = 10\nseed = "
+      "77\nreplicas = 1\n"
+      "[widom]\ninsertions = 5\nhistogram_bins = 4\nblock_samples = 1\n[output]\ncurvature_bins = 3\n"
+      "curvature_min = -1.0\ncurvature_max = 2.0\nspectrum_q_max = 1.5\n" +
+      extra_output;
   r.config_name = "inline";
+  const RunConfig config = parse_run_config(r.config_text);
   r.seed = 77;
   r.total_steps = 10;
   r.equilibration_steps = 4;
   r.point_count = 2;
   r.move_counter_names = {"a", "b"};
+  r.replicas = replica_table(config, sweep_points(config));
   for (int k = 0; k < 2; ++k) {
-    ReplicaInfo info;
-    info.point = k;
-    info.replica_id = 10 + k;
-    info.parameters.c0 = 0.5 + k;
-    info.protein_count = k;  // as the checkpoint: 0 and 1 fields on 3 vertices
-    info.box_x = 39;
-    info.box_y = 33.77;
-    info.cells_x = 2 + 2 * k;
-    info.cells_y = 2;
-    info.protein_checkerboard = k;
-    r.replicas.push_back(info);
+    r.replicas[k].cells_x = 2 + 2 * k;
+    r.replicas[k].cells_y = 2;
+    r.replicas[k].protein_checkerboard = k;
   }
+  r.test_area_epsilon = config.output.test_area_epsilon;
   r.series.step = {5, 10};
   r.series.production = {1, 1};
   for (const SeriesObservable& o : series_observables())
-    if (!o.needs_test_area) r.series.column(o.name) = {1.5, -2.25, 3.0, 4.0};
+    if (!o.needs_test_area || r.test_area_epsilon > 0) r.series.column(o.name) = {0.5, 0.25, 0.75, 1.0};
   r.curvature_bins = 3;
   r.curvature_min = -1;
   r.curvature_max = 2;
-  r.curvature_counts = {1, 2, 3, 4, 5, 6};
-  r.curvature_outside = {0, 1, 2, 0};
-  r.widom_settings.histogram_bins = 4;
-  r.widom_settings.block_samples = 1;
+  // Each replica bins its 36 vertices at each of the 2 production samples.
+  r.curvature_counts = {10, 20, 30, 40, 20, 10};
+  r.curvature_outside = {5, 7, 2, 0};
+  r.widom_settings = config.widom;
   for (int k = 0; k < 2; ++k) {
     WidomRecord w{WidomAccumulator(r.widom_settings), {}, WidomAccumulator(r.widom_settings)};
     for (int b = 0; b < 3; ++b) {
@@ -69,7 +74,6 @@ RunRecord sample_record() {
       }
       w.blocks.push_back(block);
     }
-    w.current_block.add(r.widom_settings, 55.5, 0.7, false);
     r.widom.push_back(w);
   }
   r.widom_samples = 3;
@@ -77,16 +81,11 @@ RunRecord sample_record() {
   spec.nx = 6;
   spec.ny = 6;
   const Mesh mesh = build_hexagonal_lattice(spec);
-  // The spectrum's modes are the replicas' box's (a reader checks them against it).
-  for (ReplicaInfo& info : r.replicas) {
-    info.box_x = mesh.box.length[0];
-    info.box_y = mesh.box.length[1];
-  }
   r.spectrum_q_max = 1.5;
   for (int k = 0; k < 2; ++k) {
-    SpectrumAccumulator s(mesh.box, 1.5);
+    SpectrumAccumulator s(Box{{r.replicas[k].box_x, r.replicas[k].box_y}, {true, true}}, 1.5);
     for (std::size_t i = 0; i < s.q.size(); ++i) s.hh[i] = 0.1 * i + k;
-    s.frames = 4 + k;
+    s.frames = 2;
     r.spectrum.push_back(s);
   }
   r.snapshot_steps = {5};
@@ -94,16 +93,20 @@ RunRecord sample_record() {
   ChainState& c = r.chain;
   c.step = 10;
   c.replica_count = 2;
-  c.vertex_count = 3;
+  c.vertex_count = mesh.vertex_count();
   c.max_proteins = 1;
-  for (int i = 0; i < 18; ++i) c.positions.push_back(0.1 * i);
-  for (int i = 0; i < 6 * kMaxDegree; ++i) c.neighbors.push_back(i % 3 - 1);
-  c.protein_vertex = {-1, 2};
-  c.protein_count = {0, 1};
+  for (int k = 0; k < 2; ++k)
+    for (int v = 0; v < mesh.vertex_count(); ++v) {
+      for (Real x : mesh.positions[v]) c.positions.push_back(x + 0.01 * k);
+      for (int j = 0; j < kMaxDegree; ++j)
+        c.neighbors.push_back(j < static_cast<int>(mesh.rings[v].size()) ? mesh.rings[v][j] : -1);
+    }
+  c.protein_vertex = {0, 2};
+  c.protein_count = {1, 1};
   c.vertex_step = {0.1, 0.2};
   c.move_counts = {1, 2, 3, 4};
-  c.window_counts = {5, 6, 7, 8};
-  c.sample_counts = {9, 10, 11, 12};
+  c.window_counts = {0, 1, 0, 1};
+  c.sample_counts = {1, 2, 3, 4};
   return r;
 }
 
@@ -132,14 +135,14 @@ TEST(ResultsFile, EverySeriesObservableIsDocumentedWrittenReadAndAssembled) {
   }
 
   const fs::path folder = scratch_folder("observables");
-  RunRecord record = sample_record();
-  record.test_area_epsilon = 0.004;
+  RunRecord record = sample_record("test_area_epsilon = 0.004\n");
   const std::size_t S = record.series.samples(), R = record.replicas.size();
   const auto& table = series_observables();
   for (std::size_t k = 0; k < table.size(); ++k) {
     auto& column = record.series.column(table[k].name);
     column.clear();
-    for (std::size_t i = 0; i < S * R; ++i) column.push_back(100.0 * k + i + 0.25);
+    // Distinct in every column and possible in each (acceptances and the step lie in (0, 1]).
+    for (std::size_t i = 0; i < S * R; ++i) column.push_back(0.001 * (10 * k + i + 1));
   }
   const RunRecord whole = record;
   const std::string path = (folder / "r.h5").string();
@@ -209,7 +212,7 @@ TEST(ResultsFile, RoundTripIsExact) {
   EXPECT_EQ(read.seed, written.seed);
   EXPECT_EQ(read.point_count, 2);
   ASSERT_EQ(read.replicas.size(), 2u);
-  EXPECT_EQ(read.replicas[1].replica_id, 11u);
+  EXPECT_EQ(read.replicas[1].replica_id, 1u);
   EXPECT_EQ(read.replicas[1].parameters.c0, 1.5);
   EXPECT_EQ(read.replicas[1].protein_count, 1);
   EXPECT_EQ(read.replicas[1].cells_x, 4);
@@ -232,7 +235,7 @@ TEST(ResultsFile, RoundTripIsExact) {
   }
   ASSERT_EQ(read.spectrum.size(), 2u);
   EXPECT_EQ(read.spectrum[1].hh, written.spectrum[1].hh);
-  EXPECT_EQ(read.spectrum[1].frames, 5);
+  EXPECT_EQ(read.spectrum[1].frames, 2);
   EXPECT_EQ(read.spectrum[0].q.size(), written.spectrum[0].q.size());
   EXPECT_EQ(read.snapshot_files, written.snapshot_files);
   EXPECT_EQ(read.chain.positions, written.chain.positions);

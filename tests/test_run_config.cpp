@@ -278,7 +278,10 @@ TEST(RunConfig, IntegerKeysAreNeverCutTo32Bits) {
                            {"output", "snapshot_interval"},
                            {"output", "checkpoint_interval"},
                            {"insertion", "windows"},
-                           {"insertion", "interval"}};
+                           {"insertion", "interval"},
+                           {"insertion", "exchange_interval"},
+                           {"widom", "histogram_bins"},
+                           {"output", "curvature_bins"}};
   for (const auto& [section, key] : keys)
     for (const char* value : {"4294967312", "4294967295", "-4294967296", "9223372036854775807"}) {
       std::string text = std::string("[") + section + "]\n" + key + " = " + value + "\n";
@@ -293,6 +296,26 @@ TEST(RunConfig, IntegerKeysAreNeverCutTo32Bits) {
             << error.what();
       }
     }
+  // The 64-bit keys: beyond their ranges refused naming the key; beyond 64 bits refused too (the
+  // TOML parser's overflow), never wrapped. A sweep list element is checked like a single value.
+  const char* wide_keys[][2] = {{"run", "steps"},
+                                {"run", "undulation_moves"},
+                                {"run", "undulation_max_mode"},
+                                {"run", "max_cells_per_axis"},
+                                {"insertion", "pilot_steps"}};
+  for (const auto& [section, key] : wide_keys)
+    for (const char* value : {"9223372036854775807", "-9223372036854775808", "9223372036854775808"}) {
+      std::string text = std::string("[") + section + "]\n" + key + " = " + value + "\n";
+      if (std::string(section) == "insertion") text += "method = \"staged\"\n";
+      EXPECT_NE(error_of(text), "") << section << "." << key << " = " << value << " was accepted";
+    }
+  EXPECT_NE(error_of("[run]\nseed = -1\n").find("run.seed = -1"), std::string::npos);
+  EXPECT_NE(error_of("[run]\nseed = 9223372036854775808\n"), "");
+  EXPECT_EQ(parse_run_config("[run]\nseed = 9223372036854775807\n").run.seed, 9223372036854775807ull);
+  for (const char* value : {"4294967312", "4294967295", "-4294967296", "9223372036854775807"})
+    EXPECT_NE(error_of(std::string("[proteins]\ncount = [0, ") + value + "]\n").find(value),
+              std::string::npos)
+        << "proteins.count element " << value;
   // The largest int still reaches the key's own range check.
   try {
     parse_run_config("[membrane]\nnx = 2147483647\n");

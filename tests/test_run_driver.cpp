@@ -1,6 +1,8 @@
 // Whole runs through the driver on the default backend: outputs as documented, resume bitwise
 // identical to an uninterrupted run, clear refusals.
 #include <gtest/gtest.h>
+#include <hdf5.h>
+#include <hdf5_hl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -56,6 +58,21 @@ struct RunFolder {
   ~RunFolder() { fs::remove_all(folder); }
   std::string file(const std::string& name) const { return (folder / name).string(); }
 };
+
+std::string root_attribute(const std::string& file, const char* name) {
+  const hid_t id = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  char text[4096] = {};
+  const bool ok = id >= 0 && H5LTget_attribute_string(id, "/", name, text) >= 0;
+  if (id >= 0) H5Fclose(id);
+  return ok ? text : "<unreadable>";
+}
+
+void set_root_attribute(const std::string& file, const char* name, const char* value) {
+  const hid_t id = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(id, 0) << file;
+  EXPECT_GE(H5LTset_attribute_string(id, "/", name, value), 0);
+  H5Fclose(id);
+}
 
 RunOptions options_for(const std::string& file) {
   RunOptions o;
@@ -430,13 +447,29 @@ TEST(RunDriver, ANonFiniteEnergyStopsTheRunAndTheFileSaysWhy) {
   } catch (const RunFailure& failure) {
     EXPECT_NE(std::string(failure.what()).find("not finite"), std::string::npos) << failure.what();
   }
-  const RunRecord r = read_results_file(dir.file("r.h5"));
-  EXPECT_EQ(r.status, "failed");
-  EXPECT_NE(r.message.find("not finite"), std::string::npos);
-  EXPECT_EQ(r.replicas.size(), 4u);
-  RunOptions again = options_for(dir.file("r.h5"));
+  // The file says why. Its replica table holds the kappa the stored config cannot give, so the
+  // reader refuses it as damaged; the attributes are read with HDF5 itself.
+  EXPECT_EQ(root_attribute(dir.file("r.h5"), "status"), "failed");
+  EXPECT_NE(root_attribute(dir.file("r.h5"), "message").find("not finite"), std::string::npos);
+  try {
+    read_results_file(dir.file("r.h5"));
+    FAIL() << "a replica table that its stored config does not give was read";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("replicas/kappa"), std::string::npos) << error.what();
+  }
+  // A failed run is not resumed: a completed file marked failed.
+  const RunConfig valid = parse_run_config(kConfig);
+  run_simulation(valid, options_for(dir.file("v.h5")));
+  set_root_attribute(dir.file("v.h5"), "status", "failed");
+  RunOptions again = options_for(dir.file("v.h5"));
   again.resume = true;
-  EXPECT_THROW(run_simulation(config, again), ConfigError);  // a failed run is not resumed
+  try {
+    run_simulation(valid, again);
+    FAIL() << "a failed run was resumed";
+  } catch (const ConfigError& error) {
+    EXPECT_NE(std::string(error.what()).find("a failed run is not resumed"), std::string::npos)
+        << error.what();
+  }
 }
 
 }  // namespace

@@ -17,6 +17,8 @@
 #include "memtube/autocorrelation.hpp"
 #include "memtube/sampler_settings.hpp"
 #include "memtube/series_observables.hpp"
+#include "record_consistency.hpp"
+#include "results_layout.hpp"
 
 namespace memtube {
 
@@ -577,6 +579,11 @@ void assemble_history(const Location& file, const std::string& path, RunRecord& 
     require(segment->has("series") && H5Aexists(segment->id(), "format") > 0 &&
                 segment->string_attribute("format") == "memtube-history",
             "history/files", files[i] + " is not a memtube history segment");
+    {
+      LayoutSymbols symbols{{"R", static_cast<std::int64_t>(R)}};
+      if (staged.windows > 0) symbols["M"] = staged.windows;
+      check_results_layout(*segment, symbols, "history segment " + files[i] + ": ");
+    }
     require(segment->integer_attribute("after_step") == after_step[i] &&
                 segment->integer_attribute("up_to_step") == up_to_step[i],
             "history/files", files[i] + " holds other steps than the results file lists");
@@ -941,6 +948,10 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
   record.message = file.string_attribute("message");
   record.point_count = static_cast<int>(file.integer_attribute("point_count"));
   record.config_text = file.read_string("config");
+  // Every dataset's type, shape and values as declared (results_layout.toml), before any is used.
+  LayoutSymbols symbols;
+  if (!part) symbols["U"] = record.point_count;
+  check_results_layout(file, symbols, "");
   {
     const Location g = file.open_group("replicas");
     const auto point = g.read<int>("point"), in_point = g.read<int>("replica_in_point"),
@@ -1141,6 +1152,11 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
   check_series_steps(record);
   for (std::size_t i = 1; i < record.staged.step.size(); ++i)
     require(record.staged.step[i] > record.staged.step[i - 1], "staged/step", "steps must increase");
+  if (!part && record.format_version >= 2) {
+    check_record_against_config(record);
+    check_record_counts(record);
+    check_checkpoint_state(record);
+  }
   return record;
 }
 

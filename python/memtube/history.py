@@ -5,6 +5,7 @@ import os
 
 import numpy as np
 
+from . import layout
 from .errors import ResultsError, require
 from .hashing import fnv1a64, stored_hash
 from .hdf5_reading import Group, open_hdf5, split_lines
@@ -15,9 +16,10 @@ def history_folder(results_path: str) -> str:
 
 
 
-def assemble(root: Group, path: str, checkpoint_step: int, read_series, read_staged_samples):
+def assemble(root: Group, path: str, checkpoint_step: int, read_series, read_staged_samples, symbols: dict):
     """The series and staged rows of every listed segment, in order, as two lists of dicts of arrays.
-    read_series(group) / read_staged_samples(group) read one segment's rows."""
+    read_series(group) / read_staged_samples(group) read one segment's rows; each segment's layout
+    is checked with the results file's `symbols` (R, M)."""
     g = root.group("history")
     files = split_lines(g.string("files"))
     series_rows = g.array("series_rows", np.int64)
@@ -56,6 +58,7 @@ def assemble(root: Group, path: str, checkpoint_step: int, read_series, read_sta
             require(segment.integer_attribute("after_step") == after_step[i]
                     and segment.integer_attribute("up_to_step") == up_to_step[i],
                     "history/files", f"{name} holds other steps than the results file lists")
+            layout.check(h5, dict(symbols), f"history segment {name}: ")
             series = read_series(segment)
             staged = read_staged_samples(segment.group("staged")) if segment.has("staged") else None
 

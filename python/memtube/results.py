@@ -11,7 +11,7 @@ import os
 import numpy as np
 import pandas as pd
 
-from . import history
+from . import consistency, history, layout
 from .errors import ResultsError, require
 from .hdf5_reading import Group, open_hdf5, split_lines
 
@@ -134,6 +134,8 @@ class Results:
             self.message = root.string_attribute("message")
             self.point_count = as_int32(root.integer_attribute("point_count"))
             self.config = root.string("config")
+            # Every dataset's type, shape and values as declared, before any is used (layout.py).
+            layout.check(h5, {"U": self.point_count}, "")
             self._read_replicas(root.group("replicas"))
             self._series = self._read_series(root)
             self._read_histogram(root.group("curvature_histogram"))
@@ -166,6 +168,12 @@ class Results:
             self._check_series_steps()
             if self._staged:
                 require(bool(np.all(np.diff(self._staged["step"]) > 0)), "staged/step", "steps must increase")
+            if self.format_version >= 2:
+                windows = h5["replicas/window"][()] if "window" in h5["replicas"] else np.full(
+                    len(self._replicas["point"]), -1)
+                consistency.check_counts(h5, self._series["production"], windows)
+                consistency.check_checkpoint_state(h5, self._replicas["n_p"], self._replicas["box_x"],
+                                                   self._replicas["box_y"], self.windows > 0)
 
     # --- reading -------------------------------------------------------------------------------
     def _read_replicas(self, g: Group):
@@ -501,8 +509,11 @@ class Results:
         self.move_counter_names = names
 
     def _assemble_history(self, root: Group):
+        symbols = {"R": len(self._replicas["point"])}
+        if self.windows > 0:
+            symbols["M"] = self.windows
         series_parts, staged_parts, end = history.assemble(
-            root, self.path, self.step, self._read_series, self._read_staged_samples)
+            root, self.path, self.step, self._read_series, self._read_staged_samples, symbols)
         require(len(self._series["step"]) == 0 or self._series["step"][0] > end, "series/step",
                 "rows of the results file overlap its last history segment")
         if self._staged and staged_parts:

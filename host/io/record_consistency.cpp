@@ -1,0 +1,219 @@
+#include "record_consistency.hpp"
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include "memtube/replica_table.hpp"
+#include "memtube/run_config.hpp"
+#include "memtube/topology_validator.hpp"
+
+namespace memtube {
+
+namespace {
+
+void require(bool ok, const std::string& dataset, const std::string& what) {
+  if (!ok) throw std::runtime_error("damaged results file: " + dataset + ": " + what);
+}
+
+bool same_parameters(const MembraneParameters& a, const MembraneParameters& b) {
+  return a.kappa == b.kappa && a.sigma_bare == b.sigma_bare && a.c0 == b.c0 && a.epsilon2 == b.epsilon2 &&
+         a.field_cutoff == b.field_cutoff && a.link_length == b.link_length;
+}
+
+// Which column of a stored replica row differs from the row its config gives ("" if none).
+std::string differing_column(const ReplicaInfo& stored, const ReplicaInfo& expected) {
+  if (stored.point != expected.point) return "point";
+  if (stored.replica_in_point != expected.replica_in_point) return "replica_in_point";
+  if (stored.replica_id != expected.replica_id) return "replica_id";
+  if (!same_parameters(stored.parameters, expected.parameters))
+    return "kappa, sigma_bare, c0, epsilon2, field_cutoff, link_length";
+  if (stored.protein_count != expected.protein_count) return "n_p";
+  if (stored.excess_area_target != expected.excess_area_target) return "excess_area_target";
+  if (stored.box_x != expected.box_x || stored.box_y != expected.box_y) return "box_x, box_y";
+  if (stored.ladder != expected.ladder || stored.window != expected.window) return "ladder, window";
+  return "";
+}
+
+std::int64_t production_samples(const TimeSeries& series) {
+  std::int64_t n = 0;
+  for (int p : series.production) n += p != 0;
+  return n;
+}
+
+}  // namespace
+
+void check_record_against_config(const RunRecord& record) {
+  RunConfig config;
+  try {
+    config = parse_run_config(record.config_text, record.config_name);
+  } catch (const std::exception& error) {
+    throw std::runtime_error(std::string("damaged results file: config: not a valid run config (") +
+                             error.what() + ")");
+  }
+  const std::vector<SweepPoint> points = sweep_points(config);
+  require(record.point_count == static_cast<int>(points.size()), "point_count",
+          std::to_string(record.point_count) + " points, the stored config gives " +
+              std::to_string(points.size()));
+  require(record.seed == static_cast<std::uint64_t>(config.run.seed), "seed",
+          "differs from the stored config's");
+  require(record.total_steps >= config.run.steps, "total_steps",
+          std::to_string(record.total_steps) + " is below the stored config's run.steps");
+  const std::vector<ReplicaInfo> rows = replica_table(config, points);
+  require(record.replicas.size() == rows.size(), "replicas",
+          std::to_string(record.replicas.size()) + " rows, the stored config gives " +
+              std::to_string(rows.size()));
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const std::string column = differing_column(record.replicas[r], rows[r]);
+    require(column.empty(), "replicas/" + column,
+            "row " + std::to_string(r) + " differs from the one the stored config gives");
+  }
+  const WidomSettings& w = record.widom_settings;
+  const int insertions = config.insertion.widom() ? config.widom.insertions : 0;
+  require(w.interval == config.widom.interval && w.insertions == insertions &&
+              w.curvature_cut == config.widom.curvature_cut &&
+              w.block_samples == config.widom.block_samples &&
+              w.histogram_bins == config.widom.histogram_bins &&
+              w.histogram_min == config.widom.histogram_min && w.histogram_max == config.widom.histogram_max,
+          "widom", "settings differ from the stored config's [widom]");
+  const StagedRecord& s = record.staged;
+  if (config.insertion.staged())
+    require(s.windows == config.insertion.windows && s.interval == config.insertion.interval &&
+                s.exchange_interval == config.insertion.exchange_interval &&
+                s.pilot_steps == config.insertion.pilot_steps,
+            "staged", "settings differ from the stored config's [insertion]");
+  else
+    require(s.windows == 0, "staged", "present, while the stored config has no staged insertion");
+  require(record.spectrum_q_max == config.output.spectrum_q_max, "spectrum",
+          "q_max differs from the stored config's output.spectrum_q_max");
+  require(record.test_area_epsilon == config.output.test_area_epsilon, "series/test_area_epsilon",
+          "differs from the stored config's output.test_area_epsilon");
+  require(record.curvature_bins == config.output.curvature_bins &&
+              record.curvature_min == config.output.curvature_min &&
+              record.curvature_max == config.output.curvature_max,
+          "curvature_histogram/edges", "differ from the stored config's output.curvature_*");
+  require(record.chain.vertex_count == config.membrane.nx * config.membrane.ny, "checkpoint/positions",
+          std::to_string(record.chain.vertex_count) + " vertices, the stored config gives nx * ny = " +
+              std::to_string(config.membrane.nx * config.membrane.ny));
+}
+
+void check_record_counts(const RunRecord& record) {
+  const std::size_t R = record.replicas.size();
+  const ChainState& c = record.chain;
+  const std::int64_t samples = production_samples(record.series), N = c.vertex_count;
+  // Each production sample bins every vertex once (below, inside or above the edges).
+  for (std::size_t r = 0; r < R; ++r) {
+    std::int64_t binned = record.curvature_outside[2 * r] + record.curvature_outside[2 * r + 1];
+    for (int b = 0; b < record.curvature_bins; ++b)
+      binned += record.curvature_counts[r * record.curvature_bins + b];
+    require(binned == samples * N, "curvature_histogram/counts",
+            "replica " + std::to_string(r) + " bins " + std::to_string(binned) + " vertices, " +
+                std::to_string(samples) + " production samples of " + std::to_string(N) + " give " +
+                std::to_string(samples * N));
+  }
+  for (std::size_t r = 0; r < record.spectrum.size() && record.spectrum_q_max > 0; ++r)
+    require(record.spectrum[r].frames == samples, "spectrum/frames",
+            "replica " + std::to_string(r) + " has " + std::to_string(record.spectrum[r].frames) +
+                " frames, " + std::to_string(samples) + " production samples");
+  // Widom: every sample inserts K test fields into each replica that samples (with staged
+  // insertion, the rows of window 0); the classes split the overall count.
+  const WidomSettings& w = record.widom_settings;
+  const std::int64_t K = w.insertions,
+                     blocks = w.block_samples > 0 ? record.widom_samples / w.block_samples : 0;
+  for (std::size_t r = 0; r < record.widom.size(); ++r) {
+    const WidomRecord& wr = record.widom[r];
+    const bool samples_here = record.replicas[r].window <= 0;
+    const std::int64_t expected = samples_here ? record.widom_samples * K : 0;
+    const std::string replica = "replica " + std::to_string(r);
+    require(wr.total.overall.insertions == expected, "widom/accumulators/insertions",
+            replica + ": " + std::to_string(wr.total.overall.insertions) + " insertions, " +
+                std::to_string(record.widom_samples) + " samples of " + std::to_string(K) + " give " +
+                std::to_string(expected));
+    require(wr.total.planar.insertions + wr.total.tubular.insertions == wr.total.overall.insertions,
+            "widom/accumulators/insertions", replica + ": the planar and tubular counts do not add up");
+    std::int64_t binned = 0;
+    for (const WidomEstimate& e : wr.total.by_curvature) binned += e.insertions;
+    require(binned <= wr.total.overall.insertions, "widom/accumulators/insertions",
+            replica + ": more binned insertions than insertions");
+    require(static_cast<std::int64_t>(wr.blocks.size()) == blocks, "widom/blocks",
+            replica + ": " + std::to_string(wr.blocks.size()) + " blocks, " +
+                std::to_string(record.widom_samples) + " samples of " + std::to_string(w.block_samples) +
+                " per block give " + std::to_string(blocks));
+    std::int64_t in_blocks = wr.current_block.overall.insertions;
+    for (const WidomAccumulator& b : wr.blocks) in_blocks += b.overall.insertions;
+    require(in_blocks == wr.total.overall.insertions, "widom/blocks",
+            replica + ": the blocks hold other insertions than the accumulators");
+  }
+  // Cumulative move counters: acceptances never exceed attempts, and the counts kept at the start
+  // of the tuning window and at the last sample never exceed the current ones.
+  const std::size_t C = record.move_counter_names.size();
+  for (std::size_t k = 0; k < C; ++k) {
+    const std::string& name = record.move_counter_names[k];
+    const std::string suffix = "_accepts";
+    std::size_t attempts = C;
+    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
+      for (std::size_t j = 0; j < C; ++j)
+        if (record.move_counter_names[j] == name.substr(0, name.size() - suffix.size()) + "_attempts")
+          attempts = j;
+    for (std::size_t r = 0; r < R; ++r) {
+      const std::int64_t now = c.move_counts[r * C + k];
+      require(attempts == C || now <= c.move_counts[r * C + attempts], "checkpoint/move_counts",
+              "replica " + std::to_string(r) + ": more " + name + " than attempts");
+      require(c.window_counts[r * C + k] <= now && c.sample_counts[r * C + k] <= now,
+              "checkpoint/window_counts",
+              "replica " + std::to_string(r) + ": " + name + " above the current count");
+    }
+  }
+  const StagedRecord& s = record.staged;
+  for (std::size_t i = 0; i < s.accepts.size(); ++i)
+    require(s.accepts[i] <= s.attempts[i], "staged/exchange_accepts", "more accepts than attempts");
+}
+
+void check_checkpoint_state(const RunRecord& record) {
+  const ChainState& c = record.chain;
+  const std::size_t N = c.vertex_count, P = c.max_proteins;
+  const bool staged = record.staged.windows > 0;
+  for (int r = 0; r < c.replica_count; ++r) {
+    const ReplicaInfo& info = record.replicas[r];
+    const std::string replica = "replica " + std::to_string(r);
+    Mesh mesh;
+    mesh.box.length = {info.box_x, info.box_y};
+    mesh.box.periodic = {true, true};
+    mesh.positions.resize(N);
+    mesh.rings.resize(N);
+    for (std::size_t v = 0; v < N; ++v) {
+      for (int k = 0; k < 3; ++k) mesh.positions[v][k] = c.positions[(r * N + v) * 3 + k];
+      bool padded = false;
+      for (int j = 0; j < kMaxDegree; ++j) {
+        const int u = c.neighbors[(r * N + v) * kMaxDegree + j];
+        require(!(padded && u >= 0), "checkpoint/neighbors",
+                replica + ": vertex " + std::to_string(v) + ": a neighbour after the -1 padding");
+        padded = padded || u < 0;
+        if (u >= 0) mesh.rings[v].push_back(u);
+      }
+    }
+    TopologyRules rules;
+    rules.check_tethers = true;  // the sampler's bounds (SamplerSettings: 1 < l^2 < 3)
+    const TopologyReport report = validate_topology(mesh, rules);
+    require(report.ok(), "checkpoint/positions, neighbors",
+            replica + ": not a valid membrane (" + (report.problems.empty() ? "" : report.problems.front()) +
+                ")");
+    const int fields = info.protein_count + (staged ? 1 : 0);
+    require(c.protein_count[r] == fields, "checkpoint/protein_count",
+            replica + ": " + std::to_string(c.protein_count[r]) + " fields, its row gives " +
+                std::to_string(fields));
+    std::set<int> hosts;
+    for (std::size_t k = 0; k < P; ++k) {
+      const int v = c.protein_vertex[r * P + k];
+      const bool counted = static_cast<int>(k) < c.protein_count[r];
+      require(counted ? v >= 0 : v == -1, "checkpoint/protein_vertex",
+              replica + ": slot " + std::to_string(k) + (counted ? " has no vertex" : " is not padding"));
+      if (counted)
+        require(hosts.insert(v).second, "checkpoint/protein_vertex",
+                replica + ": two fields on vertex " + std::to_string(v));
+    }
+  }
+}
+
+}  // namespace memtube

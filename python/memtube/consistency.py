@@ -1,0 +1,154 @@
+"""Rules between the parts of a results file that no dataset's layout states (the C++ reader's
+host/io/record_consistency.cpp, same order, same messages): every count against the samples it
+counts, and a checkpoint the sampler can start from. Not ported: the replica table and settings
+against the stored config, which needs memtube's config parser (docs/python.md)."""
+
+import math
+
+import numpy as np
+
+from .errors import require
+
+
+def check_counts(h5, production: np.ndarray, windows: np.ndarray) -> None:
+    """production: the assembled /series/production; windows: /replicas/window (-1 without staged
+    insertion)."""
+    N = h5["checkpoint/positions"].shape[1]
+    samples = int(np.count_nonzero(production))
+    counts, outside = h5["curvature_histogram/counts"][()], h5["curvature_histogram/outside"][()]
+    R = counts.shape[0]
+    for r in range(R):
+        binned = int(outside[r].sum()) + int(counts[r].sum())
+        require(binned == samples * N, "curvature_histogram/counts",
+                f"replica {r} bins {binned} vertices, {samples} production samples of {N} give {samples * N}")
+    if float(h5["spectrum"].attrs["q_max"].reshape(-1)[0]) > 0:
+        for r, frames in enumerate(h5["spectrum/frames"][()]):
+            require(int(frames) == samples, "spectrum/frames",
+                    f"replica {r} has {int(frames)} frames, {samples} production samples")
+    g = h5["widom"]
+    K = int(g.attrs["insertions_per_sample"].reshape(-1)[0])
+    widom_samples = int(g.attrs["samples"].reshape(-1)[0])
+    block_samples = int(g.attrs["block_samples"].reshape(-1)[0])
+    blocks = widom_samples // block_samples if block_samples > 0 else 0
+    total = g["accumulators/insertions"][()]
+    block_insertions = g["blocks/insertions"][()]
+    block_count = block_insertions.shape[0] if block_insertions.ndim == 3 else 0
+    current = g["current_block/insertions"][()]
+    for r in range(R):
+        expected = widom_samples * K if windows[r] <= 0 else 0
+        replica = f"replica {r}"
+        overall = int(total[r, 0])
+        require(overall == expected, "widom/accumulators/insertions",
+                f"{replica}: {overall} insertions, {widom_samples} samples of {K} give {expected}")
+        require(int(total[r, 1]) + int(total[r, 2]) == overall, "widom/accumulators/insertions",
+                f"{replica}: the planar and tubular counts do not add up")
+        require(int(total[r, 3:].sum()) <= overall, "widom/accumulators/insertions",
+                f"{replica}: more binned insertions than insertions")
+        require(block_count == blocks, "widom/blocks",
+                f"{replica}: {block_count} blocks, {widom_samples} samples of {block_samples} per block give {blocks}")
+        in_blocks = int(current[r, 0]) + (int(block_insertions[:, r, 0].sum()) if block_count else 0)
+        require(in_blocks == overall, "widom/blocks",
+                f"{replica}: the blocks hold other insertions than the accumulators")
+    c = h5["checkpoint"]
+    names = c["move_counter_names"][()].decode().split("\n")
+    names = [n for n in names if n]
+    move, window, sample = c["move_counts"][()], c["window_counts"][()], c["sample_counts"][()]
+    for k, name in enumerate(names):
+        attempts = None
+        if len(name) > len("_accepts") and name.endswith("_accepts"):
+            for j, other in enumerate(names):
+                if other == name[: -len("_accepts")] + "_attempts":
+                    attempts = j
+        for r in range(R):
+            now = int(move[r, k])
+            require(attempts is None or now <= int(move[r, attempts]), "checkpoint/move_counts",
+                    f"replica {r}: more {name} than attempts")
+            require(int(window[r, k]) <= now and int(sample[r, k]) <= now, "checkpoint/window_counts",
+                    f"replica {r}: {name} above the current count")
+    if "staged" in h5 and "exchange_accepts" in h5["staged"]:
+        accepts, attempts = h5["staged/exchange_accepts"][()].reshape(-1), h5["staged/exchange_attempts"][()].reshape(-1)
+        require(bool(np.all(accepts <= attempts)), "staged/exchange_accepts", "more accepts than attempts")
+
+
+def _position(ring, vertex):
+    return ring.index(vertex) if vertex in ring else -1
+
+
+def topology_problem(rings, positions, box, min_sq=1.0, max_sq=3.0, max_degree=10):
+    """The first problem memtube's validate_topology reports for a periodic membrane (None: valid)."""
+    n = len(rings)
+    for v in range(n):
+        ring = rings[v]
+        if len(ring) < 3 or len(ring) > max_degree:
+            return f"vertex {v} has degree {len(ring)} outside [3, {max_degree}]"
+        seen = set()
+        for u in ring:
+            if u < 0 or u >= n or u == v:
+                return f"vertex {v} has an invalid neighbour {u}"
+            if u in seen:
+                return f"vertex {v} lists neighbour {u} twice"
+            seen.add(u)
+    for v in range(n):
+        ring = rings[v]
+        for k in range(len(ring)):
+            a, b = ring[k], ring[(k + 1) % len(ring)]
+            if _position(rings[a], v) < 0:
+                return f"edge {v}-{a} is not in the ring of {a}"
+            at_b = _position(rings[a], b)
+            if at_b < 0 or rings[a][(at_b + 1) % len(rings[a])] != v:
+                return f"triangle ({v}, {a}, {b}) is missing or reversed in the ring of {a}"
+    degree_sum = sum(len(r) for r in rings)
+    triangles = set()
+    for v in range(n):
+        ring = rings[v]
+        for k in range(len(ring)):
+            triangles.add(tuple(sorted((v, ring[k], ring[(k + 1) % len(ring)]))))
+    edges, faces = degree_sum // 2, len(triangles)
+    if degree_sum % 2 != 0:
+        return "odd degree sum: adjacency is not symmetric"
+    if 3 * faces != degree_sum:
+        return f"3F = {3 * faces} != sum of degrees {degree_sum}: some edge does not border exactly two triangles"
+    if n - edges + faces != 0:
+        return f"V - E + F = {n - edges + faces}, expected 0"
+    for v in range(n):
+        for u in rings[v]:
+            if u < v:
+                continue
+            d = positions[u] - positions[v]
+            for axis in range(2):
+                d[axis] -= box[axis] * math.floor(d[axis] / box[axis] + 0.5)
+            length_sq = float(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+            if not (min_sq < length_sq < max_sq):
+                return f"tether {v}-{u} has l^2 = {length_sq:g} outside ({min_sq:g}, {max_sq:g})"
+    return None
+
+
+def check_checkpoint_state(h5, n_p: np.ndarray, box_x: np.ndarray, box_y: np.ndarray, staged: bool) -> None:
+    c = h5["checkpoint"]
+    positions, neighbors = c["positions"][()], c["neighbors"][()]
+    protein_vertex, protein_count = c["protein_vertex"][()], c["protein_count"][()]
+    R, N = positions.shape[0], positions.shape[1]
+    for r in range(R):
+        replica = f"replica {r}"
+        rings = []
+        for v in range(N):
+            row = neighbors[r, v].tolist()
+            padded = False
+            for u in row:
+                require(not (padded and u >= 0), "checkpoint/neighbors",
+                        f"{replica}: vertex {v}: a neighbour after the -1 padding")
+                padded = padded or u < 0
+            rings.append([u for u in row if u >= 0])
+        problem = topology_problem(rings, positions[r].astype(np.float64), (float(box_x[r]), float(box_y[r])))
+        require(problem is None, "checkpoint/positions, neighbors", f"{replica}: not a valid membrane ({problem})")
+        fields = int(n_p[r]) + (1 if staged else 0)
+        require(int(protein_count[r]) == fields, "checkpoint/protein_count",
+                f"{replica}: {int(protein_count[r])} fields, its row gives {fields}")
+        hosts = set()
+        for k, v in enumerate(protein_vertex[r].tolist()):
+            counted = k < int(protein_count[r])
+            require(v >= 0 if counted else v == -1, "checkpoint/protein_vertex",
+                    f"{replica}: slot {k}" + (" has no vertex" if counted else " is not padding"))
+            if counted:
+                require(v not in hosts, "checkpoint/protein_vertex", f"{replica}: two fields on vertex {v}")
+                hosts.add(v)
