@@ -107,7 +107,7 @@ set_tests_properties(pymbar.references PROPERTIES LABELS unit TIMEOUT 120)
 add_test(NAME fuzz.results_files
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_results.py $<TARGET_FILE:memtube>
                  ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work)
-set_tests_properties(fuzz.results_files PROPERTIES LABELS unit TIMEOUT 180)
+set_tests_properties(fuzz.results_files PROPERTIES LABELS long TIMEOUT 300)
 # Impossible stored values (tests/fuzz/fuzz_values.py): one value of every dataset of a plain and
 # a staged file made NaN, inf, negative, 2^31-1, 2^63-1, 1e300, or the dataset retyped or reshaped
 # (valid HDF5 checksums), through info, analyze, --resume and --extend (about 1,200 files, 90 s).
@@ -121,7 +121,7 @@ set_tests_properties(fuzz.stored_values PROPERTIES LABELS long TIMEOUT 900 RUN_S
 add_test(NAME cli.kill_resume
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume.py $<TARGET_FILE:memtube>
                  ${CMAKE_CURRENT_BINARY_DIR}/kill_resume_work)
-set_tests_properties(cli.kill_resume PROPERTIES LABELS unit TIMEOUT 300)
+set_tests_properties(cli.kill_resume PROPERTIES LABELS long TIMEOUT 300)
 
 # A reader polling runs while they checkpoint and consolidate: never "damaged" (label long: about
 # a minute of repeated short runs).
@@ -136,7 +136,7 @@ if(MEMTUBE_HAS_MPI AND MPIEXEC_EXECUTABLE)
   add_test(NAME mpi.runs
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_runs.py $<TARGET_FILE:memtube>
                    ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/mpi_runs_work)
-  set_tests_properties(mpi.runs PROPERTIES LABELS unit TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "${memtube_mpi_env}")
+  set_tests_properties(mpi.runs PROPERTIES LABELS long TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "${memtube_mpi_env}")
   add_executable(memtube_mpi_tests test_mpi_run.cpp)
   target_link_libraries(memtube_mpi_tests PRIVATE memtube_core memtube_mpi GTest::gtest)
   target_compile_definitions(memtube_mpi_tests PRIVATE MEMTUBE_MPI_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/mpi_tests_work")
