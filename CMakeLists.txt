@@ -79,6 +79,7 @@ find_package(Eigen3 3.4 CONFIG REQUIRED)
 add_library(memtube_analysis STATIC
   host/analysis/analyze.cpp
   host/analysis/bar.cpp
+  host/analysis/harmonic_insertion.cpp
   host/analysis/curvature_modes.cpp
   host/analysis/mbar.cpp
   host/analysis/replica_estimate.cpp

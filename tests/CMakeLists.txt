@@ -9,6 +9,7 @@ add_executable(memtube_host_tests
   test_spectrum.cpp
   test_run_config.cpp
   test_results_file.cpp
+  test_harmonic_insertion.cpp
   test_analysis.cpp
   test_mbar.cpp
   test_autocorrelation.cpp

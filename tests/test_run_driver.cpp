@@ -531,7 +531,12 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
       {"curvature_hist.csv", "point,h_low,h_high,density"},
       {"observables.csv", "point,n_p," + tabulated_series + "replicas,energy_g,energy_ess,excess_area_g," +
                               "excess_area_ess,equilibration_detected_step,equilibration_fixed_step"},
-      {"curvature_modes.csv", "point,n_p,bimodal,main_mode,second_mode,cut"}};
+      {"curvature_modes.csv", "point,n_p,bimodal,main_mode,second_mode,cut"},
+      {"harmonic.csv",
+       "point,n_p,kappa,c0,epsilon2,link_length,projected_area,excess_area,harmonic_mu_ex_tensionless,"
+       "test_area_gamma,test_area_gamma_err,harmonic_mu_ex_gamma,spectrum_sigma,spectrum_sigma_err,"
+       "harmonic_mu_ex_sigma,lowest_q,lowest_hq2,lowest_hq2_err,lowest_hq2_tensionless,staged_mu_ex,"
+       "staged_mu_ex_err,mean0_a,mean0_b,var0_b,gaussian_mu_ex,gaussian_mu_ex_err,samples0"}};
   EXPECT_EQ(report.files.size(), headers.size());
   for (const auto& [name, header] : headers) {
     const std::string path = dir.file("tables/" + name);

@@ -1,6 +1,7 @@
 #include "memtube/staged_results.hpp"
 
 #include "memtube/bar.hpp"
+#include "memtube/harmonic_insertion.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -220,6 +221,17 @@ std::vector<StagedPoint> points_of(const RunRecord& record, std::int64_t first_s
     window_derivatives(series, p.lambdas, p.estimate.block_length, p.du_dlambda_mean, p.du_dlambda_err);
     neighbour_bar(series, p.lambdas, p.estimate.block_length, p.bar_mu_ex, p.bar_mu_ex_err);
     p.bar_mu_ex += p.estimate.exclusion;
+    {
+      // The Gaussian (second-cumulant) estimate from the couplings sampled at lambda = 0.
+      std::vector<double> a, b;
+      for (const auto& one : series)
+        for (const StagedSample& x : one)
+          if (x.window == 0) {
+            a.push_back(x.a);
+            b.push_back(x.b);
+          }
+      p.gaussian = gaussian_insertion(a, b, p.estimate.exclusion);
+    }
     if (shortest >= 4)
       p.halves_agreement =
           agreement_of_parts({p.mu_ex_first_half, p.mu_ex_second_half}, p.estimate.mu_ex_err);

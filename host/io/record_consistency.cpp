@@ -1,9 +1,11 @@
 #include "record_consistency.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "memtube/replica_table.hpp"
 #include "memtube/run_config.hpp"
@@ -43,6 +45,31 @@ std::int64_t production_samples(const TimeSeries& series) {
 }
 
 }  // namespace
+
+void check_replica_order(const RunRecord& record) {
+  const auto R = static_cast<std::int64_t>(record.replicas.size());
+  const std::int64_t windows = std::max(1, record.staged.windows), points = record.point_count;
+  require(points >= 1 && R % (points * windows) == 0, "replicas",
+          std::to_string(R) + " rows are not " + std::to_string(points) + " points x replicas x " +
+              std::to_string(windows) + " windows");
+  const std::int64_t per_point = R / points;
+  for (std::int64_t r = 0; r < R; ++r) {
+    const ReplicaInfo& info = record.replicas[r];
+    const std::string row = "row " + std::to_string(r);
+    require(info.replica_id == r, "replicas/replica_id",
+            row + " holds id " + std::to_string(info.replica_id) + ", expected " + std::to_string(r));
+    require(
+        info.point == r / per_point, "replicas/point",
+        row + " holds point " + std::to_string(info.point) + ", expected " + std::to_string(r / per_point));
+    require(info.replica_in_point == (r % per_point) / windows, "replicas/replica_in_point",
+            row + " holds replica " + std::to_string(info.replica_in_point) + ", expected " +
+                std::to_string((r % per_point) / windows));
+    if (record.staged.windows > 0)
+      require(info.ladder == r / windows && info.window == r % windows, "replicas/ladder, window",
+              row + " is not window " + std::to_string(r % windows) + " of ladder " +
+                  std::to_string(r / windows));
+  }
+}
 
 void check_record_against_config(const RunRecord& record) {
   RunConfig config;
@@ -104,9 +131,18 @@ void check_record_counts(const RunRecord& record) {
   const std::int64_t samples = production_samples(record.series), N = c.vertex_count;
   // Each production sample bins every vertex once (below, inside or above the edges).
   for (std::size_t r = 0; r < R; ++r) {
-    std::int64_t binned = record.curvature_outside[2 * r] + record.curvature_outside[2 * r + 1];
+    // Each part at most the whole before any sum (a sum of stored counts must not overflow).
+    std::vector<std::int64_t> parts{record.curvature_outside[2 * r], record.curvature_outside[2 * r + 1]};
     for (int b = 0; b < record.curvature_bins; ++b)
-      binned += record.curvature_counts[r * record.curvature_bins + b];
+      parts.push_back(record.curvature_counts[r * record.curvature_bins + b]);
+    std::int64_t binned = 0;
+    for (std::int64_t part : parts) {
+      require(part <= samples * N, "curvature_histogram/counts",
+              "replica " + std::to_string(r) + ": a bin holds " + std::to_string(part) +
+                  " vertices, more than " + std::to_string(samples) + " production samples of " +
+                  std::to_string(N));
+      binned += part;
+    }
     require(binned == samples * N, "curvature_histogram/counts",
             "replica " + std::to_string(r) + " bins " + std::to_string(binned) + " vertices, " +
                 std::to_string(samples) + " production samples of " + std::to_string(N) + " give " +
@@ -121,6 +157,7 @@ void check_record_counts(const RunRecord& record) {
   const WidomSettings& w = record.widom_settings;
   const std::int64_t K = w.insertions,
                      blocks = w.block_samples > 0 ? record.widom_samples / w.block_samples : 0;
+  require(record.widom_samples <= record.total_steps, "widom", "more samples than steps");
   for (std::size_t r = 0; r < record.widom.size(); ++r) {
     const WidomRecord& wr = record.widom[r];
     const bool samples_here = record.replicas[r].window <= 0;
@@ -130,6 +167,15 @@ void check_record_counts(const RunRecord& record) {
             replica + ": " + std::to_string(wr.total.overall.insertions) + " insertions, " +
                 std::to_string(record.widom_samples) + " samples of " + std::to_string(K) + " give " +
                 std::to_string(expected));
+    // Every part at most the whole before any sum (sums of stored counts must not overflow).
+    std::vector<std::int64_t> parts{wr.total.planar.insertions, wr.total.tubular.insertions,
+                                    wr.current_block.overall.insertions};
+    for (const WidomEstimate& e : wr.total.by_curvature) parts.push_back(e.insertions);
+    for (const WidomAccumulator& b : wr.blocks) parts.push_back(b.overall.insertions);
+    for (std::int64_t part : parts)
+      require(part <= expected, "widom/accumulators/insertions",
+              replica + ": a count of " + std::to_string(part) + " insertions, more than the " +
+                  std::to_string(expected) + " it is part of");
     require(wr.total.planar.insertions + wr.total.tubular.insertions == wr.total.overall.insertions,
             "widom/accumulators/insertions", replica + ": the planar and tubular counts do not add up");
     std::int64_t binned = 0;

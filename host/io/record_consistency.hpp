@@ -8,6 +8,8 @@ namespace memtube {
 
 // Throws std::runtime_error "damaged results file: <dataset>: <what>" on the first disagreement.
 // For a whole record (every row) of the current results format.
+// The row order of the replica table (point, replica, window; id = row), which needs no config.
+void check_replica_order(const RunRecord& record);
 void check_record_against_config(const RunRecord& record);
 void check_record_counts(const RunRecord& record);
 // The checkpoint is a state the sampler can start from: every replica's mesh a valid periodic

@@ -1153,6 +1153,7 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
   for (std::size_t i = 1; i < record.staged.step.size(); ++i)
     require(record.staged.step[i] > record.staged.step[i - 1], "staged/step", "steps must increase");
   if (!part && record.format_version >= 2) {
+    check_replica_order(record);
     check_record_against_config(record);
     check_record_counts(record);
     check_checkpoint_state(record);

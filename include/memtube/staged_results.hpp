@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "memtube/estimate_agreement.hpp"
+#include "memtube/harmonic_insertion.hpp"
 #include "memtube/replica_flow.hpp"
 #include "memtube/run_record.hpp"
 #include "memtube/staged_estimate.hpp"
@@ -51,6 +52,9 @@ struct StagedPoint {
   // every `thinning`-th sample only.
   bool quick = false;
   std::size_t thinning = 1;
+  // The Gaussian (second-cumulant) estimate from the lambda = 0 couplings (harmonic_insertion.hpp),
+  // with the exclusion term; its var_0(b) is the bare membrane's response to a field.
+  GaussianInsertion gaussian;
 };
 
 // One entry per sweep point (in point order); empty when the run has no staged insertion.

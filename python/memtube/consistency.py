@@ -10,6 +10,26 @@ import numpy as np
 from .errors import require
 
 
+def check_replica_order(replicas: dict, point_count: int, windows_per_ladder: int, staged: bool) -> None:
+    """The row order of the replica table (point, replica, window; id = row)."""
+    R = len(replicas["point"])
+    W = max(1, windows_per_ladder)
+    require(point_count >= 1 and R % (point_count * W) == 0, "replicas",
+            f"{R} rows are not {point_count} points x replicas x {W} windows")
+    per_point = R // point_count
+    for r in range(R):
+        row = f"row {r}"
+        require(int(replicas["replica_id"][r]) == r, "replicas/replica_id",
+                f"{row} holds id {int(replicas['replica_id'][r])}, expected {r}")
+        require(int(replicas["point"][r]) == r // per_point, "replicas/point",
+                f"{row} holds point {int(replicas['point'][r])}, expected {r // per_point}")
+        require(int(replicas["replica_in_point"][r]) == (r % per_point) // W, "replicas/replica_in_point",
+                f"{row} holds replica {int(replicas['replica_in_point'][r])}, expected {(r % per_point) // W}")
+        if staged:
+            require(int(replicas["ladder"][r]) == r // W and int(replicas["window"][r]) == r % W,
+                    "replicas/ladder, window", f"{row} is not window {r % W} of ladder {r // W}")
+
+
 def check_counts(h5, production: np.ndarray, windows: np.ndarray) -> None:
     """production: the assembled /series/production; windows: /replicas/window (-1 without staged
     insertion)."""
@@ -18,7 +38,11 @@ def check_counts(h5, production: np.ndarray, windows: np.ndarray) -> None:
     counts, outside = h5["curvature_histogram/counts"][()], h5["curvature_histogram/outside"][()]
     R = counts.shape[0]
     for r in range(R):
-        binned = int(outside[r].sum()) + int(counts[r].sum())
+        parts = [int(x) for x in outside[r]] + [int(x) for x in counts[r]]
+        for part in parts:
+            require(part <= samples * N, "curvature_histogram/counts",
+                    f"replica {r}: a bin holds {part} vertices, more than {samples} production samples of {N}")
+        binned = sum(parts)
         require(binned == samples * N, "curvature_histogram/counts",
                 f"replica {r} bins {binned} vertices, {samples} production samples of {N} give {samples * N}")
     if float(h5["spectrum"].attrs["q_max"].reshape(-1)[0]) > 0:
@@ -30,6 +54,7 @@ def check_counts(h5, production: np.ndarray, windows: np.ndarray) -> None:
     widom_samples = int(g.attrs["samples"].reshape(-1)[0])
     block_samples = int(g.attrs["block_samples"].reshape(-1)[0])
     blocks = widom_samples // block_samples if block_samples > 0 else 0
+    require(widom_samples <= int(h5.attrs["total_steps"].reshape(-1)[0]), "widom", "more samples than steps")
     total = g["accumulators/insertions"][()]
     block_insertions = g["blocks/insertions"][()]
     block_count = block_insertions.shape[0] if block_insertions.ndim == 3 else 0
@@ -40,13 +65,19 @@ def check_counts(h5, production: np.ndarray, windows: np.ndarray) -> None:
         overall = int(total[r, 0])
         require(overall == expected, "widom/accumulators/insertions",
                 f"{replica}: {overall} insertions, {widom_samples} samples of {K} give {expected}")
+        parts = [int(total[r, 1]), int(total[r, 2]), int(current[r, 0])] + [int(x) for x in total[r, 3:]]
+        if block_count:
+            parts += [int(x) for x in block_insertions[:, r, 0]]
+        for part in parts:
+            require(part <= expected, "widom/accumulators/insertions",
+                    f"{replica}: a count of {part} insertions, more than the {expected} it is part of")
         require(int(total[r, 1]) + int(total[r, 2]) == overall, "widom/accumulators/insertions",
                 f"{replica}: the planar and tubular counts do not add up")
-        require(int(total[r, 3:].sum()) <= overall, "widom/accumulators/insertions",
+        require(sum(int(x) for x in total[r, 3:]) <= overall, "widom/accumulators/insertions",
                 f"{replica}: more binned insertions than insertions")
         require(block_count == blocks, "widom/blocks",
                 f"{replica}: {block_count} blocks, {widom_samples} samples of {block_samples} per block give {blocks}")
-        in_blocks = int(current[r, 0]) + (int(block_insertions[:, r, 0].sum()) if block_count else 0)
+        in_blocks = int(current[r, 0]) + (sum(int(x) for x in block_insertions[:, r, 0]) if block_count else 0)
         require(in_blocks == overall, "widom/blocks",
                 f"{replica}: the blocks hold other insertions than the accumulators")
     c = h5["checkpoint"]

@@ -171,6 +171,7 @@ class Results:
             if self.format_version >= 2:
                 windows = h5["replicas/window"][()] if "window" in h5["replicas"] else np.full(
                     len(self._replicas["point"]), -1)
+                consistency.check_replica_order(self._replicas, self.point_count, self.windows, self.windows > 0)
                 consistency.check_counts(h5, self._series["production"], windows)
                 consistency.check_checkpoint_state(h5, self._replicas["n_p"], self._replicas["box_x"],
                                                    self._replicas["box_y"], self.windows > 0)

@@ -3,7 +3,8 @@
 dataset of a plain and a staged results file rewritten through h5py (so every HDF5 checksum is
 valid) as NaN, +inf, -inf, a negative number, 2^31-1, 2^63-1, 1e300, or the dataset retyped or
 reshaped; each damaged file goes through `memtube info`, `memtube analyze`, `memtube run --resume`
-and `memtube run --extend`.
+and `memtube run --extend`, and through the Python reader (`memtube.open`), which must decide
+as `memtube info` does, with the same message.
 
 What each case must give is judged here, from the dataset's documented meaning (docs/output.md),
 not from the readers' own layout table: an impossible value or layout must be refused with exit 2
@@ -21,6 +22,11 @@ import sys
 
 import h5py
 import numpy as np
+
+# The Python reader from this source tree: it must refuse what `memtube info` refuses, with the
+# same message (docs/python.md names the one check it leaves to C++: the stored config's table).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python"))
+import memtube as python_reader  # noqa: E402
 
 BASE = """
 [membrane]
@@ -189,6 +195,25 @@ def outputs(path, config, cwd):
     return results
 
 
+def python_agrees(case, path, info_result):
+    """[] when memtube.open decides as `memtube info` did, with the same message."""
+    _, code, err, _ = info_result
+    lines = [line for line in err.splitlines() if line.startswith("memtube info: ")]
+    expected = lines[-1][len("memtube info: "):] if code == 2 and lines else None
+    try:
+        python_reader.open(path)
+        got = None
+    except python_reader.ResultsError as error:
+        got = str(error)
+    except Exception as error:  # anything but ResultsError is a defect
+        return [f"{case} / python: {type(error).__name__}: {error}"]
+    if got == expected:
+        return []
+    if got is None and expected and "the stored config" in expected:
+        return []  # the check only C++ makes (docs/python.md)
+    return [f"{case} / python: {got!r}, memtube info: {expected!r}"]
+
+
 def judge(case, impossible, results, baseline):
     problems, counts = [], {"refused": 0, "unchanged": 0, "read as possible": 0}
     for (command, code, err, out), (_, _, _, base_out) in zip(results, baseline):
@@ -227,9 +252,10 @@ def run_cases(job):
         shutil.copy(os.path.join(folder, "base.h5"), os.path.join(folder, "damaged.h5"))
         damage(os.path.join(folder, "damaged.h5"), name, value)
         impossible = value_kind == "layout" or not possible(name, value_kind)
-        found, counts = judge(f"{kind}: {name} {label}", impossible, outputs("damaged.h5", "c.toml", folder),
-                              baseline)
-        problems += found
+        case = f"{kind}: {name} {label}"
+        results = outputs("damaged.h5", "c.toml", folder)
+        found, counts = judge(case, impossible, results, baseline)
+        problems += found + python_agrees(case, os.path.join(folder, "damaged.h5"), results[0])
         for k in totals:
             totals[k] += counts[k]
         if counts["read as possible"]:
