@@ -188,30 +188,19 @@ void read_widom(const Location& file, RunRecord& record) {
   const Location blocks_group = g.open_group("blocks");
   const RawEstimates blocks = RawEstimates::read(blocks_group);
   const auto block_dims = blocks_group.dims("insertions");
-  require(edges.size() >= 2 && edges.size() <= 100001 && all_finite(edges) && edges.back() > edges.front(),
-          "widom/curvature_edges", count_text(edges.size()) + " edges");
   require(s.block_samples >= 1 && s.interval >= 1 && s.insertions >= 0 && record.widom_samples >= 0 &&
               std::isfinite(s.curvature_cut),
           "widom", "attributes out of range");
-  auto sized = [&](const RawEstimates& e, std::size_t n, const std::string& name) {
-    require(e.log_max.size() == n && e.scaled_sum.size() == n && e.squared_log_max.size() == n &&
-                e.squared_scaled_sum.size() == n && e.insertions.size() == n,
-            "widom/" + name, "expected " + count_text(n) + " entries per array");
-    for (auto k : e.insertions) require(k >= 0, "widom/" + name + "/insertions", "negative count");
-    // Log-sum-exp parts: a maximum (-inf when empty, never NaN or +inf) and a scaled sum >= 0.
-    for (std::size_t i = 0; i < n; ++i)
-      require(!std::isnan(e.log_max[i]) && e.log_max[i] != INFINITY && !std::isnan(e.squared_log_max[i]) &&
-                  e.squared_log_max[i] != INFINITY && std::isfinite(e.scaled_sum[i]) &&
-                  e.scaled_sum[i] >= 0 && std::isfinite(e.squared_scaled_sum[i]) &&
-                  e.squared_scaled_sum[i] >= 0,
-              "widom/" + name, "entry " + count_text(i) + " is not a log-sum-exp state");
-  };
-  sized(total, R * slots, "accumulators");
-  sized(current, R * 3, "current_block");
+  // Types, shapes and log-sum-exp states (a maximum, -inf when empty; a scaled sum >= 0) are the
+  // layout's; the block count comes from the blocks' first axis.
   require(block_dims.size() == 3 || (block_dims.size() == 1 && block_dims[0] == 0), "widom/blocks",
           "expected (blocks, replicas, 3)");
   const std::size_t block_count = block_dims.size() == 3 ? block_dims[0] : 0;
-  sized(blocks, block_count * R * 3, "blocks");
+  for (const auto* e : {&total, &current, &blocks})
+    require(e->log_max.size() == e->insertions.size(), "widom", "accumulator arrays of different lengths");
+  require(total.insertions.size() == R * slots && current.insertions.size() == R * 3 &&
+              blocks.insertions.size() == block_count * R * 3,
+          "widom/accumulators", "not (replicas, slots)");
   record.widom.assign(R, WidomRecord{WidomAccumulator(s), {}, WidomAccumulator(s)});
   for (std::size_t r = 0; r < R; ++r) {
     auto& w = record.widom[r];
@@ -924,8 +913,8 @@ namespace {
 
 // `part`: the rows of some ranks only (read_results_image), so not every sweep point has a replica,
 // and rows are never in history segments.
-RunRecord read_record(const Location& file, const std::string& path, bool part) {
-  RunRecord record;
+// Root attributes: format, version and provenance.
+void read_attributes(const Location& file, const std::string& path, RunRecord& record) {
   if (!file.has("checkpoint") || !file.has("replicas"))
     throw std::runtime_error(path + " is not a memtube results file (no replicas/ or checkpoint/ group)");
   record.format = file.string_attribute("format");
@@ -948,207 +937,173 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
   record.message = file.string_attribute("message");
   record.point_count = static_cast<int>(file.integer_attribute("point_count"));
   record.config_text = file.read_string("config");
-  // Every dataset's type, shape and values as declared (results_layout.toml), before any is used.
-  LayoutSymbols symbols;
-  if (!part) symbols["U"] = record.point_count;
-  check_results_layout(file, symbols, "");
-  {
-    const Location g = file.open_group("replicas");
-    const auto point = g.read<int>("point"), in_point = g.read<int>("replica_in_point"),
-               n_p = g.read<int>("n_p");
-    const auto id = g.read<std::uint32_t>("replica_id");
-    const auto kappa = g.read<double>("kappa"), sigma = g.read<double>("sigma_bare"),
-               c0 = g.read<double>("c0"), eps2 = g.read<double>("epsilon2"),
-               cutoff = g.read<double>("field_cutoff"), link = g.read<double>("link_length"),
-               target = g.read<double>("excess_area_target"), bx = g.read<double>("box_x"),
-               by = g.read<double>("box_y");
-    const std::size_t R = point.size();
-    require(R >= 1, "replicas/point", "no replicas");
-    for (std::size_t size : {in_point.size(), n_p.size(), id.size(), kappa.size(), sigma.size(), c0.size(),
-                             eps2.size(), cutoff.size(), link.size(), target.size(), bx.size(), by.size()})
-      require(size == R, "replicas",
-              "arrays of different lengths (" + count_text(size) + " and " + count_text(R) + ")");
-    require(record.point_count >= 1, "point_count", "no sweep point");
-    std::vector<char> seen(record.point_count, 0);
-    for (std::size_t r = 0; r < R; ++r) {
-      require(point[r] >= 0 && point[r] < record.point_count, "replicas/point",
-              "replica " + count_text(r) + " names point " + std::to_string(point[r]) + " of " +
-                  std::to_string(record.point_count));
-      seen[point[r]] = 1;
-      require(n_p[r] >= 0, "replicas/n_p", "negative");
-      require(in_point[r] >= 0, "replicas/replica_in_point", "negative");
-      // The parameters under the same rules as the config keys they came from (docs/config.md).
-      const std::string replica = "replica " + count_text(r);
-      require(std::isfinite(kappa[r]) && kappa[r] > 0, "replicas/kappa", replica + ": not a rigidity > 0");
-      require(std::isfinite(sigma[r]), "replicas/sigma_bare", replica + ": not a finite tension");
-      require(std::isfinite(c0[r]), "replicas/c0", replica + ": not a finite curvature");
-      require(std::isfinite(eps2[r]) && eps2[r] > 0, "replicas/epsilon2", replica + ": not an extent > 0");
-      require(std::isfinite(cutoff[r]) && cutoff[r] >= 0, "replicas/field_cutoff",
-              replica + ": not a cutoff >= 0");
-      require(std::isfinite(link[r]) && link[r] > 1 && link[r] < 1.7320509, "replicas/link_length",
-              replica + ": not a link length in (1, sqrt 3)");
-      require(std::isfinite(target[r]) && target[r] >= 0, "replicas/excess_area_target",
-              replica + ": not a target >= 0");
-      require(bx[r] > 0 && by[r] > 0 && bx[r] <= 1e5 && by[r] <= 1e5, "replicas/box_x, box_y",
-              "not a positive box");
-    }
-    for (int p = 0; p < record.point_count && !part; ++p)
-      require(
-          seen[p], "point_count",
-          std::to_string(record.point_count) + " points, but point " + std::to_string(p) + " has no replica");
-    for (std::size_t r = 0; r < point.size(); ++r) {
-      ReplicaInfo info;
-      info.point = point[r];
-      info.replica_in_point = in_point[r];
-      info.replica_id = id[r];
-      info.parameters = {kappa[r], sigma[r], c0[r], eps2[r], cutoff[r], link[r]};
-      info.protein_count = n_p[r];
-      info.excess_area_target = target[r];
-      info.box_x = bx[r];
-      info.box_y = by[r];
-      record.replicas.push_back(info);
-    }
-    if (g.has("checkerboard_cells_x")) {
-      const auto cx = g.read<int>("checkerboard_cells_x"), cy = g.read<int>("checkerboard_cells_y"),
-                 fields = g.read<int>("protein_checkerboard");
-      require(cx.size() == R && cy.size() == R && fields.size() == R, "replicas/checkerboard_cells_x",
-              "not one entry per replica");
-      for (std::size_t r = 0; r < R; ++r) {
-        require(
-            cx[r] >= 1 && cy[r] >= 1 && cx[r] <= 4096 && cy[r] <= 4096 && (fields[r] == 0 || fields[r] == 1),
-            "replicas/checkerboard_cells_x", "replica " + count_text(r) + ": not a checkerboard");
-        record.replicas[r].cells_x = cx[r];
-        record.replicas[r].cells_y = cy[r];
-        record.replicas[r].protein_checkerboard = fields[r];
-      }
-    }
-    if (g.has("window")) {
-      const auto ladder = g.read<int>("ladder"), window = g.read<int>("window");
-      if (ladder.size() != point.size() || window.size() != point.size())
-        throw std::runtime_error("replicas/ladder, replicas/window: lengths differ from replicas/point");
-      for (std::size_t r = 0; r < point.size(); ++r) {
-        record.replicas[r].ladder = ladder[r];
-        record.replicas[r].window = window[r];
-      }
-    }
+}
+
+// The replica table (types, shapes and ranges already checked by the layout).
+void read_replica_table(const Location& file, RunRecord& record, bool part) {
+  const Location g = file.open_group("replicas");
+  const auto point = g.read<int>("point"), in_point = g.read<int>("replica_in_point"),
+             n_p = g.read<int>("n_p");
+  const auto id = g.read<std::uint32_t>("replica_id");
+  const auto kappa = g.read<double>("kappa"), sigma = g.read<double>("sigma_bare"), c0 = g.read<double>("c0"),
+             eps2 = g.read<double>("epsilon2"), cutoff = g.read<double>("field_cutoff"),
+             link = g.read<double>("link_length"), target = g.read<double>("excess_area_target"),
+             bx = g.read<double>("box_x"), by = g.read<double>("box_y");
+  const std::size_t R = point.size();
+  require(R >= 1, "replicas/point", "no replicas");
+  require(record.point_count >= 1, "point_count", "no sweep point");
+  std::vector<char> seen(record.point_count, 0);
+  for (std::size_t r = 0; r < R; ++r) {
+    require(point[r] < record.point_count, "replicas/point",
+            "replica " + count_text(r) + " names point " + std::to_string(point[r]) + " of " +
+                std::to_string(record.point_count));
+    seen[point[r]] = 1;
+    ReplicaInfo info;
+    info.point = point[r];
+    info.replica_in_point = in_point[r];
+    info.replica_id = id[r];
+    info.parameters = {kappa[r], sigma[r], c0[r], eps2[r], cutoff[r], link[r]};
+    info.protein_count = n_p[r];
+    info.excess_area_target = target[r];
+    info.box_x = bx[r];
+    info.box_y = by[r];
+    record.replicas.push_back(info);
   }
-  record.series = read_series(file, record.replicas.size(), record.test_area_epsilon, record.format_version);
-  {
-    const Location g = file.open_group("curvature_histogram");
-    const auto edges = g.read<double>("edges");
-    require(edges.size() >= 2 && edges.size() <= 100001 && all_finite(edges) && edges.back() > edges.front(),
-            "curvature_histogram/edges", "fewer than two increasing edges");
-    record.curvature_bins = static_cast<int>(edges.size()) - 1;
-    record.curvature_min = edges.front();
-    record.curvature_max = edges.back();
-    record.curvature_counts = g.read<std::int64_t>("counts");
-    record.curvature_outside = g.read<std::int64_t>("outside");
-    const std::size_t R = record.replicas.size();
-    require(edges.size() >= 2 && all_finite(edges) && record.curvature_max > record.curvature_min,
-            "curvature_histogram/edges", "fewer than two increasing edges");
-    require(record.curvature_counts.size() == R * record.curvature_bins, "curvature_histogram/counts",
-            count_text(record.curvature_counts.size()) + " values for " + count_text(R) + " replicas x " +
-                std::to_string(record.curvature_bins) + " bins");
-    require(record.curvature_outside.size() == 2 * R, "curvature_histogram/outside", "not (replicas, 2)");
-    for (auto c : record.curvature_counts) require(c >= 0, "curvature_histogram/counts", "negative count");
-    for (auto c : record.curvature_outside) require(c >= 0, "curvature_histogram/outside", "negative count");
-  }
-  read_widom(file, record);
-  read_spectrum(file, record);
-  read_staged(file, record, part);
-  if (record.staged.windows == 0)
-    for (const ReplicaInfo& info : record.replicas)
-      require(info.window < 0 && info.ladder < 0, "staged", "missing, while replicas/window names windows");
-  {
-    const Location g = file.open_group("snapshots");
-    record.snapshot_steps = g.read<std::int64_t>("step");
-    record.snapshot_files = split_lines(g.read_string("files"));
-    require(record.snapshot_files.size() == record.snapshot_steps.size(), "snapshots/files",
-            count_text(record.snapshot_files.size()) + " files for " +
-                count_text(record.snapshot_steps.size()) + " steps");
-    for (std::size_t i = 0; i < record.snapshot_steps.size(); ++i) {
-      require(record.snapshot_steps[i] >= 0 && record.snapshot_steps[i] <= record.total_steps &&
-                  (i == 0 || record.snapshot_steps[i] > record.snapshot_steps[i - 1]),
-              "snapshots/step", "steps must increase within [0, total_steps]");
-      require(is_local_name(record.snapshot_files[i]), "snapshots/files",
-              "\"" + record.snapshot_files[i] + "\" is not a snapshot name next to the results file");
-    }
-  }
-  {
-    const Location g = file.open_group("checkpoint");
-    ChainState& c = record.chain;
-    c.step = g.integer_attribute("step");
-    record.move_counter_names = split_lines(g.read_string("move_counter_names"));
-    const auto dims = g.dims("positions");
-    c.replica_count = static_cast<int>(dims[0]);
-    c.vertex_count = static_cast<int>(dims[1]);
-    c.max_proteins = static_cast<int>(g.dims("protein_vertex")[1]);
-    c.positions = g.read<double>("positions");
-    c.neighbors = g.read<int>("neighbors");
-    c.protein_vertex = g.read<int>("protein_vertex");
-    c.protein_count = g.read<int>("protein_count");
-    c.vertex_step = g.read<double>("vertex_step");
-    c.move_counts = g.read<std::int64_t>("move_counts");
-    c.window_counts = g.read<std::int64_t>("window_counts");
-    c.sample_counts = g.read<std::int64_t>("sample_counts");
-    const std::size_t R = c.replica_count, N = c.vertex_count, P = c.max_proteins,
-                      C = record.move_counter_names.size();
-    require(R == record.replicas.size(), "checkpoint/positions",
-            count_text(R) + " replicas, the replica table has " + count_text(record.replicas.size()));
-    require(dims.size() == 3 && dims[2] == 3 && N >= 3, "checkpoint/positions",
-            "not (replicas, vertices, 3)");
-    require(c.positions.size() == R * N * 3 && all_finite(c.positions), "checkpoint/positions",
-            "wrong size or not finite");
-    for (std::size_t r = 0; r < R; ++r)
-      require(record.replicas[r].protein_count < static_cast<int>(N), "replicas/n_p",
-              "replica " + count_text(r) + ": more fields than vertices");
-    require(c.neighbors.size() == R * N * kMaxDegree, "checkpoint/neighbors", "not (replicas, vertices, 10)");
-    for (int v : c.neighbors)
-      require(v >= -1 && v < static_cast<int>(N), "checkpoint/neighbors", "vertex index out of range");
-    require(c.protein_vertex.size() == R * P && c.protein_count.size() == R, "checkpoint/protein_vertex",
-            "not (replicas, fields)");
-    for (int v : c.protein_vertex)
-      require(v >= -1 && v < static_cast<int>(N), "checkpoint/protein_vertex", "vertex index out of range");
-    for (std::size_t r = 0; r < R; ++r) {
-      require(c.protein_count[r] >= 0 && c.protein_count[r] <= static_cast<int>(P),
-              "checkpoint/protein_count", "out of range");
-      for (int k = 0; k < c.protein_count[r]; ++k)
-        require(c.protein_vertex[r * P + k] >= 0, "checkpoint/protein_vertex",
-                "a counted field has no vertex");
-    }
-    require(c.vertex_step.size() == R, "checkpoint/vertex_step", "not one per replica");
-    for (double d : c.vertex_step) require(d > 0 && d <= 1, "checkpoint/vertex_step", "out of range");
-    require(C >= 1, "checkpoint/move_counter_names", "no counters");
+  for (int p = 0; p < record.point_count && !part; ++p)
     require(
-        c.move_counts.size() == R * C && c.window_counts.size() == R * C && c.sample_counts.size() == R * C,
-        "checkpoint/move_counts", "not (replicas, counters)");
-    require(c.step >= 0 && c.step <= record.total_steps, "checkpoint", "step outside [0, total_steps]");
+        seen[p], "point_count",
+        std::to_string(record.point_count) + " points, but point " + std::to_string(p) + " has no replica");
+  if (g.has("checkerboard_cells_x")) {
+    const auto cx = g.read<int>("checkerboard_cells_x"), cy = g.read<int>("checkerboard_cells_y"),
+               fields = g.read<int>("protein_checkerboard");
+    for (std::size_t r = 0; r < R; ++r) {
+      record.replicas[r].cells_x = cx[r];
+      record.replicas[r].cells_y = cy[r];
+      record.replicas[r].protein_checkerboard = fields[r];
+    }
   }
+  if (g.has("window")) {
+    const auto ladder = g.read<int>("ladder"), window = g.read<int>("window");
+    for (std::size_t r = 0; r < R; ++r) {
+      record.replicas[r].ladder = ladder[r];
+      record.replicas[r].window = window[r];
+    }
+  }
+}
+
+void read_histogram(const Location& file, RunRecord& record) {
+  const Location g = file.open_group("curvature_histogram");
+  const auto edges = g.read<double>("edges");
+  require(edges.size() >= 2 && edges.size() <= 100001 && edges.back() > edges.front(),
+          "curvature_histogram/edges", "fewer than two increasing edges");
+  record.curvature_bins = static_cast<int>(edges.size()) - 1;
+  record.curvature_min = edges.front();
+  record.curvature_max = edges.back();
+  record.curvature_counts = g.read<std::int64_t>("counts");
+  record.curvature_outside = g.read<std::int64_t>("outside");
+}
+
+void read_snapshot_list(const Location& file, RunRecord& record) {
+  const Location g = file.open_group("snapshots");
+  record.snapshot_steps = g.read<std::int64_t>("step");
+  record.snapshot_files = split_lines(g.read_string("files"));
+  require(record.snapshot_files.size() == record.snapshot_steps.size(), "snapshots/files",
+          count_text(record.snapshot_files.size()) + " files for " +
+              count_text(record.snapshot_steps.size()) + " steps");
+  for (std::size_t i = 0; i < record.snapshot_steps.size(); ++i) {
+    require(record.snapshot_steps[i] <= record.total_steps &&
+                (i == 0 || record.snapshot_steps[i] > record.snapshot_steps[i - 1]),
+            "snapshots/step", "steps must increase within [0, total_steps]");
+    require(is_local_name(record.snapshot_files[i]), "snapshots/files",
+            "\"" + record.snapshot_files[i] + "\" is not a snapshot name next to the results file");
+  }
+}
+
+// The chain state (types, shapes and index ranges already checked by the layout).
+void read_checkpoint_state(const Location& file, RunRecord& record) {
+  const Location g = file.open_group("checkpoint");
+  ChainState& c = record.chain;
+  c.step = g.integer_attribute("step");
+  record.move_counter_names = split_lines(g.read_string("move_counter_names"));
+  const auto dims = g.dims("positions");
+  require(dims.size() == 3 && g.dims("protein_vertex").size() == 2, "checkpoint/positions",
+          "not (replicas, vertices, 3)");
+  c.replica_count = static_cast<int>(dims[0]);
+  c.vertex_count = static_cast<int>(dims[1]);
+  c.max_proteins = static_cast<int>(g.dims("protein_vertex")[1]);
+  c.positions = g.read<double>("positions");
+  c.neighbors = g.read<int>("neighbors");
+  c.protein_vertex = g.read<int>("protein_vertex");
+  c.protein_count = g.read<int>("protein_count");
+  c.vertex_step = g.read<double>("vertex_step");
+  c.move_counts = g.read<std::int64_t>("move_counts");
+  c.window_counts = g.read<std::int64_t>("window_counts");
+  c.sample_counts = g.read<std::int64_t>("sample_counts");
+  const std::size_t R = c.replica_count, N = c.vertex_count, P = c.max_proteins,
+                    C = record.move_counter_names.size();
+  require(R == record.replicas.size(), "checkpoint/positions",
+          count_text(R) + " replicas, the replica table has " + count_text(record.replicas.size()));
+  require(N >= 3, "checkpoint/positions", "fewer than 3 vertices");
+  for (std::size_t r = 0; r < R; ++r) {
+    require(record.replicas[r].protein_count < static_cast<int>(N), "replicas/n_p",
+            "replica " + count_text(r) + ": more fields than vertices");
+    for (int k = 0; k < c.protein_count[r]; ++k)
+      require(c.protein_vertex[r * P + k] >= 0, "checkpoint/protein_vertex", "a counted field has no vertex");
+  }
+  require(C >= 1 && c.move_counts.size() == R * C, "checkpoint/move_counts", "not (replicas, counters)");
+  require(c.step <= record.total_steps, "checkpoint", "step outside [0, total_steps]");
+}
+
+void check_status(const RunRecord& record) {
   require(record.total_steps >= 1 && record.equilibration_steps >= 0 &&
               record.equilibration_steps < record.total_steps,
           "total_steps, equilibration_steps", "out of range");
+  require(record.chain.step >= 0, "checkpoint", "step outside [0, total_steps]");
   require(record.status == "running" || record.status == "completed" || record.status == "interrupted" ||
               record.status == "failed",
           "status", "\"" + record.status + "\" is not running, completed, interrupted or failed");
   require(
       record.status != "completed" || record.chain.step == record.total_steps, "status",
       "completed at step " + std::to_string(record.chain.step) + " of " + std::to_string(record.total_steps));
-  for (std::int64_t c : record.chain.move_counts) require(c >= 0, "checkpoint/move_counts", "negative count");
+}
+
+// The run's row totals recorded at the checkpoint against the rows the file and its history hold.
+void check_row_totals(const Location& file, const RunRecord& record) {
+  const Location g = file.open_group("checkpoint");
+  require(g.integer_attribute("series_rows") == static_cast<std::int64_t>(record.series.samples()),
+          "checkpoint/series_rows",
+          "the run has " + std::to_string(g.integer_attribute("series_rows")) +
+              " series rows, the file and its history hold " + count_text(record.series.samples()));
+  require(g.integer_attribute("staged_rows") == static_cast<std::int64_t>(record.staged.samples()),
+          "checkpoint/staged_rows",
+          "the run has " + std::to_string(g.integer_attribute("staged_rows")) +
+              " staged rows, the file and its history hold " + count_text(record.staged.samples()));
+}
+
+RunRecord read_record(const Location& file, const std::string& path, bool part) {
+  RunRecord record;
+  read_attributes(file, path, record);
+  // Every dataset's type, shape and values as declared (results_layout.toml), before any is used.
+  LayoutSymbols symbols;
+  if (!part) symbols["U"] = record.point_count;
+  check_results_layout(file, symbols, "");
+  read_replica_table(file, record, part);
+  record.series = read_series(file, record.replicas.size(), record.test_area_epsilon, record.format_version);
+  read_histogram(file, record);
+  read_widom(file, record);
+  read_spectrum(file, record);
+  read_staged(file, record, part);
+  if (record.staged.windows == 0)
+    for (const ReplicaInfo& info : record.replicas)
+      require(info.window < 0 && info.ladder < 0, "staged", "missing, while replicas/window names windows");
+  read_snapshot_list(file, record);
+  read_checkpoint_state(file, record);
+  check_status(record);
   if (file.has("history")) {
     require(!part, "history", "in a partial record");
     assemble_history(file, path, record);
   }
-  if (record.format_version >= 2) {
-    const Location g = file.open_group("checkpoint");
-    require(g.integer_attribute("series_rows") == static_cast<std::int64_t>(record.series.samples()),
-            "checkpoint/series_rows",
-            "the run has " + std::to_string(g.integer_attribute("series_rows")) +
-                " series rows, the file and its history hold " + count_text(record.series.samples()));
-    require(g.integer_attribute("staged_rows") == static_cast<std::int64_t>(record.staged.samples()),
-            "checkpoint/staged_rows",
-            "the run has " + std::to_string(g.integer_attribute("staged_rows")) +
-                " staged rows, the file and its history hold " + count_text(record.staged.samples()));
-  }
+  if (record.format_version >= 2) check_row_totals(file, record);
   check_series_steps(record);
   for (std::size_t i = 1; i < record.staged.step.size(); ++i)
     require(record.staged.step[i] > record.staged.step[i - 1], "staged/step", "steps must increase");
