@@ -23,6 +23,7 @@
 #include "memtube/geometry.hpp"
 #include "memtube/ladder_spacing.hpp"
 #include "memtube/lattice.hpp"
+#include "memtube/move_counters.hpp"
 #include "memtube/record_partition.hpp"
 #include "memtube/replica_table.hpp"
 #include "memtube/results_file.hpp"
@@ -57,11 +58,7 @@ std::uint64_t split_mix(std::uint64_t& state) {
 }
 
 const std::vector<std::string>& move_counter_names() {
-  static const std::vector<std::string> names{
-      "vertex_attempts",    "vertex_accepts",      "flip_attempts",     "flip_accepts",
-      "host_move_attempts", "host_move_accepts",   "exchange_attempts", "exchange_accepts",
-      "bucket_overflows",   "vertex_cell_exits",   "flip_cell_exits",   "teleport_attempts",
-      "teleport_accepts",   "undulation_attempts", "undulation_accepts"};
+  static const std::vector<std::string> names(kMoveCounterNames.begin(), kMoveCounterNames.end());
   return names;
 }
 

@@ -2,6 +2,7 @@
 // Full recomputation of the cached geometry, field and energy of every vertex of every replica.
 #include "cotangent_curvature.hpp"
 #include "helfrich_energy.hpp"
+#include "local_geometry.hpp"
 #include "protein_field.hpp"
 #include "protein_moves.hpp"
 #include "ring_access.hpp"
@@ -35,15 +36,7 @@ struct GeometrySweep {
                   [&](int p) { return batch.protein_strength(replica, p); });
     const BendingParameters bending{batch.kappa(replica), batch.sigma_bare(replica)};
 
-    batch.vertex_area(replica, vertex) = g.area;
-    batch.vertex_normal(replica, vertex, 0) = g.normal.x;
-    batch.vertex_normal(replica, vertex, 1) = g.normal.y;
-    batch.vertex_normal(replica, vertex, 2) = g.normal.z;
-    batch.principal_curvatures(replica, vertex, 0) = g.c1;
-    batch.principal_curvatures(replica, vertex, 1) = g.c2;
-    batch.mean_curvature(replica, vertex) = g.mean_curvature();
-    batch.spontaneous_curvature(replica, vertex) = h0;
-    batch.vertex_energy(replica, vertex) = vertex_energy(bending, g.curvature_sum(), h0, g.area);
+    store_vertex(batch, replica, vertex, g, h0, vertex_energy(bending, g.curvature_sum(), h0, g.area));
   }
 };
 

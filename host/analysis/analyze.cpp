@@ -12,6 +12,7 @@
 
 #include "memtube/atomic_file.hpp"
 #include "memtube/autocorrelation.hpp"
+#include "memtube/curvature_histogram.hpp"
 #include "memtube/curvature_modes.hpp"
 #include "memtube/harmonic_insertion.hpp"
 #include "memtube/replica_estimate.hpp"
@@ -292,13 +293,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     p.excess_area = over_replicas(areas, block_error(single_series));
     std::vector<const WidomRecord*> widom;
     for (int r : p.replicas) widom.push_back(&record.widom[r]);
-    // In a staged run the lambda = 0 window's test field takes one of the N - n_P free sites from
-    // the insertions, which puts Widom's estimate ln((N - n_P) / (N - n_P - 1)) above the n_P-field
-    // value (docs/analysis.md).
-    const double test_site =
-        p.has_staged()
-            ? std::log(double(vertices - p.info->protein_count - 1) / (vertices - p.info->protein_count))
-            : 0.0;
+    const double test_site = p.has_staged() ? staged_test_site_shift(vertices, p.info->protein_count) : 0.0;
     for (int k = 0; k < 3; ++k) {
       p.mu[k] = pool_widom(widom, static_cast<WidomKind>(k));
       p.mu[k].mu += test_site;
@@ -758,18 +753,14 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     const double width = (record.curvature_max - record.curvature_min) / bins;
     for (std::size_t i = 0; i < points.size(); ++i) {
       std::vector<double> counts(bins, 0.0), edges;
-      double total = 0;
+      double outside = 0;
       for (int r : points[i].replicas) {
         for (int b = 0; b < bins; ++b) counts[b] += record.curvature_counts[r * bins + b];
-        total += record.curvature_outside[2 * r] + record.curvature_outside[2 * r + 1];
+        outside += record.curvature_outside[2 * r] + record.curvature_outside[2 * r + 1];
       }
-      for (double c : counts) total += c;
-      std::vector<double> density;
+      const std::vector<double> density = curvature_density(counts, outside, width);
       for (int b = 0; b <= bins; ++b) edges.push_back(record.curvature_min + b * width);
-      for (int b = 0; b < bins; ++b) {
-        density.push_back(total > 0 ? counts[b] / (total * width) : 0.0);
-        hist << int(i) << edges[b] << edges[b + 1] << density[b];
-      }
+      for (int b = 0; b < bins; ++b) hist << int(i) << edges[b] << edges[b + 1] << density[b];
       const CurvatureModes m = find_curvature_modes(edges, density);
       modes << int(i) << points[i].info->protein_count << int(m.bimodal) << m.main_mode
             << (m.bimodal ? m.second_mode : std::nan("")) << (m.bimodal ? m.cut : std::nan(""));

@@ -15,6 +15,7 @@
 
 #include "hdf5_io.hpp"
 #include "memtube/autocorrelation.hpp"
+#include "memtube/curvature_histogram.hpp"
 #include "memtube/sampler_settings.hpp"
 #include "memtube/series_observables.hpp"
 #include "record_consistency.hpp"
@@ -724,12 +725,11 @@ void write_record(const Location& file, const RunRecord& record) {
                         (record.curvature_max - record.curvature_min) * b / record.curvature_bins);
       const double width = (record.curvature_max - record.curvature_min) / record.curvature_bins;
       for (std::size_t r = 0; r < record.replicas.size(); ++r) {
-        std::int64_t total = record.curvature_outside[2 * r] + record.curvature_outside[2 * r + 1];
-        for (int b = 0; b < record.curvature_bins; ++b)
-          total += record.curvature_counts[r * record.curvature_bins + b];
-        for (int b = 0; b < record.curvature_bins; ++b)
-          density.push_back(
-              total > 0 ? record.curvature_counts[r * record.curvature_bins + b] / (total * width) : 0.0);
+        const auto first = record.curvature_counts.begin() + r * record.curvature_bins;
+        const std::vector<double> counts(first, first + record.curvature_bins);
+        const double outside =
+            static_cast<double>(record.curvature_outside[2 * r] + record.curvature_outside[2 * r + 1]);
+        for (double d : curvature_density(counts, outside, width)) density.push_back(d);
       }
       const std::vector<hsize_t> dims{record.replicas.size(), hsize_t(record.curvature_bins)};
       g.write("edges", edges);
@@ -1226,10 +1226,7 @@ std::string describe_results_file(const RunRecord& r, const std::string& path) {
                   areas.empty() ? "-" : std::to_string(mean_of(areas)).substr(0, 6).c_str());
     out << line;
     PooledWidom mu = pool_widom(widom, WidomKind::overall);
-    if (r.staged.windows > 0) {  // the lambda = 0 test field's site (docs/analysis.md)
-      const double free_sites = r.chain.vertex_count - first->protein_count;
-      mu.mu += std::log((free_sites - 1) / free_sites);
-    }
+    if (r.staged.windows > 0) mu.mu += staged_test_site_shift(r.chain.vertex_count, first->protein_count);
     if (mu.insertions == 0 || !std::isfinite(mu.mu)) {
       out << "-\n";
     } else {

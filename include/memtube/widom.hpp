@@ -2,6 +2,7 @@
 // Widom insertion of protein fields (docs/method.md section 5): accumulation of the weights
 // w = exp(-dH) in log-sum-exp form, overall and split by the mean curvature at the insertion site
 // (planar H < cut, tubular H >= cut), with effective sample sizes. Pure C++.
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -59,5 +60,13 @@ struct WidomAccumulator {
   // Adds one insertion with its energy, site curvature (H before insertion) and occupancy.
   void add(const WidomSettings& settings, double insertion_energy, double site_curvature, bool occupied);
 };
+
+// In a staged run the lambda = 0 window's test field takes one of the N - n_P free sites from the
+// Widom insertions there, which puts plain Widom's estimate ln((N - n_P) / (N - n_P - 1)) above
+// the n_P-field value: the shift that corrects it (docs/analysis.md).
+inline double staged_test_site_shift(int vertices, int n_p) {
+  const double free_sites = vertices - n_p;
+  return std::log((free_sites - 1) / free_sites);
+}
 
 }  // namespace memtube
