@@ -282,12 +282,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     std::vector<double> areas;
     std::vector<double> single_series;
     for (int r : p.replicas) {
-      std::vector<double> series;
-      for (std::size_t s = 0; s < record.series.samples(); ++s)
-        if (record.series.production[s]) series.push_back(record.series.column("excess_area")[s * R + r]);
-      double sum = 0;
-      for (double v : series) sum += v;
-      areas.push_back(series.empty() ? std::nan("") : sum / series.size());
+      const std::vector<double> series = record.series.production_values("excess_area", R, r);
+      areas.push_back(mean_or_nan(series));
       if (p.replicas.size() == 1) single_series = series;
     }
     p.excess_area = over_replicas(areas, block_error(single_series));
@@ -307,13 +303,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     for (Point& p : points) {
       std::vector<std::vector<double>> plus, minus;
       for (int r : p.replicas) {
-        plus.emplace_back();
-        minus.emplace_back();
-        for (std::size_t s = 0; s < record.series.samples(); ++s)
-          if (record.series.production[s]) {
-            plus.back().push_back(record.series.column("test_area_plus")[s * R + r]);
-            minus.back().push_back(record.series.column("test_area_minus")[s * R + r]);
-          }
+        plus.push_back(record.series.production_values("test_area_plus", R, r));
+        minus.push_back(record.series.production_values("test_area_minus", R, r));
       }
       p.test_area = test_area_tension(plus, minus, record.chain.vertex_count, p.info->box_x * p.info->box_y,
                                       record.test_area_epsilon);
@@ -572,24 +563,18 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       header.push_back(column);
     Csv csv(out / "observables.csv", header);
     // The correlation columns: energy and excess area.
-    const std::vector<const std::vector<Real>*> columns{&record.series.column("energy"),
-                                                        &record.series.column("excess_area")};
+    const char* const names[] = {"energy", "excess_area"};
+    const std::vector<const std::vector<Real>*> columns{&record.series.column(names[0]),
+                                                        &record.series.column(names[1])};
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Point& p = points[i];
       csv << int(i) << p.info->protein_count;
       for (const SeriesObservable* o : tabulated) {
-        const std::vector<Real>& values = record.series.column(o->name);
         std::vector<double> means, single;
         for (int r : p.replicas) {
-          double sum = 0;
-          int n = 0;
-          for (std::size_t s = 0; s < record.series.samples(); ++s)
-            if (record.series.production[s]) {
-              sum += values[s * R + r];
-              ++n;
-              if (p.replicas.size() == 1) single.push_back(values[s * R + r]);
-            }
-          means.push_back(n > 0 ? sum / n : std::nan(""));
+          const std::vector<double> values = record.series.production_values(o->name, R, r);
+          means.push_back(mean_or_nan(values));
+          if (p.replicas.size() == 1) single = values;
         }
         const Estimate e = over_replicas(means, block_error(single));
         csv << e.mean;
@@ -602,11 +587,9 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       for (int c = 0; c < 2; ++c) {
         double g_sum = 0, effective = 0;
         for (int r : p.replicas) {
-          std::vector<double> production, whole;
-          for (std::size_t s = 0; s < record.series.samples(); ++s) {
-            whole.push_back((*columns[c])[s * R + r]);
-            if (record.series.production[s]) production.push_back(whole.back());
-          }
+          std::vector<double> whole;
+          for (std::size_t s = 0; s < record.series.samples(); ++s) whole.push_back((*columns[c])[s * R + r]);
+          const std::vector<double> production = record.series.production_values(names[c], R, r);
           const double g = statistical_inefficiency(production);
           g_sum += g;
           effective += production.size() / g;

@@ -1183,11 +1183,10 @@ std::string describe_results_file(const RunRecord& r, const std::string& path) {
   double g_max = 1;
   const std::size_t R = r.replicas.size();
   for (std::size_t k = 0; k < R && r.series.samples() >= 3; ++k) {
-    std::vector<double> energy, production;
-    for (std::size_t s = 0; s < r.series.samples(); ++s) {
+    std::vector<double> energy;
+    for (std::size_t s = 0; s < r.series.samples(); ++s)
       energy.push_back(r.series.column("energy")[s * R + k]);
-      if (r.series.production[s]) production.push_back(energy.back());
-    }
+    const std::vector<double> production = r.series.production_values("energy", R, k);
     detected = std::max(
         detected,
         r.series.step[detect_equilibration(energy, std::max<std::size_t>(1, energy.size() / 200)).start]);
@@ -1209,14 +1208,8 @@ std::string describe_results_file(const RunRecord& r, const std::string& path) {
       if (r.replicas[k].point != p || r.replicas[k].window > 0) continue;
       if (!first) first = &r.replicas[k];
       widom.push_back(&r.widom[k]);
-      double sum = 0;
-      int n = 0;
-      for (std::size_t s = 0; s < r.series.samples(); ++s)
-        if (r.series.production[s]) {
-          sum += r.series.column("excess_area")[s * r.replicas.size() + k];
-          ++n;
-        }
-      if (n > 0) areas.push_back(sum / n);
+      const std::vector<double> values = r.series.production_values("excess_area", r.replicas.size(), k);
+      if (!values.empty()) areas.push_back(mean_or_nan(values));
     }
     if (!first) continue;
     char line[256];

@@ -1,5 +1,7 @@
 #include "memtube/series_observables.hpp"
 
+#include <cmath>
+
 #include <stdexcept>
 
 #include "memtube/move_counters.hpp"
@@ -58,6 +60,21 @@ std::size_t series_column(const std::string& name) {
   for (std::size_t k = 0; k < table.size(); ++k)
     if (name == table[k].name) return k;
   throw std::out_of_range("no series observable named " + name);
+}
+
+std::vector<Real> TimeSeries::production_values(const std::string& name, std::size_t R, std::size_t r) const {
+  const std::vector<Real>& values = column(name);
+  std::vector<Real> out;
+  for (std::size_t s = 0; s < samples(); ++s)
+    if (production[s]) out.push_back(values[s * R + r]);
+  return out;
+}
+
+double mean_or_nan(const std::vector<Real>& values) {
+  if (values.empty()) return std::nan("");
+  double sum = 0;
+  for (double v : values) sum += v;
+  return sum / values.size();
 }
 
 const std::vector<Real>& TimeSeries::column(const std::string& name) const {

@@ -41,7 +41,12 @@ struct TimeSeries {
   // The column of the observable of that name (empty when not recorded); throws for an unknown one.
   const std::vector<Real>& column(const std::string& name) const;
   std::vector<Real>& column(const std::string& name);
+  // The production samples of one replica r (of R) in a column, in time order.
+  std::vector<Real> production_values(const std::string& name, std::size_t R, std::size_t r) const;
 };
+
+// The mean of the values in order (NaN when there are none).
+double mean_or_nan(const std::vector<Real>& values);
 
 // Widom accumulators of one replica, with the completed blocks of the within-run error.
 struct WidomRecord {
