@@ -281,9 +281,22 @@ class Run {
   // False when the file holds a completed run (nothing to do).
   bool resume_record();
   std::string too_many_ranks(int units) const;
+  // Lines logged while the run starts wait until it has started (end_startup): a run refused
+  // during setup prints its one error line and nothing else.
   void log(const std::string& line) const {
-    if (options_.log && root()) *options_.log << line << "\n" << std::flush;
+    if (!options_.log || !root()) return;
+    if (starting_)
+      startup_lines_.push_back(line);
+    else
+      *options_.log << line << "\n" << std::flush;
   }
+  void end_startup() const {
+    starting_ = false;
+    for (const std::string& line : startup_lines_) log(line);
+    startup_lines_.clear();
+  }
+  mutable bool starting_ = true;
+  mutable std::vector<std::string> startup_lines_;
   bool root() const { return comm_.rank() == 0; }
   // Ranks: `work` runs here, and an error it throws waits (later local work skipped) until the
   // next agree(), where every rank learns it and throws: a rank never waits in a collective step
@@ -1058,7 +1071,7 @@ bool Run::resume_record() {
                           " runs only (analyse it, or resume it with the memtube that wrote it)");
       widen_move_counters(all, path_);
       if (all.status == "failed") {
-        throw ConfigError("--resume: the run in " + path_ + " failed (" + all.message +
+        throw ConfigError("--resume: the run in " + path_ + " failed (" + printable(all.message) +
                           "); a failed run is not resumed, start it again or change the config");
       }
       if (all.status == "completed") {
@@ -1142,6 +1155,7 @@ RunSummary Run::execute() {
   agree();
   if (options_.resume) {
     if (!resume_record()) {
+      end_startup();
       summary_.completed = true;
       summary_.first_step = summary_.last_step = record_.chain.step;
       return summary_;
@@ -1232,6 +1246,7 @@ RunSummary Run::execute() {
     }
   });
   agree();
+  end_startup();
   std::int64_t step = options_.resume ? record_.chain.step : 0;
   attempt([&] {
     if (!options_.resume) {

@@ -35,7 +35,9 @@ RunRecord sample_record(const std::string& extra_output = "") {
   r.config_text =
       "[membrane]\nnx = 6\nny = 6\n[proteins]\nc0 = [0.5, 1.5]\ncount = [1]\n[run]\nsteps = 10\nseed = "
       "77\nreplicas = 1\n"
-      "[widom]\ninsertions = 5\nhistogram_bins = 4\nblock_samples = 1\n[output]\ncurvature_bins = 3\n"
+      "[widom]\ninterval = 2\ninsertions = 5\nhistogram_bins = 4\nblock_samples = "
+      "1\n[output]\nsample_interval = 5\n"
+      "curvature_bins = 3\n"
       "curvature_min = -1.0\ncurvature_max = 2.0\nspectrum_q_max = 1.5\n" +
       extra_output;
   r.config_name = "inline";
@@ -188,14 +190,14 @@ TEST(ResultsFile, ACheckpointWithoutNewRowsKeepsTheHistoryReadable) {
   write_checkpoint(path, record);  // both samples (steps 5, 10) into a segment
   ASSERT_EQ(record.history.size(), 1u);
   record.total_steps = 20;
-  record.chain.step = 12;  // no sample since step 10
+  record.chain.step = 11;  // no sample since step 10 (series every 5 steps, Widom every 2)
   record.status = "interrupted";
   write_checkpoint(path, record);
   ASSERT_EQ(record.history.size(), 2u);
   EXPECT_EQ(record.history.back().series_rows, 0);
-  EXPECT_EQ(record.history.back().up_to_step, 12);
+  EXPECT_EQ(record.history.back().up_to_step, 11);
   const RunRecord read = read_results_file(path);
-  EXPECT_EQ(read.chain.step, 12);
+  EXPECT_EQ(read.chain.step, 11);
   EXPECT_EQ(read.series.step, steps);
   write_checkpoint(path, record);  // the same checkpoint again: no third segment
   EXPECT_EQ(record.history.size(), 2u);

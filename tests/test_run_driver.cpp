@@ -413,7 +413,20 @@ TEST(RunDriver, TheHistoryFolderIsTheFilesOwnAndOnlyItsSegmentsAreRemoved) {
   const fs::path folder = history_folder(dir.file("r.h5"));
   fs::create_directories(folder);
   { std::ofstream(folder / "notes.txt") << "mine"; }
-  { std::ofstream(folder / "segment_5_9_1_0.h5") << "a stale segment"; }
+  // A file named like a segment that is no HDF5 image is the user's: refused, left as it is.
+  { std::ofstream(folder / "segment_5_9_1_0.h5") << "my notes, not a segment"; }
+  EXPECT_THROW(run_simulation(config, options_for(dir.file("r.h5"))), ConfigError);
+  {
+    std::ifstream in(folder / "segment_5_9_1_0.h5");
+    std::string text;
+    std::getline(in, text);
+    EXPECT_EQ(text, "my notes, not a segment");
+  }
+  // A stale segment a crash left (an HDF5 image, unlisted) is removed.
+  {
+    std::ofstream(folder / "segment_5_9_1_0.h5", std::ios::binary)
+        << std::string("\x89HDF\r\n\x1a\n", 8) << "cut";
+  }
   RunOptions first = options_for(dir.file("r.h5"));
   first.abort_after_step = 450;
   run_simulation(config, first);

@@ -338,6 +338,19 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     if (!fs::exists(file))
       throw std::runtime_error("snapshot " + file.string() + " listed in the results is missing");
     const SnapshotFrame frame = read_snapshot_file(file.string());
+    // The frame the results file lists: its step, every replica, the run's membranes and boxes.
+    const std::string name = "damaged results file: snapshot " + record.snapshot_files[s] + ": ";
+    if (frame.step != record.snapshot_steps[s])
+      throw std::runtime_error(name + "holds step " + std::to_string(frame.step) +
+                               ", the results file lists " + std::to_string(record.snapshot_steps[s]));
+    if (frame.meshes.size() != R)
+      throw std::runtime_error(name + std::to_string(frame.meshes.size()) + " replicas, the run has " +
+                               std::to_string(R));
+    for (std::size_t r = 0; r < R; ++r)
+      if (frame.meshes[r].vertex_count() != record.chain.vertex_count ||
+          frame.meshes[r].box.length[0] != record.replicas[r].box_x ||
+          frame.meshes[r].box.length[1] != record.replicas[r].box_y)
+        throw std::runtime_error(name + "replica " + std::to_string(r) + " is not a membrane of this run");
     for (std::size_t r = 0; r < frame.meshes.size() && r < R; ++r) {
       const Mesh& mesh = frame.meshes[r];
       // A staged run's lambda = 0 test field (its last field) is no protein of the n_P.
@@ -521,7 +534,10 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
           << (p.flow.step_to >= 0 ? double(p.flow.step_to) : std::nan("")) << p.flow.largest_fall
           << p.ladder_agreement.standard_error << int(p.ladder_agreement.agree)
           << int(p.halves_agreement.agree) << p.unconverged;
-      const TrapezoidIntegral ti = trapezoid_integral(p.lambdas, p.du_dlambda_mean, p.du_dlambda_err);
+      // No sample after --staged-from: no window mean, no integral.
+      const TrapezoidIntegral ti = p.du_dlambda_mean.size() == p.lambdas.size()
+                                       ? trapezoid_integral(p.lambdas, p.du_dlambda_mean, p.du_dlambda_err)
+                                       : TrapezoidIntegral{std::nan(""), std::nan("")};
       csv << ti.value + e.exclusion << ti.error << p.bar_mu_ex << p.bar_mu_ex_err;
       for (std::size_t f = 0; f < p.forward_mu_ex.size(); ++f)
         convergence << int(i) << double(f + 1) / 10 << p.forward_mu_ex[f] << p.backward_mu_ex[f];
@@ -533,8 +549,11 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
         windows << int(i) << k << p.lambdas[k]
                 << (e.free_energies.size() == K ? e.free_energies(k) : std::nan(""))
                 << (!last && e.overlap.rows() == K ? e.overlap(k, k + 1) : std::nan(""))
-                << (!last ? p.exchange_acceptance[k] : std::nan("")) << p.flow.up_fraction[k]
-                << static_cast<double>(p.flow.labelled[k]) << p.du_dlambda_mean[k] << p.du_dlambda_err[k];
+                << (!last ? p.exchange_acceptance[k] : std::nan(""))
+                << (k < int(p.flow.up_fraction.size()) ? p.flow.up_fraction[k] : std::nan(""))
+                << (k < int(p.flow.labelled.size()) ? static_cast<double>(p.flow.labelled[k]) : std::nan(""))
+                << (k < int(p.du_dlambda_mean.size()) ? p.du_dlambda_mean[k] : std::nan(""))
+                << (k < int(p.du_dlambda_err.size()) ? p.du_dlambda_err[k] : std::nan(""));
       }
       if (e.overlap.rows() == K)
         for (int a = 0; a < K; ++a)

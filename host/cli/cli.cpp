@@ -14,6 +14,7 @@
 #include <exception>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <thread>
 
 #include "memtube/analyze.hpp"
@@ -115,7 +116,7 @@ int run_command(const std::string& config_path, const std::string& output, bool 
     // Rank 0 owns the results file and its lock.
     if (root) {
       check_output_path(out, config_path, resume || extend > 0, force);
-      check_output_sidecars(out, config_path);
+      check_output_sidecars(out, config_path, resume || extend > 0 || force);
       lock = std::make_unique<OutputLock>(out);
     }
   } catch (const ConfigError& error) {
@@ -178,18 +179,37 @@ void install_signal_handlers() {
 
 int cli_main(int argc, char** argv, MpiSession& mpi) {
   // Range validators that refuse NaN too (CLI11's PositiveNumber lets "nan" through).
+  // The whole text must be the number: "" and "1x" are refused, not read as 0 and 1.
+  const auto number_of = [](const std::string& text, double& v) {
+    char* end = nullptr;
+    v = std::strtod(text.c_str(), &end);
+    return !text.empty() && end == text.c_str() + text.size() && std::isfinite(v);
+  };
   const CLI::Validator finite_positive(
-      [](std::string& text) {
-        const double v = std::strtod(text.c_str(), nullptr);
-        return std::isfinite(v) && v > 0 ? std::string() : "Value " + text + " is not a finite number > 0";
+      [number_of](std::string& text) {
+        double v = 0;
+        return number_of(text, v) && v > 0 ? std::string()
+                                           : "Value \"" + text + "\" is not a finite number > 0";
       },
       "POSITIVE");
   const CLI::Validator finite_number(
-      [](std::string& text) {
-        const double v = std::strtod(text.c_str(), nullptr);
-        return std::isfinite(v) ? std::string() : "Value " + text + " is not a finite number";
+      [number_of](std::string& text) {
+        double v = 0;
+        return number_of(text, v) ? std::string() : "Value \"" + text + "\" is not a finite number";
       },
       "NUMBER");
+  const auto finite_range = [number_of](double low, double high) {
+    return CLI::Validator(
+        [number_of, low, high](std::string& text) {
+          double v = 0;
+          std::ostringstream range;
+          range << "[" << low << ", " << high << "]";
+          return number_of(text, v) && v >= low && v <= high
+                     ? std::string()
+                     : "Value \"" + text + "\" is not a number in " + range.str();
+        },
+        "NUMBER");
+  };
   const bool root = mpi.rank() == 0;
   CLI::App app{"memtube: Monte Carlo sampler for membranes remodelled by curvature-inducing proteins"};
   app.require_subcommand(0, 1);
@@ -241,13 +261,14 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
   int threads = 0;
   int nx = 30, ny = 30;
   double link_length = 1.3;
-  info->add_option("FILE", results_path, "memtube results file (.h5)");
+  auto* info_file = info->add_option("FILE", results_path, "memtube results file (.h5)");
   info->add_option("--threads", threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
       ->check(CLI::Range(0, 1 << 16));
-  info->add_option("--nx", nx, "Self-check lattice vertices per row")->check(CLI::Range(3, 10000));
-  info->add_option("--ny", ny, "Self-check lattice rows (even)")->check(CLI::Range(4, 10000));
+  // At most 1000 x 1000 (about 0.5 GB): the self-check builds and measures every vertex at once.
+  info->add_option("--nx", nx, "Self-check lattice vertices per row")->check(CLI::Range(3, 1000));
+  info->add_option("--ny", ny, "Self-check lattice rows (even)")->check(CLI::Range(4, 1000));
   info->add_option("--link-length", link_length, "Self-check link length l in a0, in (1, sqrt 3)")
-      ->check(CLI::Range(1.0000001, 1.7320508));
+      ->check(finite_range(1.0000001, 1.7320508));
 
   try {
     app.parse(argc, argv);
@@ -289,6 +310,10 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
   if (*info) {
     if (!thread_refusal(threads).empty()) {
       std::cerr << "memtube info: " << thread_refusal(threads) << "\n";
+      return kExitBadInput;
+    }
+    if (info_file->count() > 0 && results_path.empty()) {
+      std::cerr << "memtube info: an empty FILE name (give a results file, or no FILE for the self-check)\n";
       return kExitBadInput;
     }
     if (!results_path.empty()) {

@@ -1,10 +1,12 @@
 #include "output_sidecars.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <vector>
 
+#include "memtube/results_file.hpp"
 #include "memtube/run_driver.hpp"
 #include "output_guard.hpp"
 
@@ -45,8 +47,33 @@ bool temporary_is_ours(const fs::path& p) {
   return fs::file_size(p) == 0 || head_of(p, signature.size()) == signature;
 }
 
-// An empty file holds nothing to lose (a shell redirect `> out.log` creates one before the run).
-bool log_is_ours(const fs::path& p) { return fs::file_size(p) == 0 || head_of(p, 14) == "# memtube run "; }
+// An empty file holds nothing to lose (a shell redirect `> out.log` creates one before the run). A
+// log first written by a continued run (a results file copied, then extended) starts "# resumed".
+bool log_is_ours(const fs::path& p) {
+  return fs::file_size(p) == 0 || head_of(p, 14) == "# memtube run " ||
+         head_of(p, 18) == "# resumed at step ";
+}
+
+bool is_hdf5_image(const fs::path& p) {
+  static const std::string signature("\x89HDF\r\n\x1a\n", 8);
+  return head_of(p, signature.size()) == signature;
+}
+
+// Another results file in the output's folder whose sidecars (same stem) are the output's.
+void refuse_shared_sidecars(const std::string& output) {
+  std::error_code error;
+  const fs::path target = fs::absolute(output, error);
+  const fs::path folder = target.parent_path();
+  for (const auto& entry : fs::directory_iterator(folder, error)) {
+    const fs::path other = entry.path();
+    if (other.filename() == target.filename() || other.stem() != target.stem()) continue;
+    if (!fs::is_regular_file(entry.symlink_status(error)) || !is_results_file(other.string())) continue;
+    throw PathError("output " + output + ": its log, XDMF index and snapshot folder (" +
+                    fs::path(text_log_file(output)).filename().string() +
+                    ", ...) are those of the results file " + other.filename().string() +
+                    " beside it; give another --output name");
+  }
+}
 
 bool xdmf_is_ours(const fs::path& p) {
   static const std::string header =
@@ -56,7 +83,8 @@ bool xdmf_is_ours(const fs::path& p) {
 
 }  // namespace
 
-void check_output_sidecars(const std::string& output, const std::string& config_path) {
+void check_output_sidecars(const std::string& output, const std::string& config_path, bool continuing) {
+  refuse_shared_sidecars(output);
   const std::vector<Sidecar> files{{output + ".lock", "lock", lock_is_ours},
                                    {output + ".tmp", "temporary results image", temporary_is_ours},
                                    {text_log_file(output), "text log", log_is_ours},
@@ -78,6 +106,10 @@ void check_output_sidecars(const std::string& output, const std::string& config_
     if (!fs::is_regular_file(status) || !s.ours(s.path))
       throw PathError("the run's " + std::string(s.what) + " " + s.path +
                       " exists and was not written by memtube; move it away (nothing was changed)");
+    // Writing it would change the other name's file too.
+    if (fs::hard_link_count(s.path, error) > 1)
+      throw PathError("the run's " + std::string(s.what) + " " + s.path +
+                      " has another hard link; memtube writes no file another name shares (remove it)");
   }
   const std::string folder = snapshot_folder(output);
   const fs::file_status status = fs::symlink_status(folder, error);
@@ -87,11 +119,28 @@ void check_output_sidecars(const std::string& output, const std::string& config_
                     " is a symbolic link; memtube writes no file through a link (remove it)");
   if (!fs::is_directory(status))
     throw PathError("the run's snapshot folder " + folder + " exists and is not a folder; move it away");
+  // The snapshots the results file at `output` lists (none when there is none or it cannot be read).
+  std::vector<std::string> listed;
+  if (is_results_file(output)) {
+    try {
+      listed = listed_snapshot_files(output);
+    } catch (const std::exception&) {
+    }
+  }
   for (const auto& entry : fs::directory_iterator(folder, error)) {
     const fs::file_status s = entry.symlink_status(error);
-    if (!is_snapshot_file_name(entry.path().filename().string()) || !fs::is_regular_file(s))
-      throw PathError("the run's snapshot folder " + folder + " holds " + entry.path().filename().string() +
+    const std::string name = entry.path().filename().string();
+    if (!is_snapshot_file_name(name) || !fs::is_regular_file(s))
+      throw PathError("the run's snapshot folder " + folder + " holds " + name +
                       ", which is not a memtube snapshot; move it away (nothing was changed)");
+    const std::string relative = fs::path(folder).filename().string() + "/" + name;
+    const bool is_listed = std::find(listed.begin(), listed.end(), relative) != listed.end();
+    if (!is_listed && !(continuing && is_hdf5_image(entry.path())))
+      throw PathError("the run's snapshot folder " + folder + " holds " + name + ", which the results file " +
+                      output + " does not list; move it away (nothing was changed)");
+    if (fs::hard_link_count(entry.path(), error) > 1)
+      throw PathError("the run's snapshot " + entry.path().string() +
+                      " has another hard link; memtube writes no file another name shares (remove it)");
   }
   if (error) throw PathError("cannot read the snapshot folder " + folder + ": " + error.message());
 }

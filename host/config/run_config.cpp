@@ -402,6 +402,10 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
               "[0, nx * ny = " + std::to_string(vertices) + "] (0: no Widom)");
   check_range("widom.curvature_cut", c.widom.curvature_cut, -10.0, 10.0, "[-10, 10] 1/a0");
   check_range("widom.histogram_bins", c.widom.histogram_bins, 1, 100000, "[1, 100000]");
+  // Curvatures of a membrane of beads a0 apart lie far inside [-100, 100] 1/a0; the bounds keep
+  // every bin edge and width finite.
+  check_range("widom.histogram_min", c.widom.histogram_min, -100.0, 100.0, "[-100, 100] 1/a0");
+  check_range("widom.histogram_max", c.widom.histogram_max, -100.0, 100.0, "[-100, 100] 1/a0");
   if (!(c.widom.histogram_max > c.widom.histogram_min))
     fail("widom.histogram_max", std::to_string(c.widom.histogram_max), "must exceed widom.histogram_min");
   check_range("widom.block_samples", c.widom.block_samples, 1, 1 << 30, "[1, 2^30] samples");
@@ -416,6 +420,8 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   check_range("output.test_area_epsilon", c.output.test_area_epsilon, 0.0,
               static_cast<double>(kMaxTestAreaEpsilon), "[0, 0.005] (0: no test-area tension)");
   check_range("output.curvature_bins", c.output.curvature_bins, 1, 100000, "[1, 100000]");
+  check_range("output.curvature_min", c.output.curvature_min, -100.0, 100.0, "[-100, 100] 1/a0");
+  check_range("output.curvature_max", c.output.curvature_max, -100.0, 100.0, "[-100, 100] 1/a0");
   if (!(c.output.curvature_max > c.output.curvature_min))
     fail("output.curvature_max", std::to_string(c.output.curvature_max), "must exceed output.curvature_min");
   return c;

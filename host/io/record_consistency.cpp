@@ -44,6 +44,59 @@ std::int64_t production_samples(const TimeSeries& series) {
   return n;
 }
 
+// Multiples of `interval` in (after, up_to].
+std::int64_t multiples_in(std::int64_t interval, std::int64_t after, std::int64_t up_to) {
+  return up_to > after ? up_to / interval - after / interval : 0;
+}
+
+// The rows a run of this config has written by its checkpoint step, exactly: a series row at
+// every multiple of output.sample_interval, a Widom sample at every multiple of widom.interval in
+// production, a staged sample at every multiple of insertion.interval in production (and in the
+// pilot's second half while it runs); none after the checkpoint.
+void check_sample_schedule(const RunRecord& record, const RunConfig& config) {
+  const std::int64_t step = record.chain.step, eq = record.equilibration_steps;
+  // A failed run keeps the rows it measured after its last checkpoint (its chain state is the
+  // checkpoint's): up to the failure, at most to total_steps.
+  const bool failed = record.status == "failed";
+  const std::int64_t last = failed ? record.total_steps : step;
+  const auto fits = [failed](std::int64_t held, std::int64_t by_checkpoint, std::int64_t by_last) {
+    return failed ? held >= by_checkpoint && held <= by_last : held == by_checkpoint;
+  };
+  const std::int64_t sample = config.output.sample_interval;
+  const TimeSeries& series = record.series;
+  const auto rows = static_cast<std::int64_t>(series.samples());
+  require(fits(rows, step / sample, last / sample), "series/step",
+          std::to_string(rows) + " rows, the stored config's schedule (every " + std::to_string(sample) +
+              " steps) gives " + std::to_string(step / sample) + " by the checkpoint step " +
+              std::to_string(step));
+  for (std::size_t i = 0; i < series.samples(); ++i)
+    require(series.step[i] == static_cast<std::int64_t>(i + 1) * sample, "series/step",
+            "row " + std::to_string(i) + " at step " + std::to_string(series.step[i]) +
+                ", the stored config's schedule gives " + std::to_string((i + 1) * sample));
+  // (A run without Widom insertions, insertion.method = "staged", takes no Widom sample.)
+  const bool widom_on = record.widom_settings.insertions > 0;
+  const std::int64_t widom = widom_on ? multiples_in(config.widom.interval, eq, step) : 0,
+                     widom_last = widom_on ? multiples_in(config.widom.interval, eq, last) : 0;
+  require(fits(record.widom_samples, widom, widom_last), "widom",
+          std::to_string(record.widom_samples) + " samples, the stored config's schedule gives " +
+              std::to_string(widom));
+  if (record.staged.windows == 0) return;
+  const StagedRecord& s = record.staged;
+  const std::int64_t interval = s.interval, pilot = s.pilot_steps;
+  std::int64_t production = 0;
+  for (std::size_t i = 0; i < s.samples(); ++i) {
+    const std::int64_t t = s.step[i];
+    const bool in_production = t > eq, in_pilot = t > pilot / 2 && t <= pilot;
+    require(t % interval == 0 && t <= last && (in_production || in_pilot), "staged/step",
+            "row " + std::to_string(i) + " at step " + std::to_string(t) +
+                " is not a sampling step of the stored config's schedule");
+    production += in_production;
+  }
+  require(fits(production, multiples_in(interval, eq, step), multiples_in(interval, eq, last)), "staged/step",
+          std::to_string(production) + " production rows, the stored config's schedule gives " +
+              std::to_string(multiples_in(interval, eq, step)));
+}
+
 }  // namespace
 
 void check_replica_order(const RunRecord& record) {
@@ -120,6 +173,7 @@ void check_record_against_config(const RunRecord& record) {
               record.curvature_min == config.output.curvature_min &&
               record.curvature_max == config.output.curvature_max,
           "curvature_histogram/edges", "differ from the stored config's output.curvature_*");
+  check_sample_schedule(record, config);
   require(record.chain.vertex_count == config.membrane.nx * config.membrane.ny, "checkpoint/positions",
           std::to_string(record.chain.vertex_count) + " vertices, the stored config gives nx * ny = " +
               std::to_string(config.membrane.nx * config.membrane.ny));
@@ -214,6 +268,19 @@ void check_record_counts(const RunRecord& record) {
   const StagedRecord& s = record.staged;
   for (std::size_t i = 0; i < s.accepts.size(); ++i)
     require(s.accepts[i] <= s.attempts[i], "staged/exchange_accepts", "more accepts than attempts");
+  // At every staged sample the members of a ladder hold its K windows, one each.
+  const std::size_t windows = s.windows;
+  for (std::size_t i = 0; i < s.samples() && windows > 0; ++i)
+    for (std::size_t l = 0; l * windows < s.members.size(); ++l) {
+      std::vector<char> held(windows, 0);
+      for (std::size_t k = 0; k < windows; ++k) {
+        const int w = s.window[i * R + s.members[l * windows + k]];
+        require(!held[w], "staged/window",
+                "sample " + std::to_string(i) + ": two replicas of ladder " + std::to_string(l) +
+                    " in window " + std::to_string(w));
+        held[w] = 1;
+      }
+    }
 }
 
 void check_checkpoint_state(const RunRecord& record) {

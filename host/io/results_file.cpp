@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <random>
@@ -810,6 +811,22 @@ int results_format_version() {
 
 std::string history_folder(const std::string& results_file) { return results_file + ".history"; }
 
+namespace {
+
+bool is_segment_name(const std::string& name) {
+  return name.rfind("segment_", 0) == 0 && (name.ends_with(".h5") || name.ends_with(".h5.tmp"));
+}
+
+// Starts with the HDF5 signature (a segment, whole or cut short by a kill mid-write).
+bool is_hdf5_image(const std::filesystem::path& path) {
+  static const std::string signature("\x89HDF\r\n\x1a\n", 8);
+  std::string head(signature.size(), '\0');
+  std::ifstream(path, std::ios::binary).read(head.data(), static_cast<std::streamsize>(head.size()));
+  return head == signature;
+}
+
+}  // namespace
+
 bool lists_history_segments(const std::string& path) {
   try {
     return Location::open_file(path).has("history");
@@ -829,6 +846,16 @@ void check_history_folder(const std::string& results_file) {
                                 " exists and is not a folder (a symlink or another file): memtube keeps the "
                                 "history segments of " +
                                 results_file + " there; move it away");
+  // A file named like a segment that is not one would be replaced by the run's segment of that name.
+  for (const auto& entry : fs::directory_iterator(folder, error)) {
+    const std::string name = entry.path().filename().string();
+    // (An empty file is a temporary a kill left at its creation.)
+    if (is_segment_name(name) && !(fs::is_regular_file(entry.symlink_status(error)) &&
+                                   (is_hdf5_image(entry.path()) || fs::file_size(entry.path(), error) == 0)))
+      throw std::invalid_argument(
+          folder.string() + " holds " + name +
+          ", which is not a memtube history segment; move it away (nothing was changed)");
+  }
 }
 
 void remove_unlisted_segments(const std::string& path, const std::vector<HistorySegment>& keep) {
@@ -840,7 +867,10 @@ void remove_unlisted_segments(const std::string& path, const std::vector<History
   for (const HistorySegment& h : keep) listed.push_back(fs::path(h.file).filename().string());
   for (const auto& entry : fs::directory_iterator(folder, error)) {
     const std::string name = entry.path().filename().string();
-    const bool ours = name.rfind("segment_", 0) == 0 && (name.ends_with(".h5") || name.ends_with(".h5.tmp"));
+    // A segment (or its temporary) a crash left: named so and an HDF5 image, or empty (a user's
+    // file of that name stays).
+    const bool ours =
+        is_segment_name(name) && (is_hdf5_image(entry.path()) || fs::file_size(entry.path(), error) == 0);
     if (ours && entry.is_regular_file(error) && std::find(listed.begin(), listed.end(), name) == listed.end())
       fs::remove(entry.path(), error);
   }
@@ -1059,9 +1089,11 @@ void check_status(const RunRecord& record) {
               record.equilibration_steps < record.total_steps,
           "total_steps, equilibration_steps", "out of range");
   require(record.chain.step >= 0, "checkpoint", "step outside [0, total_steps]");
-  require(record.status == "running" || record.status == "completed" || record.status == "interrupted" ||
-              record.status == "failed",
-          "status", "\"" + record.status + "\" is not running, completed, interrupted or failed");
+  require(
+      record.status == "running" || record.status == "completed" || record.status == "interrupted" ||
+          record.status == "failed",
+      "status",
+      std::string(1, '"') + printable(record.status) + "\" is not running, completed, interrupted or failed");
   require(
       record.status != "completed" || record.chain.step == record.total_steps, "status",
       "completed at step " + std::to_string(record.chain.step) + " of " + std::to_string(record.total_steps));
@@ -1083,6 +1115,12 @@ void check_row_totals(const Location& file, const RunRecord& record) {
 RunRecord read_record(const Location& file, const std::string& path, bool part) {
   RunRecord record;
   read_attributes(file, path, record);
+  // Format 1 lacks what format 2 added: a file that holds it is not format 1 (its version would
+  // switch off format 2's checks).
+  if (record.format_version == 1)
+    for (const char* name : {"history", "series/mean_curvature_squared"})
+      require(!file.has(name), "format_version",
+              std::string("1, but the file holds /") + name + ", which format 1 files do not have");
   // Every dataset's type, shape and values as declared (results_layout.toml), before any is used.
   LayoutSymbols symbols;
   if (!part) symbols["U"] = record.point_count;
@@ -1107,9 +1145,9 @@ RunRecord read_record(const Location& file, const std::string& path, bool part) 
   check_series_steps(record);
   for (std::size_t i = 1; i < record.staged.step.size(); ++i)
     require(record.staged.step[i] > record.staged.step[i - 1], "staged/step", "steps must increase");
-  if (!part && record.format_version >= 2) {
+  if (!part) {
     check_replica_order(record);
-    check_record_against_config(record);
+    if (record.format_version >= 2) check_record_against_config(record);
     check_record_counts(record);
     check_checkpoint_state(record);
   }
@@ -1131,6 +1169,29 @@ std::vector<long long> file_identity(const std::string& path) {
 }
 
 }  // namespace
+
+std::string printable(const std::string& text) {
+  std::string out;
+  for (unsigned char c : text) {
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c < 0x20 || c == 0x7f) {
+      char code[8];
+      std::snprintf(code, sizeof code, "\\x%02x", c);
+      out += code;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> listed_snapshot_files(const std::string& path) {
+  const Location file = Location::open_file(path);
+  return split_lines(file.open_group("snapshots").read_string("files"));
+}
 
 RunRecord read_results_file(const std::string& path) {
   // A running file lists history segments; when the run completes it is replaced by the
@@ -1167,10 +1228,11 @@ std::string describe_results_file(const RunRecord& r, const std::string& path) {
   std::ostringstream out;
   out << path << ": memtube results (format " << r.format_version << "), written by " << r.code_version
       << "\n"
-      << "  config: " << r.config_name << ", seed " << r.seed
+      << "  config: " << printable(r.config_name) << ", seed " << r.seed
       << (r.mpi_ranks > 1 ? ", last written by " + std::to_string(r.mpi_ranks) + " MPI ranks" : std::string())
       << "\n"
-      << "  status: " << r.status << (r.message.empty() ? "" : " (" + r.message + ")") << "\n"
+      << "  status: " << printable(r.status) << (r.message.empty() ? "" : " (" + printable(r.message) + ")")
+      << "\n"
       << "  progress: step " << r.chain.step << " of " << r.total_steps << " (equilibration "
       << r.equilibration_steps << ")\n"
       << "  " << r.point_count << " sweep points x replicas = " << r.replicas.size() << " replicas of "

@@ -72,11 +72,11 @@ Bound parse_bound(const toml::table& table, const char* key, const std::string& 
   return b;
 }
 
-std::vector<DatasetRule> parse_layout() {
+std::vector<DatasetRule> parse_layout(const char* table) {
   const toml::table layout = toml::parse(kResultsLayoutText);
   std::vector<DatasetRule> rules;
-  const toml::array* entries = layout["dataset"].as_array();
-  if (!entries) throw std::logic_error("results layout: no [[dataset]] entries");
+  const toml::array* entries = layout[table].as_array();
+  if (!entries) throw std::logic_error(std::string("results layout: no [[") + table + "]] entries");
   for (const toml::node& entry : *entries) {
     const toml::table& t = *entry.as_table();
     DatasetRule r;
@@ -107,9 +107,10 @@ std::vector<DatasetRule> parse_layout() {
   return rules;
 }
 
-const std::vector<DatasetRule>& layout_rules() {
-  static const std::vector<DatasetRule> rules = parse_layout();
-  return rules;
+const std::vector<DatasetRule>& layout_rules(LayoutTable table) {
+  static const std::vector<DatasetRule> results = parse_layout("dataset"),
+                                        snapshots = parse_layout("snapshot");
+  return table == LayoutTable::results ? results : snapshots;
 }
 
 const char* type_name(StoredType t) {
@@ -293,9 +294,10 @@ class LayoutCheck {
 
 }  // namespace
 
-void check_results_layout(const hdf5::Location& root, LayoutSymbols& symbols, const std::string& where) {
+void check_results_layout(const hdf5::Location& root, LayoutSymbols& symbols, const std::string& where,
+                          LayoutTable table) {
   const LayoutCheck check("damaged results file: " + where, symbols);
-  for (const DatasetRule& rule : layout_rules()) check.check(root, rule);
+  for (const DatasetRule& rule : layout_rules(table)) check.check(root, rule);
 }
 
 }  // namespace memtube

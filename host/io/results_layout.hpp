@@ -17,6 +17,9 @@ using LayoutSymbols = std::map<std::string, std::int64_t>;
 // shape against the symbols (binding the unbound ones in the table's order) and every value
 // against its rule. Throws std::runtime_error "damaged results file: <where><path>: index i:
 // <rule>" on the first violation (`where` names a history segment, empty for the results file).
-void check_results_layout(const hdf5::Location& root, LayoutSymbols& symbols, const std::string& where);
+// `table`: the results file's datasets (also a history segment's), or a snapshot file's.
+enum class LayoutTable { results, snapshot };
+void check_results_layout(const hdf5::Location& root, LayoutSymbols& symbols, const std::string& where,
+                          LayoutTable table = LayoutTable::results);
 
 }  // namespace memtube

@@ -1,11 +1,15 @@
 #include "memtube/snapshot_file.hpp"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include "hdf5_io.hpp"
+#include "memtube/topology_validator.hpp"
+#include "results_layout.hpp"
 
 namespace memtube {
 
@@ -97,6 +101,11 @@ SnapshotFrame read_snapshot_file(const std::string& path) {
   const Location file = Location::open_file(path);
   if (file.string_attribute("format") != "memtube-snapshot")
     throw std::runtime_error(path + " is not a snapshot");
+  // Every dataset's type, shape and values as declared, then each replica's mesh as a valid
+  // membrane and its fields on distinct vertices, before anything is indexed.
+  LayoutSymbols symbols;
+  const std::string where = "snapshot " + std::filesystem::path(path).filename().string() + ": ";
+  check_results_layout(file, symbols, where, LayoutTable::snapshot);
   SnapshotFrame frame;
   frame.step = file.integer_attribute("step");
   const auto dims = file.dims("positions");
@@ -115,13 +124,31 @@ SnapshotFrame read_snapshot_file(const std::string& path) {
       const std::size_t i = r * N + v;
       mesh.positions.push_back({positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]});
       std::vector<int> ring;
-      for (int k = 0; k < kMaxDegree && neighbors[i * kMaxDegree + k] >= 0; ++k)
-        ring.push_back(neighbors[i * kMaxDegree + k]);
+      for (int k = 0; k < kMaxDegree; ++k) {
+        const int u = neighbors[i * kMaxDegree + k];
+        if (u >= 0 && static_cast<int>(ring.size()) < k)
+          throw std::runtime_error("damaged results file: " + where + "replica " + std::to_string(r) +
+                                   ": vertex " + std::to_string(v) + ": a neighbour after the -1 padding");
+        if (u >= 0) ring.push_back(u);
+      }
       mesh.rings.push_back(ring);
     }
+    TopologyRules rules;
+    rules.check_tethers = true;
+    const TopologyReport report = validate_topology(mesh, rules);
+    if (!report.ok())
+      throw std::runtime_error("damaged results file: " + where + "replica " + std::to_string(r) +
+                               ": not a valid membrane (" + report.problems.front() + ")");
     frame.meshes.push_back(std::move(mesh));
     std::vector<int> sites;
     for (std::size_t p = 0; p < P && proteins[r * P + p] >= 0; ++p) sites.push_back(proteins[r * P + p]);
+    for (std::size_t p = sites.size(); p < P; ++p)
+      if (proteins[r * P + p] >= 0)
+        throw std::runtime_error("damaged results file: " + where + "replica " + std::to_string(r) +
+                                 ": a field after the -1 padding");
+    if (std::set<int>(sites.begin(), sites.end()).size() != sites.size())
+      throw std::runtime_error("damaged results file: " + where + "replica " + std::to_string(r) +
+                               ": two fields on one vertex");
     frame.proteins.push_back(sites);
     frame.mean_curvature.emplace_back(mean.begin() + r * N, mean.begin() + (r + 1) * N);
     frame.spontaneous_curvature.emplace_back(field.begin() + r * N, field.begin() + (r + 1) * N);

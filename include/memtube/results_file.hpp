@@ -51,6 +51,13 @@ RunRecord read_results_image(const std::vector<unsigned char>& image);
 // (the returned record lists no segments); throws std::runtime_error naming what is missing.
 RunRecord read_results_file(const std::string& path);
 
+// A stored text as one printable line: control characters (a newline in a status, a message or a
+// config name) written as \n, \t or \xHH, so nothing read from a file breaks a line of output.
+std::string printable(const std::string& text);
+
+// The snapshot files a results file lists (/snapshots/files, relative to its folder), read alone.
+std::vector<std::string> listed_snapshot_files(const std::string& path);
+
 // True when `path` is a regular HDF5 file with the memtube results format attribute (reads only
 // the root attributes).
 bool is_results_file(const std::string& path);

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from .errors import require
+from .errors import ResultsError, require
 
 
 def check_replica_order(replicas: dict, point_count: int, windows_per_ladder: int, staged: bool) -> None:
@@ -101,6 +101,19 @@ def check_counts(h5, production: np.ndarray, windows: np.ndarray) -> None:
         require(bool(np.all(accepts <= attempts)), "staged/exchange_accepts", "more accepts than attempts")
 
 
+def check_ladder_windows(staged_window: np.ndarray, members: np.ndarray) -> None:
+    """At every staged sample the members of a ladder hold its K windows, one each.
+    staged_window: (S, R) assembled; members: (L, K)."""
+    L, K = members.shape
+    for i in range(staged_window.shape[0]):
+        for l in range(L):
+            held = set()
+            for k in range(K):
+                w = int(staged_window[i, members[l, k]])
+                require(w not in held, "staged/window", f"sample {i}: two replicas of ladder {l} in window {w}")
+                held.add(w)
+
+
 def _position(ring, vertex):
     return ring.index(vertex) if vertex in ring else -1
 
@@ -183,3 +196,34 @@ def check_checkpoint_state(h5, n_p: np.ndarray, box_x: np.ndarray, box_y: np.nda
             if counted:
                 require(v not in hosts, "checkpoint/protein_vertex", f"{replica}: two fields on vertex {v}")
                 hosts.add(v)
+
+
+def check_snapshot_state(h5, name: str) -> None:
+    """A snapshot's meshes and fields, as the C++ snapshot reader checks them."""
+    where = f"damaged results file: snapshot {name}: "
+    positions, neighbors = h5["positions"][()], h5["neighbors"][()]
+    box, proteins = h5["box_length"][()], h5["protein_vertex"][()]
+    R, N = positions.shape[0], positions.shape[1]
+    for r in range(R):
+        rings = []
+        for v in range(N):
+            ring = []
+            for k, u in enumerate(neighbors[r, v].tolist()):
+                if u >= 0 and len(ring) < k:
+                    raise ResultsError(f"{where}replica {r}: vertex {v}: a neighbour after the -1 padding")
+                if u >= 0:
+                    ring.append(u)
+            rings.append(ring)
+        problem = topology_problem(rings, positions[r].astype(np.float64), (float(box[r, 0]), float(box[r, 1])))
+        if problem is not None:
+            raise ResultsError(f"{where}replica {r}: not a valid membrane ({problem})")
+        row = proteins[r].tolist()
+        sites = []
+        for v in row:
+            if v < 0:
+                break
+            sites.append(v)
+        if any(v >= 0 for v in row[len(sites):]):
+            raise ResultsError(f"{where}replica {r}: a field after the -1 padding")
+        if len(set(sites)) != len(sites):
+            raise ResultsError(f"{where}replica {r}: two fields on one vertex")

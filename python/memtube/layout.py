@@ -15,7 +15,8 @@ _TYPES = {"float64": np.dtype("<f8"), "int32": np.dtype("<i4"), "int64": np.dtyp
 
 def _load():
     with open(os.path.join(os.path.dirname(__file__), "results_layout.toml"), "rb") as f:
-        return tomllib.load(f)["dataset"]
+        layout = tomllib.load(f)
+    return {"results": layout["dataset"], "snapshot": layout["snapshot"]}
 
 
 _RULES = _load()
@@ -121,11 +122,12 @@ def _check_values(name, rule, values, symbols):
     raise ResultsError(where + f"{int(v)}, expected {_bounds_text(rule)}")
 
 
-def check(h5, symbols: dict, where: str) -> None:
-    """Every declared dataset present in the h5py group `h5`, in the table's order."""
+def check(h5, symbols: dict, where: str, table: str = "results") -> None:
+    """Every declared dataset present in the h5py group `h5`, in the table's order (`table`:
+    "results" for a results file or history segment, "snapshot" for a snapshot file)."""
     import h5py
 
-    for rule in _RULES:
+    for rule in _RULES[table]:
         path = rule["path"]
         name = f"damaged results file: {where}{path}"
         if path not in h5:

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 
 from . import consistency, history, layout
-from .errors import ResultsError, require
+from .errors import ResultsError, printable, require
 from .hdf5_reading import Group, open_hdf5, split_lines
 
 # The newest results format this reader knows (include/memtube/results_file.hpp).
@@ -134,6 +134,10 @@ class Results:
             self.message = root.string_attribute("message")
             self.point_count = as_int32(root.integer_attribute("point_count"))
             self.config = root.string("config")
+            if self.format_version == 1:
+                for name in ("history", "series/mean_curvature_squared"):
+                    require(name not in h5, "format_version",
+                            f"1, but the file holds /{name}, which format 1 files do not have")
             # Every dataset's type, shape and values as declared, before any is used (layout.py).
             layout.check(h5, {"U": self.point_count}, "")
             self._read_replicas(root.group("replicas"))
@@ -147,7 +151,7 @@ class Results:
             require(self.total_steps >= 1 and 0 <= self.equilibration_steps < self.total_steps,
                     "total_steps, equilibration_steps", "out of range")
             require(self.status in ("running", "completed", "interrupted", "failed"), "status",
-                    f'"{self.status}" is not running, completed, interrupted or failed')
+                    f'"{printable(self.status)}" is not running, completed, interrupted or failed')
             require(self.status != "completed" or self.step == self.total_steps, "status",
                     f"completed at step {self.step} of {self.total_steps}")
             require(bool(np.all(root.group("checkpoint").array("move_counts", np.int64) >= 0)),
@@ -168,11 +172,15 @@ class Results:
             self._check_series_steps()
             if self._staged:
                 require(bool(np.all(np.diff(self._staged["step"]) > 0)), "staged/step", "steps must increase")
-            if self.format_version >= 2:
+            if True:  # every format (the checks that need the stored config are C++ only)
                 windows = h5["replicas/window"][()] if "window" in h5["replicas"] else np.full(
                     len(self._replicas["point"]), -1)
                 consistency.check_replica_order(self._replicas, self.point_count, self.windows, self.windows > 0)
                 consistency.check_counts(h5, self._series["production"], windows)
+                if self._staged:
+                    consistency.check_ladder_windows(
+                        self._staged["window"].reshape(-1, len(self._replicas["point"])),
+                        self._staged_ladders["members"])
                 consistency.check_checkpoint_state(h5, self._replicas["n_p"], self._replicas["box_x"],
                                                    self._replicas["box_y"], self.windows > 0)
 

@@ -1,6 +1,10 @@
 """memtube snapshot files (docs/output.md, snapshot files) as numpy arrays."""
 
+import os
+
 import numpy as np
+
+from . import consistency, layout
 
 from .errors import ResultsError
 from .hdf5_reading import Group, open_hdf5
@@ -15,6 +19,9 @@ def read_snapshot(path: str) -> dict:
         root = Group(h5, path)
         if "format" not in h5.attrs or root.string_attribute("format") != "memtube-snapshot":
             raise ResultsError(f"{path} is not a memtube snapshot file")
+        # The layout memtube's C++ reader checks (results_layout.toml, [[snapshot]]), then each
+        # replica's mesh and fields (consistency.py).
+        layout.check(h5, {}, f"snapshot {os.path.basename(path)}: ", "snapshot")
         out = {"step": root.integer_attribute("step")}
         shape = root.shape("positions")
         if len(shape) != 3 or shape[2] != 3:
@@ -22,6 +29,7 @@ def read_snapshot(path: str) -> dict:
         R, N = shape[0], shape[1]
         out["positions"] = root.array("positions", np.float64).reshape(R, N, 3)
         out["box_length"] = root.array("box_length", np.float64).reshape(R, 2)
+        consistency.check_snapshot_state(h5, os.path.basename(path))
         for name in ("mean_curvature", "spontaneous_curvature"):
             values = root.array(name, np.float64)
             if len(values) != R * N:

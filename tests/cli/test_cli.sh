@@ -165,10 +165,45 @@ done
   && echo "ok   - its own log, xdmf, snapshots and a stale lock: --force replaces them" \
   || { echo "FAIL - its own sidecars with --force"; failures=$((failures + 1)); }
 
+# Ownership cases of the independent review (2026-12-22): names that share sidecars, unlisted
+# snapshot files, hard-linked logs, user files named like segments, a log begun by --extend.
+( cd own && rm -rf out.* r.* && printf '[run]\nsteps = 10\nseed = 6\n[output]\nsnapshot_interval = 5\n' > r.toml
+  expect_exit 0 g.log "$memtube" run r.toml -o r.h5 --threads 1 && sha1sum r.log r.snapshots/* > before.sha \
+    && expect_exit 2 h.log "$memtube" run c.toml -o r.hdf5 --threads 1 && grep -q "those of the results file r.h5" h.log \
+    && sha1sum -c --quiet before.sha && [[ ! -e r.hdf5 ]] ) \
+  && echo "ok   - r.hdf5 beside r.h5 (shared sidecars): exit 2, r.h5's log and snapshots untouched" \
+  || { echo "FAIL - shared sidecars r.hdf5 / r.h5"; failures=$((failures + 1)); }
+( cd own && rm -rf out.* && mkdir out.snapshots && echo notes > out.snapshots/step_000000000005.h5
+  expect_exit 2 i.log "$memtube" run c.toml -o out.h5 --threads 1 && grep -q "does not list" i.log \
+    && [[ $(cat out.snapshots/step_000000000005.h5) == notes ]] ) \
+  && echo "ok   - a user file named like a snapshot: exit 2, kept" \
+  || { echo "FAIL - a user file named like a snapshot"; failures=$((failures + 1)); }
+( cd own && rm -rf out.* && echo mine > a.log && ln a.log out.log
+  expect_exit 2 j.log "$memtube" run c.toml -o out.h5 --threads 1 && grep -q "hard link" j.log && [[ $(cat a.log) == mine ]] ) \
+  && echo "ok   - a hard-linked out.log: exit 2, the other name's file kept" \
+  || { echo "FAIL - a hard-linked out.log"; failures=$((failures + 1)); }
+( cd own && rm -rf out.* && mkdir out.h5.history && echo notes > out.h5.history/segment_0_5_1_0.h5
+  expect_exit 2 k.log "$memtube" run c.toml -o out.h5 --threads 1 && grep -q "not a memtube history segment" k.log \
+    && [[ $(cat out.h5.history/segment_0_5_1_0.h5) == notes ]] ) \
+  && echo "ok   - a user file named like a history segment: exit 2, kept" \
+  || { echo "FAIL - a user file named like a history segment"; failures=$((failures + 1)); }
+( cd own && rm -rf out.* copy.* && expect_exit 0 l.log "$memtube" run c.toml -o out.h5 --threads 1 && cp out.h5 copy.h5 \
+    && expect_exit 0 m.log "$memtube" run c.toml -o copy.h5 --extend 5 --threads 1 \
+    && expect_exit 0 n.log "$memtube" run c.toml -o copy.h5 --extend 5 --threads 1 ) \
+  && echo "ok   - a log begun by --extend is the run's own: a second --extend continues it" \
+  || { echo "FAIL - a log begun by --extend"; failures=$((failures + 1)); }
+( cd own && rm -rf out.* && printf '[widom]\nhistogram_max = 1.7976931348623157e308\n' > wide.toml
+  expect_exit 2 o.log "$memtube" run wide.toml -o out.h5 && [[ ! -e out.h5 ]] ) \
+  && echo "ok   - widom.histogram_max = DBL_MAX: exit 2 before any work" \
+  || { echo "FAIL - widom.histogram_max = DBL_MAX"; failures=$((failures + 1)); }
+check "analyze --staged-from beyond the run: exit 0, no signal" \
+  bash -c "'$memtube' analyze short.h5 --out late_tables --staged-from 1000000 >/dev/null 2>late.log"
+
 # Command-line errors: exit 2 and one line, numbers readable, NaN refused, no contradictory flags.
 for args in "analyze short.h5 --q-max nan" "analyze short.h5 --bin-width inf" "analyze short.h5 --tube-cut nan" \
             "run tiny.toml --resume --force" "run tiny.toml --extend 10 --force" "info --threads -1" "bogus" \
-            "run tiny.toml -o ''"; do
+            "run tiny.toml -o ''" "info ''" "info --link-length nan" "analyze short.h5 --tube-cut ''" \
+            "info --nx 10000"; do
   check "memtube $args: exit 2, one line" \
     bash -c "eval \"'$memtube' $args\" >cl.out 2>cl.log; [[ \$? -eq 2 && \$(wc -l < cl.log) -eq 1 ]] && ! grep -q '1797693' cl.log"
 done

@@ -293,6 +293,65 @@ with concurrent.futures.ProcessPoolExecutor(max_workers=2) as pool:
         read_possible += possible_cases
         for k in totals:
             totals[k] += counts[k]
+# Targeted cases of the independent review (2026-12-22), each impossible: rows off the stored
+# config's schedule, a ladder with two replicas in one window, a format 2 file relabelled 1, a
+# status with a newline, and damaged snapshot files (read by analyze only).
+targeted = {
+    "series row off the schedule": ("plain", lambda f: f["series/step"].__setitem__(0, 10)),
+    "a sample beyond the checkpoint step": ("plain", lambda f: f["checkpoint"].attrs.__setitem__("step", np.array([100]))
+                                              or f.attrs.__setitem__("status", np.bytes_(b"running"))),
+    "staged row in equilibration": ("staged", lambda f: f["staged/step"].__setitem__(0, 100)),
+    "two replicas of a ladder in one window": ("staged", lambda f: f["staged/window"].__setitem__((3, 1), 0)),
+    "format 2 relabelled 1": ("plain", lambda f: f.attrs.__setitem__("format_version", np.array([1]))),
+    "status with a newline": ("plain", lambda f: f.attrs.__setitem__("status", np.bytes_(b"bo\ngus"))),
+}
+for case, (kind, edit) in targeted.items():
+    folder = os.path.join(work, f"{kind}_0")
+    shutil.copy(os.path.join(folder, "base.h5"), os.path.join(folder, "damaged.h5"))
+    with h5py.File(os.path.join(folder, "damaged.h5"), "r+") as f:
+        edit(f)
+    found, counts = judge(f"{kind}: {case}", True, outputs("damaged.h5", "c.toml", folder),
+                          outputs("base.h5", "c.toml", folder))
+    problems += found
+os.makedirs("snapshots")
+with open("snapshots/c.toml", "w") as f:
+    f.write(BASE.replace("snapshot_interval = 0", "snapshot_interval = 50"))
+code, _, err = call("run", "c.toml", "--output", "base.h5", "--threads", "1", cwd="snapshots")
+assert code == 0, err
+snapshot = os.path.join("snapshots", "base.snapshots", "step_000000000150.h5")
+tube_args = ["--tube-cut", "0.05", "--tube-min-size", "2"]
+code, _, err = call("analyze", "base.h5", "--out", "t0", *tube_args, cwd="snapshots")
+assert code == 0, err
+snapshot_cases = 0
+with h5py.File(snapshot, "r") as f:
+    members = [n for n in ("positions", "neighbors", "box_length", "protein_vertex", "mean_curvature",
+                           "spontaneous_curvature")]
+    shapes = {n: f[n].shape for n in members}
+original = open(snapshot, "rb").read()
+for name in members:
+    for label, value in (("NaN", np.nan), ("-2", -2), ("2^31-1", 2**31 - 1), ("reshaped", "reshape"),
+                         ("retyped", "retype")):
+        open(snapshot, "wb").write(original)
+        with h5py.File(snapshot, "r+") as f:
+            data, attrs = f[name][()], dict(f[name].attrs)
+            if isinstance(value, str):
+                changed = data.reshape(-1) if value == "reshape" else data.astype(
+                    np.float32 if data.dtype.kind == "f" else np.int64)
+            else:
+                changed = data.astype(np.float64 if isinstance(value, float) else data.dtype).copy()
+                if not np.isfinite(value) and data.dtype.kind != "f":
+                    continue
+                changed.reshape(-1)[changed.size // 2] = value
+            del f[name]
+            f.create_dataset(name, data=changed)
+        code, _, err = call("analyze", "base.h5", "--out", "t1", *tube_args, cwd="snapshots")
+        lines = [line for line in err.splitlines() if line.strip() and not line.startswith(("Kokkos", "  "))]
+        snapshot_cases += 1
+        if code != 2 or len(lines) != 1:
+            problems.append(f"snapshot {name} {label} / analyze: exit {code}: {err.strip()[:200]}")
+open(snapshot, "wb").write(original)
+print(f"fuzz.stored_values: {len(targeted)} targeted files, {snapshot_cases} damaged snapshot files through analyze")
+
 cases = sum(len(j[1]) for j in jobs)
 print(f"fuzz.stored_values: {cases} damaged files x 4 commands: {totals['refused']} refused (exit 2), "
       f"{totals['unchanged']} unchanged outputs, {totals['read as possible']} possible values read, "
