@@ -183,7 +183,9 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
   const auto number_of = [](const std::string& text, double& v) {
     char* end = nullptr;
     v = std::strtod(text.c_str(), &end);
-    return !text.empty() && end == text.c_str() + text.size() && std::isfinite(v);
+    // Decimal only: strtod also reads hexadecimal ("0x10" = 16), which no user means here.
+    return !text.empty() && end == text.c_str() + text.size() && std::isfinite(v) &&
+           text.find_first_of("xX") == std::string::npos;
   };
   const CLI::Validator finite_positive(
       [number_of](std::string& text) {

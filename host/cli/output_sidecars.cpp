@@ -90,6 +90,17 @@ void check_output_sidecars(const std::string& output, const std::string& config_
                                    {text_log_file(output), "text log", log_is_ours},
                                    {xdmf_file(output), "XDMF index", xdmf_is_ours}};
   std::error_code error;
+  // Another output's sidecar names (r.h5.lock, r.h5.tmp) or a place inside another run's snapshot
+  // folder: that run would meet this file as a foreign one.
+  const fs::path target = fs::absolute(output, error);
+  for (const char* suffix : {".lock", ".tmp"})
+    if (target.string().ends_with(suffix))
+      throw PathError("output " + output + ": a name ending in " + suffix +
+                      " is another results file's sidecar; name the output *.h5");
+  if (target.parent_path().extension() == ".snapshots")
+    throw PathError("output " + output + ": inside a snapshot folder (" +
+                    target.parent_path().filename().string() +
+                    "), which belongs to another run; write it elsewhere");
   for (const std::string& sidecar : {text_log_file(output), xdmf_file(output), snapshot_folder(output)})
     if (fs::absolute(sidecar, error) == fs::absolute(output, error))
       throw PathError("output " + output + ": its sidecar " + sidecar +

@@ -10,6 +10,7 @@
 #include "memtube/replica_table.hpp"
 #include "memtube/run_config.hpp"
 #include "memtube/topology_validator.hpp"
+#include "memtube/widom.hpp"
 
 namespace memtube {
 
@@ -95,6 +96,26 @@ void check_sample_schedule(const RunRecord& record, const RunConfig& config) {
   require(fits(production, multiples_in(interval, eq, step), multiples_in(interval, eq, last)), "staged/step",
           std::to_string(production) + " production rows, the stored config's schedule gives " +
               std::to_string(multiples_in(interval, eq, step)));
+}
+
+// The log-sum-exp states of one accumulator: empty (max -inf, sum 0) exactly when it holds no
+// weight, none without insertions; else the squared weights' max twice the weights' (each is
+// -2 dE of the same insertion) and each scaled sum in [1, insertions] (its largest term is 1).
+void check_log_sum_exp(const WidomAccumulator& a, const std::string& dataset, std::size_t replica) {
+  std::vector<const WidomEstimate*> slots{&a.overall, &a.planar, &a.tubular};
+  for (const WidomEstimate& e : a.by_curvature) slots.push_back(&e);
+  for (std::size_t k = 0; k < slots.size(); ++k) {
+    const WidomEstimate& e = *slots[k];
+    const double m = e.weights.max(), s = e.weights.scaled_sum(), m2 = e.squared_weights.max(),
+                 s2 = e.squared_weights.scaled_sum(), n = static_cast<double>(e.insertions);
+    const bool empty = std::isinf(m);
+    const bool ok = empty ? s == 0 && std::isinf(m2) && s2 == 0
+                          : e.insertions > 0 && m2 == 2 * m && s >= 1 && s <= n * (1 + 1e-9) && s2 >= 1 &&
+                                s2 <= n * (1 + 1e-9);
+    require(ok, dataset,
+            "replica " + std::to_string(replica) + ", slot " + std::to_string(k) +
+                ": not the log-sum-exp state of its insertions");
+  }
 }
 
 }  // namespace
@@ -214,6 +235,9 @@ void check_record_counts(const RunRecord& record) {
   require(record.widom_samples <= record.total_steps, "widom", "more samples than steps");
   for (std::size_t r = 0; r < record.widom.size(); ++r) {
     const WidomRecord& wr = record.widom[r];
+    check_log_sum_exp(wr.total, "widom/accumulators", r);
+    check_log_sum_exp(wr.current_block, "widom/current_block", r);
+    for (const WidomAccumulator& b : wr.blocks) check_log_sum_exp(b, "widom/blocks", r);
     const bool samples_here = record.replicas[r].window <= 0;
     const std::int64_t expected = samples_here ? record.widom_samples * K : 0;
     const std::string replica = "replica " + std::to_string(r);
@@ -258,6 +282,11 @@ void check_record_counts(const RunRecord& record) {
           attempts = j;
     for (std::size_t r = 0; r < R; ++r) {
       const std::int64_t now = c.move_counts[r * C + k];
+      // A step tries at most 3N of any move (N vertex moves, 3N flips and link picks), one host move
+      // per field and at most 100 teleports or undulation moves.
+      require(now <= c.step * (3 * N + c.max_proteins + 100), "checkpoint/move_counts",
+              "replica " + std::to_string(r) + ": " + std::to_string(now) + " " + name + " in " +
+                  std::to_string(c.step) + " steps");
       require(attempts == C || now <= c.move_counts[r * C + attempts], "checkpoint/move_counts",
               "replica " + std::to_string(r) + ": more " + name + " than attempts");
       require(c.window_counts[r * C + k] <= now && c.sample_counts[r * C + k] <= now,
@@ -266,8 +295,25 @@ void check_record_counts(const RunRecord& record) {
     }
   }
   const StagedRecord& s = record.staged;
-  for (std::size_t i = 0; i < s.accepts.size(); ++i)
+  // At most one exchange attempt per neighbour pair and exchange event; a round trip takes two.
+  const std::int64_t events = s.exchange_interval > 0 ? c.step / s.exchange_interval + 1 : 0;
+  for (std::size_t i = 0; i < s.accepts.size(); ++i) {
+    require(s.attempts[i] <= events, "staged/exchange_attempts",
+            std::to_string(s.attempts[i]) + " attempts, more than the " + std::to_string(events) +
+                " exchange events");
     require(s.accepts[i] <= s.attempts[i], "staged/exchange_accepts", "more accepts than attempts");
+  }
+  for (std::int64_t trips : s.round_trips)
+    require(
+        trips <= events, "staged/round_trips",
+        std::to_string(trips) + " round trips, more than the " + std::to_string(events) + " exchange events");
+  // The tubular share of a staged sample counts vertices: a multiple of 1/N.
+  for (std::size_t j = 0; j < s.tubular_fraction.size(); ++j) {
+    const double count = s.tubular_fraction[j] * static_cast<double>(N);
+    require(std::abs(count - std::round(count)) <= 1e-6, "staged/tubular_fraction",
+            "index " + std::to_string(j) + ": " + std::to_string(s.tubular_fraction[j]) + " is no share of " +
+                std::to_string(N) + " vertices");
+  }
   // At every staged sample the members of a ladder hold its K windows, one each.
   const std::size_t windows = s.windows;
   for (std::size_t i = 0; i < s.samples() && windows > 0; ++i)

@@ -59,7 +59,15 @@ def check_counts(h5, production: np.ndarray, windows: np.ndarray) -> None:
     block_insertions = g["blocks/insertions"][()]
     block_count = block_insertions.shape[0] if block_insertions.ndim == 3 else 0
     current = g["current_block/insertions"][()]
+    arrays = {group: [g[f"{group}/{n}"][()] for n in ("log_weight_max", "scaled_weight_sum",
+                                                      "log_squared_weight_max", "scaled_squared_weight_sum",
+                                                      "insertions")]
+              for group in ("accumulators", "current_block", "blocks")}
     for r in range(R):
+        _check_log_sum_exp([a[r] for a in arrays["accumulators"]], "widom/accumulators", r)
+        _check_log_sum_exp([a[r] for a in arrays["current_block"]], "widom/current_block", r)
+        for b in range(block_count):
+            _check_log_sum_exp([a[b, r] for a in arrays["blocks"]], "widom/blocks", r)
         expected = widom_samples * K if windows[r] <= 0 else 0
         replica = f"replica {r}"
         overall = int(total[r, 0])
@@ -81,6 +89,8 @@ def check_counts(h5, production: np.ndarray, windows: np.ndarray) -> None:
         require(in_blocks == overall, "widom/blocks",
                 f"{replica}: the blocks hold other insertions than the accumulators")
     c = h5["checkpoint"]
+    step = int(c.attrs["step"].reshape(-1)[0])
+    P = c["protein_vertex"].shape[1]
     names = c["move_counter_names"][()].decode().split("\n")
     names = [n for n in names if n]
     move, window, sample = c["move_counts"][()], c["window_counts"][()], c["sample_counts"][()]
@@ -92,13 +102,32 @@ def check_counts(h5, production: np.ndarray, windows: np.ndarray) -> None:
                     attempts = j
         for r in range(R):
             now = int(move[r, k])
+            require(now <= step * (3 * N + P + 100), "checkpoint/move_counts",
+                    f"replica {r}: {now} {name} in {step} steps")
             require(attempts is None or now <= int(move[r, attempts]), "checkpoint/move_counts",
                     f"replica {r}: more {name} than attempts")
             require(int(window[r, k]) <= now and int(sample[r, k]) <= now, "checkpoint/window_counts",
                     f"replica {r}: {name} above the current count")
     if "staged" in h5 and "exchange_accepts" in h5["staged"]:
         accepts, attempts = h5["staged/exchange_accepts"][()].reshape(-1), h5["staged/exchange_attempts"][()].reshape(-1)
-        require(bool(np.all(accepts <= attempts)), "staged/exchange_accepts", "more accepts than attempts")
+        interval = int(h5["staged"].attrs["exchange_interval"].reshape(-1)[0])
+        events = step // interval + 1 if interval > 0 else 0
+        for a, t in zip(accepts.tolist(), attempts.tolist()):
+            require(t <= events, "staged/exchange_attempts", f"{t} attempts, more than the {events} exchange events")
+            require(a <= t, "staged/exchange_accepts", "more accepts than attempts")
+        for trips in h5["staged/round_trips"][()].reshape(-1).tolist():
+            require(trips <= events, "staged/round_trips",
+                    f"{trips} round trips, more than the {events} exchange events")
+
+
+def check_tubular_fraction(tubular_fraction: np.ndarray, vertices: int) -> None:
+    """The tubular share of a staged sample counts vertices: a multiple of 1/N."""
+    counts = np.asarray(tubular_fraction, dtype=np.float64).reshape(-1) * vertices
+    bad = np.abs(counts - np.round(counts)) > 1e-6
+    if bad.any():
+        j = int(np.argmax(bad))
+        require(False, "staged/tubular_fraction",
+                f"index {j}: {'%f' % tubular_fraction.reshape(-1)[j]} is no share of {vertices} vertices")
 
 
 def check_ladder_windows(staged_window: np.ndarray, members: np.ndarray) -> None:
@@ -112,6 +141,18 @@ def check_ladder_windows(staged_window: np.ndarray, members: np.ndarray) -> None
                 w = int(staged_window[i, members[l, k]])
                 require(w not in held, "staged/window", f"sample {i}: two replicas of ladder {l} in window {w}")
                 held.add(w)
+
+
+def _check_log_sum_exp(parts, dataset: str, replica: int) -> None:
+    """The C++ reader's check_log_sum_exp on one accumulator's slots (arrays over the slots)."""
+    log_max, scaled, log_max2, scaled2, insertions = (np.asarray(p).reshape(-1) for p in parts)
+    for k in range(len(log_max)):
+        m, s, m2, s2, n = float(log_max[k]), float(scaled[k]), float(log_max2[k]), float(scaled2[k]), int(insertions[k])
+        if math.isinf(m):
+            ok = s == 0 and math.isinf(m2) and s2 == 0
+        else:
+            ok = (n > 0 and m2 == 2 * m and 1 <= s <= n * (1 + 1e-9) and 1 <= s2 <= n * (1 + 1e-9))
+        require(ok, dataset, f"replica {replica}, slot {k}: not the log-sum-exp state of its insertions")
 
 
 def _position(ring, vertex):

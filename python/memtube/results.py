@@ -178,6 +178,8 @@ class Results:
                 consistency.check_replica_order(self._replicas, self.point_count, self.windows, self.windows > 0)
                 consistency.check_counts(h5, self._series["production"], windows)
                 if self._staged:
+                    consistency.check_tubular_fraction(self._staged["tubular_fraction"],
+                                                       h5["checkpoint/positions"].shape[1])
                     consistency.check_ladder_windows(
                         self._staged["window"].reshape(-1, len(self._replicas["point"])),
                         self._staged_ladders["members"])

@@ -178,8 +178,9 @@ done
     && [[ $(cat out.snapshots/step_000000000005.h5) == notes ]] ) \
   && echo "ok   - a user file named like a snapshot: exit 2, kept" \
   || { echo "FAIL - a user file named like a snapshot"; failures=$((failures + 1)); }
-( cd own && rm -rf out.* && echo mine > a.log && ln a.log out.log
-  expect_exit 2 j.log "$memtube" run c.toml -o out.h5 --threads 1 && grep -q "hard link" j.log && [[ $(cat a.log) == mine ]] ) \
+( cd own && rm -rf out.* && printf '# memtube run of another output\n' > a.log && ln a.log out.log
+  expect_exit 2 j.log "$memtube" run c.toml -o out.h5 --threads 1 && grep -q "hard link" j.log \
+    && [[ $(cat a.log) == "# memtube run of another output" ]] ) \
   && echo "ok   - a hard-linked out.log: exit 2, the other name's file kept" \
   || { echo "FAIL - a hard-linked out.log"; failures=$((failures + 1)); }
 ( cd own && rm -rf out.* && mkdir out.h5.history && echo notes > out.h5.history/segment_0_5_1_0.h5

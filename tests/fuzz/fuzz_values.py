@@ -347,6 +347,9 @@ for name in members:
         code, _, err = call("analyze", "base.h5", "--out", "t1", *tube_args, cwd="snapshots")
         lines = [line for line in err.splitlines() if line.strip() and not line.startswith(("Kokkos", "  "))]
         snapshot_cases += 1
+        # A curvature or a coordinate of -2 is a possible value (read, or refused by the mesh check).
+        if label == "-2" and name in ("mean_curvature", "spontaneous_curvature", "positions") and code in (0, 2):
+            continue
         if code != 2 or len(lines) != 1:
             problems.append(f"snapshot {name} {label} / analyze: exit {code}: {err.strip()[:200]}")
 open(snapshot, "wb").write(original)
