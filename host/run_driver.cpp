@@ -1204,18 +1204,6 @@ RunSummary Run::execute() {
              ? ", pilot over the first " + std::to_string(record_.staged.pilot_steps) + " steps"
              : ""));
 
-  // The text log (rank 0): truncated by a fresh run, continued by a resume.
-  if (root()) {
-    text_log_.open(text_log_file(path_), options_.resume ? std::ios::app : std::ios::trunc);
-    if (text_log_) {
-      if (options_.resume)
-        text_log_ << "# resumed at step " << record_.chain.step << " of " << record_.total_steps << "\n";
-      else
-        text_log_ << "# memtube run " << config_.source_name << " -> " << path_
-                  << "; per sample: step, mean energy "
-                  << "(kT), mean A/A_p, vertex and flip acceptance, steps/s (means over the batch)\n";
-    }
-  }
   last_log_time_ = Clock::now();
   last_log_step_ = options_.resume ? record_.chain.step : 0;
   SamplerSettings settings = sampler_settings(config_);
@@ -1247,6 +1235,20 @@ RunSummary Run::execute() {
   });
   agree();
   end_startup();
+  // The text log (rank 0), opened once the run has passed every check, so that a refused run
+  // leaves it as it was.
+  // Truncated by a fresh run, continued by a resume.
+  if (root()) {
+    text_log_.open(text_log_file(path_), options_.resume ? std::ios::app : std::ios::trunc);
+    if (text_log_) {
+      if (options_.resume)
+        text_log_ << "# resumed at step " << record_.chain.step << " of " << record_.total_steps << "\n";
+      else
+        text_log_ << "# memtube run " << config_.source_name << " -> " << path_
+                  << "; per sample: step, mean energy "
+                  << "(kT), mean A/A_p, vertex and flip acceptance, steps/s (means over the batch)\n";
+    }
+  }
   std::int64_t step = options_.resume ? record_.chain.step : 0;
   attempt([&] {
     if (!options_.resume) {

@@ -126,7 +126,7 @@ int run_command(const std::string& config_path, const std::string& output, bool 
   }
   refusal = first_message(comm, refusal);
   if (!refusal.empty()) {
-    err << "memtube run: " << refusal << "\n";
+    err << "memtube run: " << printable(refusal) << "\n";
     return kExitBadInput;
   }
   RunOptions options;
@@ -150,18 +150,18 @@ int run_command(const std::string& config_path, const std::string& output, bool 
         err << describe_convergence_advice(convergence_advice(record), config_path, summary.output_file,
                                            record.chain.step < record.total_steps);
       } catch (const std::exception& error) {
-        err << "memtube run: no convergence summary (" << error.what() << ")\n";
+        err << "memtube run: no convergence summary (" << printable(error.what()) << ")\n";
       }
     }
     return summary.interrupted ? kExitInterrupted : kExitSuccess;
   } catch (const ConfigError& error) {
-    err << "memtube run: " << error.what() << "\n";
+    err << "memtube run: " << printable(error.what()) << "\n";
     return kExitBadInput;
   } catch (const RunFailure& error) {
-    err << "memtube run: failed: " << error.what() << "\n";
+    err << "memtube run: failed: " << printable(error.what()) << "\n";
     return kExitFailure;
   } catch (const std::exception& error) {
-    err << "memtube run: " << error.what() << "\n";
+    err << "memtube run: " << printable(error.what()) << "\n";
     return kExitFailure;
   }
 }
@@ -200,6 +200,17 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
         return number_of(text, v) ? std::string() : "Value \"" + text + "\" is not a finite number";
       },
       "NUMBER");
+  // Integers in decimal: CLI11 would read "0x10" as 16 and "010" as 8.
+  const CLI::Validator decimal_integer(
+      [](std::string& text) {
+        std::size_t first = text.find_first_not_of(" \t");
+        if (first != std::string::npos && (text[first] == '+' || text[first] == '-')) ++first;
+        const bool digits = first != std::string::npos && first < text.size() &&
+                            text.find_first_not_of("0123456789", first) == std::string::npos;
+        const bool leading_zero = digits && text[first] == '0' && text.size() - first > 1;
+        return digits && !leading_zero ? std::string() : "Value \"" + text + "\" is not a decimal integer";
+      },
+      "INTEGER");
   const auto finite_range = [number_of](double low, double high) {
     return CLI::Validator(
         [number_of, low, high](std::string& text) {
@@ -232,9 +243,11 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
   std::int64_t extend = 0;
   run->add_option("--extend", extend,
                   "Continue a completed or interrupted run by this many more steps (implies --resume)")
+      ->check(decimal_integer)
       ->check(CLI::Range(std::int64_t(1), kMaxRunSteps))
       ->excludes(force_flag);
   run->add_option("--threads", run_threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
+      ->check(decimal_integer)
       ->check(CLI::Range(0, 1 << 16));
 
   auto* analyze =
@@ -251,10 +264,12 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
   analyze->add_option("--tube-cut", analyze_options.tube_cut, "H threshold of tubule vertices (1/a0)")
       ->check(finite_number);
   analyze->add_option("--tube-min-size", analyze_options.tube_min_size, "Vertices of the smallest tubule")
+      ->check(decimal_integer)
       ->check(CLI::Range(1, 1 << 30));
   analyze
       ->add_option("--staged-from", analyze_options.staged_from,
                    "Staged estimates from the samples after this step (default: the production start)")
+      ->check(decimal_integer)
       ->check(CLI::Range(std::int64_t(0), kMaxRunSteps));
 
   auto* info =
@@ -265,10 +280,15 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
   double link_length = 1.3;
   auto* info_file = info->add_option("FILE", results_path, "memtube results file (.h5)");
   info->add_option("--threads", threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
+      ->check(decimal_integer)
       ->check(CLI::Range(0, 1 << 16));
   // At most 1000 x 1000 (about 0.5 GB): the self-check builds and measures every vertex at once.
-  info->add_option("--nx", nx, "Self-check lattice vertices per row")->check(CLI::Range(3, 1000));
-  info->add_option("--ny", ny, "Self-check lattice rows (even)")->check(CLI::Range(4, 1000));
+  info->add_option("--nx", nx, "Self-check lattice vertices per row")
+      ->check(decimal_integer)
+      ->check(CLI::Range(3, 1000));
+  info->add_option("--ny", ny, "Self-check lattice rows (even)")
+      ->check(decimal_integer)
+      ->check(CLI::Range(4, 1000));
   info->add_option("--link-length", link_length, "Self-check link length l in a0, in (1, sqrt 3)")
       ->check(finite_range(1.0000001, 1.7320508));
 
@@ -279,7 +299,7 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
     // --help prints its page; an error is one line (CLI11 adds a second, "Run with --help").
     if (error.get_exit_code() == 0)
       return root ? app.exit(error) : app.exit(error, quiet_stream(), quiet_stream());
-    if (root) std::cerr << "memtube: " << error.what() << " (memtube --help lists the options)\n";
+    if (root) std::cerr << "memtube: " << printable(error.what()) << " (memtube --help lists the options)\n";
     return kExitBadInput;
   }
   if (*run && run->count("--output") > 0 && output.empty()) {
@@ -302,10 +322,10 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
       for (const auto& file : report.files) std::cout << "  wrote " << file << "\n";
       return kExitSuccess;
     } catch (const FileWriteError& error) {
-      std::cerr << "memtube analyze: " << error.what() << "\n";
+      std::cerr << "memtube analyze: " << printable(error.what()) << "\n";
       return kExitFailure;
     } catch (const std::exception& error) {
-      std::cerr << "memtube analyze: " << error.what() << "\n";
+      std::cerr << "memtube analyze: " << printable(error.what()) << "\n";
       return kExitBadInput;
     }
   }
@@ -324,7 +344,7 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
         std::cout << describe_results_file(record, results_path) << describe_staged(record);
         return kExitSuccess;
       } catch (const std::exception& error) {
-        std::cerr << "memtube info: " << error.what() << "\n";
+        std::cerr << "memtube info: " << printable(error.what()) << "\n";
         return kExitBadInput;
       }
     }
@@ -341,7 +361,7 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
       std::cout << report << (ok ? "self-check passed\n" : "self-check FAILED\n");
       return ok ? kExitSuccess : kExitFailure;
     } catch (const std::exception& error) {
-      std::cerr << "memtube info: " << error.what() << "\n";
+      std::cerr << "memtube info: " << printable(error.what()) << "\n";
       return kExitFailure;
     }
   }

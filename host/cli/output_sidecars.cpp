@@ -92,15 +92,16 @@ void check_output_sidecars(const std::string& output, const std::string& config_
   std::error_code error;
   // Another output's sidecar names (r.h5.lock, r.h5.tmp) or a place inside another run's snapshot
   // folder: that run would meet this file as a foreign one.
-  const fs::path target = fs::absolute(output, error);
+  // The real folder (links and "." resolved): a link to a snapshot folder is that folder.
+  const fs::path target = fs::weakly_canonical(fs::absolute(output, error), error);
   for (const char* suffix : {".lock", ".tmp"})
     if (target.string().ends_with(suffix))
       throw PathError("output " + output + ": a name ending in " + suffix +
                       " is another results file's sidecar; name the output *.h5");
-  if (target.parent_path().extension() == ".snapshots")
-    throw PathError("output " + output + ": inside a snapshot folder (" +
-                    target.parent_path().filename().string() +
-                    "), which belongs to another run; write it elsewhere");
+  for (const char* owned : {".snapshots", ".history"})
+    if (target.parent_path().extension() == owned)
+      throw PathError("output " + output + ": inside " + target.parent_path().filename().string() +
+                      ", a folder that belongs to another run; write it elsewhere");
   for (const std::string& sidecar : {text_log_file(output), xdmf_file(output), snapshot_folder(output)})
     if (fs::absolute(sidecar, error) == fs::absolute(output, error))
       throw PathError("output " + output + ": its sidecar " + sidecar +

@@ -307,6 +307,16 @@ void check_record_counts(const RunRecord& record) {
     require(
         trips <= events, "staged/round_trips",
         std::to_string(trips) + " round trips, more than the " + std::to_string(events) + " exchange events");
+  // A round trip in production takes its replica down through at least K - 1 accepted swaps (the
+  // way up may have begun before), each moving two replicas: trips (K - 1) <= 2 swaps.
+  for (std::size_t l = 0; s.windows > 1 && (l + 1) * s.windows <= s.round_trips.size(); ++l) {
+    std::int64_t trips = 0, swaps = 0;
+    for (int k = 0; k < s.windows; ++k) trips += s.round_trips[l * s.windows + k];
+    for (int k = 0; k + 1 < s.windows; ++k) swaps += s.accepts[l * (s.windows - 1) + k];
+    require(trips * (s.windows - 1) <= 2 * swaps, "staged/round_trips",
+            "ladder " + std::to_string(l) + ": " + std::to_string(trips) + " round trips from " +
+                std::to_string(swaps) + " accepted swaps");
+  }
   // The tubular share of a staged sample counts vertices: a multiple of 1/N.
   for (std::size_t j = 0; j < s.tubular_fraction.size(); ++j) {
     const double count = s.tubular_fraction[j] * static_cast<double>(N);

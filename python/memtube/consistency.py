@@ -115,9 +115,16 @@ def check_counts(h5, production: np.ndarray, windows: np.ndarray) -> None:
         for a, t in zip(accepts.tolist(), attempts.tolist()):
             require(t <= events, "staged/exchange_attempts", f"{t} attempts, more than the {events} exchange events")
             require(a <= t, "staged/exchange_accepts", "more accepts than attempts")
-        for trips in h5["staged/round_trips"][()].reshape(-1).tolist():
+        round_trips = h5["staged/round_trips"][()]
+        for trips in round_trips.reshape(-1).tolist():
             require(trips <= events, "staged/round_trips",
                     f"{trips} round trips, more than the {events} exchange events")
+        K = round_trips.shape[1] if round_trips.ndim == 2 else 0
+        accepted = h5["staged/exchange_accepts"][()]
+        for l in range(round_trips.shape[0] if K > 1 else 0):
+            trips, swaps = int(round_trips[l].sum()), int(accepted[l].sum())
+            require(trips * (K - 1) <= 2 * swaps, "staged/round_trips",
+                    f"ladder {l}: {trips} round trips from {swaps} accepted swaps")
 
 
 def check_tubular_fraction(tubular_fraction: np.ndarray, vertices: int) -> None:

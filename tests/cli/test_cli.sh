@@ -200,6 +200,7 @@ done
 check "analyze --staged-from beyond the run: exit 0, no signal" \
   bash -c "'$memtube' analyze short.h5 --out late_tables --staged-from 1000000 >/dev/null 2>late.log"
 
+
 # Command-line errors: exit 2 and one line, numbers readable, NaN refused, no contradictory flags.
 for args in "analyze short.h5 --q-max nan" "analyze short.h5 --bin-width inf" "analyze short.h5 --tube-cut nan" \
             "run tiny.toml --resume --force" "run tiny.toml --extend 10 --force" "info --threads -1" "bogus" \
