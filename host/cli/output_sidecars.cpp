@@ -43,8 +43,7 @@ bool lock_is_ours(const fs::path& p) {
 
 // A kill during a write leaves a partial image: empty, or starting with the HDF5 signature.
 bool temporary_is_ours(const fs::path& p) {
-  static const std::string signature("\x89HDF\r\n\x1a\n", 8);
-  return fs::file_size(p) == 0 || head_of(p, signature.size()) == signature;
+  return fs::file_size(p) == 0 || starts_with_hdf5_signature(p.string());
 }
 
 // An empty file holds nothing to lose (a shell redirect `> out.log` creates one before the run). A
@@ -52,11 +51,6 @@ bool temporary_is_ours(const fs::path& p) {
 bool log_is_ours(const fs::path& p) {
   return fs::file_size(p) == 0 || head_of(p, 14) == "# memtube run " ||
          head_of(p, 18) == "# resumed at step ";
-}
-
-bool is_hdf5_image(const fs::path& p) {
-  static const std::string signature("\x89HDF\r\n\x1a\n", 8);
-  return head_of(p, signature.size()) == signature;
 }
 
 // Another results file in the output's folder whose sidecars (same stem) are the output's.
@@ -147,7 +141,7 @@ void check_output_sidecars(const std::string& output, const std::string& config_
                       ", which is not a memtube snapshot; move it away (nothing was changed)");
     const std::string relative = fs::path(folder).filename().string() + "/" + name;
     const bool is_listed = std::find(listed.begin(), listed.end(), relative) != listed.end();
-    if (!is_listed && !(continuing && is_hdf5_image(entry.path())))
+    if (!is_listed && !(continuing && starts_with_hdf5_signature(entry.path().string())))
       throw PathError("the run's snapshot folder " + folder + " holds " + name + ", which the results file " +
                       output + " does not list; move it away (nothing was changed)");
     if (fs::hard_link_count(entry.path(), error) > 1)

@@ -817,15 +817,16 @@ bool is_segment_name(const std::string& name) {
   return name.rfind("segment_", 0) == 0 && (name.ends_with(".h5") || name.ends_with(".h5.tmp"));
 }
 
-// Starts with the HDF5 signature (a segment, whole or cut short by a kill mid-write).
-bool is_hdf5_image(const std::filesystem::path& path) {
+bool is_hdf5_image(const std::filesystem::path& path) { return starts_with_hdf5_signature(path.string()); }
+
+}  // namespace
+
+bool starts_with_hdf5_signature(const std::string& path) {
   static const std::string signature("\x89HDF\r\n\x1a\n", 8);
   std::string head(signature.size(), '\0');
   std::ifstream(path, std::ios::binary).read(head.data(), static_cast<std::streamsize>(head.size()));
   return head == signature;
 }
-
-}  // namespace
 
 bool lists_history_segments(const std::string& path) {
   try {

@@ -58,6 +58,9 @@ std::string printable(const std::string& text);
 // The snapshot files a results file lists (/snapshots/files, relative to its folder), read alone.
 std::vector<std::string> listed_snapshot_files(const std::string& path);
 
+// Whether the file starts with the HDF5 signature (an image, whole or cut short by a kill mid-write).
+bool starts_with_hdf5_signature(const std::string& path);
+
 // True when `path` is a regular HDF5 file with the memtube results format attribute (reads only
 // the root attributes).
 bool is_results_file(const std::string& path);
