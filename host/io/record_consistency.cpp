@@ -101,6 +101,17 @@ void check_sample_schedule(const RunRecord& record, const RunConfig& config) {
 // The log-sum-exp states of one accumulator: empty (max -inf, sum 0) exactly when it holds no
 // weight, none without insertions; else the squared weights' max twice the weights' (each is
 // -2 dE of the same insertion) and each scaled sum in [1, insertions] (its largest term is 1).
+// Two log-sum-exp sums of the same terms, accumulated in other orders: equal to rounding.
+bool same_sum(const LogSumExp& a, const LogSumExp& b) {
+  if (std::isinf(a.max()) || std::isinf(b.max()))
+    return a.max() == b.max() && a.scaled_sum() == b.scaled_sum();
+  return a.max() == b.max() &&
+         std::abs(a.scaled_sum() - b.scaled_sum()) <= 1e-8 * std::max(a.scaled_sum(), b.scaled_sum());
+}
+bool same_sums(const WidomEstimate& a, const WidomEstimate& b) {
+  return same_sum(a.weights, b.weights) && same_sum(a.squared_weights, b.squared_weights);
+}
+
 void check_log_sum_exp(const WidomAccumulator& a, const std::string& dataset, std::size_t replica) {
   std::vector<const WidomEstimate*> slots{&a.overall, &a.planar, &a.tubular};
   for (const WidomEstimate& e : a.by_curvature) slots.push_back(&e);
@@ -111,11 +122,17 @@ void check_log_sum_exp(const WidomAccumulator& a, const std::string& dataset, st
     const bool empty = std::isinf(m);
     const bool ok = empty ? s == 0 && std::isinf(m2) && s2 == 0
                           : e.insertions > 0 && m2 == 2 * m && s >= 1 && s <= n * (1 + 1e-9) && s2 >= 1 &&
-                                s2 <= n * (1 + 1e-9);
+                                s2 <= n * (1 + 1e-9) && s2 <= s * (1 + 1e-9) && s * s <= n * s2 * (1 + 1e-9);
     require(ok, dataset,
             "replica " + std::to_string(replica) + ", slot " + std::to_string(k) +
                 ": not the log-sum-exp state of its insertions");
   }
+  // Every insertion is planar or tubular: the overall slot is the two combined (to rounding).
+  WidomEstimate both = a.planar;
+  both.merge(a.tubular);
+  require(same_sums(a.overall, both), dataset,
+          "replica " + std::to_string(replica) +
+              ": the overall slot is not the planar and tubular ones combined");
 }
 
 }  // namespace
@@ -238,6 +255,17 @@ void check_record_counts(const RunRecord& record) {
     check_log_sum_exp(wr.total, "widom/accumulators", r);
     check_log_sum_exp(wr.current_block, "widom/current_block", r);
     for (const WidomAccumulator& b : wr.blocks) check_log_sum_exp(b, "widom/blocks", r);
+    // The completed blocks and the current one hold every insertion of the accumulators.
+    WidomAccumulator block_sum = wr.current_block;
+    for (const WidomAccumulator& b : wr.blocks) {
+      block_sum.overall.merge(b.overall);
+      block_sum.planar.merge(b.planar);
+      block_sum.tubular.merge(b.tubular);
+    }
+    require(same_sums(block_sum.overall, wr.total.overall) && same_sums(block_sum.planar, wr.total.planar) &&
+                same_sums(block_sum.tubular, wr.total.tubular),
+            "widom/blocks",
+            "replica " + std::to_string(r) + ": the blocks do not add up to the accumulators");
     const bool samples_here = record.replicas[r].window <= 0;
     const std::int64_t expected = samples_here ? record.widom_samples * K : 0;
     const std::string replica = "replica " + std::to_string(r);

@@ -68,6 +68,15 @@ def check_counts(h5, production: np.ndarray, windows: np.ndarray) -> None:
         _check_log_sum_exp([a[r] for a in arrays["current_block"]], "widom/current_block", r)
         for b in range(block_count):
             _check_log_sum_exp([a[b, r] for a in arrays["blocks"]], "widom/blocks", r)
+        current_r = [a[r] for a in arrays["current_block"]]
+        blocks_r = [[a[b, r] for a in arrays["blocks"]] for b in range(block_count)]
+        total_r = [a[r] for a in arrays["accumulators"]]
+        adds_up = True
+        for k in range(3):
+            combined = _combined([_slot(current_r, k)] + [_slot(p, k) for p in blocks_r])
+            stored = _slot(total_r, k)
+            adds_up = adds_up and _same_sum(combined[0], stored[0]) and _same_sum(combined[1], stored[1])
+        require(adds_up, "widom/blocks", f"replica {r}: the blocks do not add up to the accumulators")
         expected = widom_samples * K if windows[r] <= 0 else 0
         replica = f"replica {r}"
         overall = int(total[r, 0])
@@ -150,6 +159,36 @@ def check_ladder_windows(staged_window: np.ndarray, members: np.ndarray) -> None
                 held.add(w)
 
 
+def _merge(m1, s1, m2, s2):
+    """log-sum-exp (max, scaled sum) of two sums combined, as memtube's LogSumExp::merge."""
+    if math.isinf(m1) and m1 < 0:
+        return m2, s2
+    if math.isinf(m2) and m2 < 0:
+        return m1, s1
+    m = max(m1, m2)
+    return m, s1 * math.exp(m1 - m) + s2 * math.exp(m2 - m)
+
+
+def _same_sum(a, b) -> bool:
+    (ma, sa), (mb, sb) = a, b
+    if math.isinf(ma) or math.isinf(mb):
+        return ma == mb and sa == sb
+    return ma == mb and abs(sa - sb) <= 1e-8 * max(sa, sb)
+
+
+def _slot(parts, k):
+    """((max, sum), (squared max, squared sum)) of slot k."""
+    log_max, scaled, log_max2, scaled2 = (np.asarray(p).reshape(-1) for p in parts[:4])
+    return (float(log_max[k]), float(scaled[k])), (float(log_max2[k]), float(scaled2[k]))
+
+
+def _combined(slots):
+    w, w2 = (-math.inf, 0.0), (-math.inf, 0.0)
+    for a, a2 in slots:
+        w, w2 = _merge(*w, *a), _merge(*w2, *a2)
+    return w, w2
+
+
 def _check_log_sum_exp(parts, dataset: str, replica: int) -> None:
     """The C++ reader's check_log_sum_exp on one accumulator's slots (arrays over the slots)."""
     log_max, scaled, log_max2, scaled2, insertions = (np.asarray(p).reshape(-1) for p in parts)
@@ -158,8 +197,13 @@ def _check_log_sum_exp(parts, dataset: str, replica: int) -> None:
         if math.isinf(m):
             ok = s == 0 and math.isinf(m2) and s2 == 0
         else:
-            ok = (n > 0 and m2 == 2 * m and 1 <= s <= n * (1 + 1e-9) and 1 <= s2 <= n * (1 + 1e-9))
+            ok = (n > 0 and m2 == 2 * m and 1 <= s <= n * (1 + 1e-9) and 1 <= s2 <= n * (1 + 1e-9)
+                  and s2 <= s * (1 + 1e-9) and s * s <= n * s2 * (1 + 1e-9))
         require(ok, dataset, f"replica {replica}, slot {k}: not the log-sum-exp state of its insertions")
+    both = _combined([_slot(parts, 1), _slot(parts, 2)])
+    overall = _slot(parts, 0)
+    require(_same_sum(overall[0], both[0]) and _same_sum(overall[1], both[1]), dataset,
+            f"replica {replica}: the overall slot is not the planar and tubular ones combined")
 
 
 def _position(ring, vertex):
