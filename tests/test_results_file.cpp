@@ -58,6 +58,8 @@ RunRecord sample_record(const std::string& extra_output = "") {
   r.series.production = {1, 1};
   for (const SeriesObservable& o : series_observables())
     if (!o.needs_test_area || r.test_area_epsilon > 0) r.series.column(o.name) = {0.5, 0.25, 0.75, 1.0};
+  // After the tuner (half of equilibration) every row holds the checkpoint's vertex step.
+  r.series.column("vertex_step") = {0.1, 0.2, 0.1, 0.2};
   r.curvature_bins = 3;
   r.curvature_min = -1;
   r.curvature_max = 2;
@@ -146,6 +148,11 @@ TEST(ResultsFile, EverySeriesObservableIsDocumentedWrittenReadAndAssembled) {
     // Distinct in every column and possible in each (acceptances and the step lie in (0, 1]).
     for (std::size_t i = 0; i < S * R; ++i) column.push_back(0.001 * (10 * k + i + 1));
   }
+  // The vertex step is frozen after the tuner: each replica's rows hold the checkpoint's value.
+  std::vector<Real>& steps = record.series.column("vertex_step");
+  steps[2] = steps[0];
+  steps[3] = steps[1];
+  record.chain.vertex_step = {steps[0], steps[1]};
   const RunRecord whole = record;
   const std::string path = (folder / "r.h5").string();
   write_results_file(path, whole);

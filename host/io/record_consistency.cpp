@@ -212,6 +212,19 @@ void check_record_against_config(const RunRecord& record) {
               record.curvature_max == config.output.curvature_max,
           "curvature_histogram/edges", "differ from the stored config's output.curvature_*");
   check_sample_schedule(record, config);
+  // Once the tuner has stopped (half of equilibration; never started without tuning), every series
+  // row records the vertex step the checkpoint holds (plain runs: a staged row follows its window,
+  // the checkpoint its batch replica).
+  if (record.staged.windows == 0 && !record.series.column("vertex_step").empty()) {
+    const std::int64_t frozen_after = config.run.tune_vertex_step ? record.equilibration_steps / 2 : 0;
+    const std::size_t R = record.replicas.size();
+    const std::vector<double>& recorded = record.series.column("vertex_step");
+    for (std::size_t i = 0; i < record.series.samples(); ++i)
+      for (std::size_t r = 0; r < R && record.series.step[i] > frozen_after; ++r)
+        require(recorded[i * R + r] == record.chain.vertex_step[r], "series/vertex_step",
+                "row " + std::to_string(i) + ", replica " + std::to_string(r) +
+                    ": not the vertex step the tuner left (the stored config's run.tune_vertex_step)");
+  }
   require(record.chain.vertex_count == config.membrane.nx * config.membrane.ny, "checkpoint/positions",
           std::to_string(record.chain.vertex_count) + " vertices, the stored config gives nx * ny = " +
               std::to_string(config.membrane.nx * config.membrane.ny));
