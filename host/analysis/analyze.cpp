@@ -116,7 +116,8 @@ struct Point {
   std::vector<double> forward_mu_ex, backward_mu_ex, du_dlambda_mean, du_dlambda_err;
   double bar_mu_ex = std::nan(""), bar_mu_ex_err = std::nan("");
   EstimateAgreement ladder_agreement, halves_agreement;
-  GaussianInsertion gaussian{0, 0, 0, std::nan(""), std::nan(""), 0};  // staged points only
+  // Staged points only; NaN (an empty cell) for the others, not a zero coupling.
+  GaussianInsertion gaussian{std::nan(""), std::nan(""), std::nan(""), std::nan(""), std::nan(""), 0};
   std::string unconverged;  // the reasons, ';'-separated ("" when converged)
   bool has_staged() const { return !ladders.empty(); }
   // The chemical potentials the transition rests on: staged where the run has them.
