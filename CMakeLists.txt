@@ -140,9 +140,19 @@ target_link_libraries(memtube_cli PUBLIC memtube_analysis PRIVATE memtube_core m
 target_compile_definitions(memtube_cli PRIVATE MEMTUBE_VERSION="${PROJECT_VERSION}")
 target_compile_options(memtube_cli PRIVATE ${MEMTUBE_WARNINGS})
 
-add_executable(memtube host/cli/main.cpp)
-target_link_libraries(memtube PRIVATE memtube_cli)
-memtube_kokkos_target(memtube)
+add_executable(memtube_program host/cli/main.cpp)
+target_link_libraries(memtube_program PRIVATE memtube_cli)
+memtube_kokkos_target(memtube_program)
+
+# The `memtube` command itself: a launcher without libc whose first system call blocks the stop
+# signals, so none is lost to its default action before memtube_program's handlers are installed
+# (host/cli/launcher.c).
+add_executable(memtube host/cli/launcher.c)
+target_compile_options(memtube PRIVATE -ffreestanding -fno-builtin -fno-stack-protector -fno-pie
+                                       -fno-tree-loop-distribute-patterns -fno-asynchronous-unwind-tables)
+target_link_options(memtube PRIVATE -static -nostdlib -no-pie)
+set_target_properties(memtube PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+add_dependencies(memtube memtube_program)
 
 # Install: the memtube executable, the libraries and public headers, and an exported CMake package
 # (find_package(memtube) gives memtube::memtube_host, _io, _analysis, _core and memtube::memtube).
@@ -152,6 +162,7 @@ install(TARGETS memtube memtube_host memtube_io memtube_analysis memtube_core
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS memtube_program RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/memtube)
 install(DIRECTORY include/memtube DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT memtubeTargets NAMESPACE memtube:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/memtube)
 configure_package_config_file(cmake/memtubeConfig.cmake.in ${PROJECT_BINARY_DIR}/memtubeConfig.cmake

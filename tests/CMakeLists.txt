@@ -124,6 +124,13 @@ add_test(NAME cli.kill_resume
                  ${CMAKE_CURRENT_BINARY_DIR}/kill_resume_work)
 set_tests_properties(cli.kill_resume PROPERTIES LABELS long TIMEOUT 300)
 
+# SIGINT, SIGTERM and SIGUSR1 at 0-40 ms after start: always held for memtube's handler, the run
+# checkpoints and exits 3 (tests/cli/early_signals.py; about 5 s).
+add_test(NAME cli.early_signals
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/early_signals.py $<TARGET_FILE:memtube>
+                 ${CMAKE_CURRENT_BINARY_DIR}/early_signals_work)
+set_tests_properties(cli.early_signals PROPERTIES LABELS unit TIMEOUT 300)
+
 # A reader polling runs while they checkpoint and consolidate: never "damaged" (label long: about
 # a minute of repeated short runs).
 add_test(NAME cli.reader_race COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reader_race.sh $<TARGET_FILE:memtube>)

@@ -3,6 +3,7 @@
 #include "output_guard.hpp"
 #include "output_sidecars.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -175,6 +176,14 @@ void install_signal_handlers() {
   std::signal(SIGUSR1, on_signal);
   // A file-size limit (ulimit -f) then fails the write with EFBIG: the full-disk path, exit 1.
   std::signal(SIGXFSZ, SIG_IGN);
+  // The `memtube` launcher (host/cli/launcher.c) started this program with the stop signals
+  // blocked; now that they have a handler, a signal held since then is delivered to it.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGUSR1);
+  sigprocmask(SIG_UNBLOCK, &stop_signals, nullptr);
 }
 
 int cli_main(int argc, char** argv, MpiSession& mpi) {

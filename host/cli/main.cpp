@@ -6,7 +6,7 @@
 #include "memtube/mpi_session.hpp"
 
 // Signals are caught before main, as soon as the loader has mapped the libraries and run their
-// constructors (earlier than this, only a statically linked executable could catch them).
+// constructors; until then the `memtube` launcher (host/cli/launcher.c) keeps them blocked.
 __attribute__((constructor)) static void catch_signals_early() { memtube::install_signal_handlers(); }
 
 int main(int argc, char** argv) {
