@@ -131,6 +131,12 @@ add_test(NAME cli.early_signals
                  ${CMAKE_CURRENT_BINARY_DIR}/early_signals_work)
 set_tests_properties(cli.early_signals PROPERTIES LABELS unit TIMEOUT 300)
 
+# Runs started together on r.h5 and r.hdf5 (shared sidecars): exactly one runs (about 20 s).
+add_test(NAME cli.shared_stem_race
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/shared_stem_race.py $<TARGET_FILE:memtube>
+                 ${CMAKE_CURRENT_BINARY_DIR}/shared_stem_race_work)
+set_tests_properties(cli.shared_stem_race PROPERTIES LABELS long TIMEOUT 300)
+
 # A reader polling runs while they checkpoint and consolidate: never "damaged" (label long: about
 # a minute of repeated short runs).
 add_test(NAME cli.reader_race COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reader_race.sh $<TARGET_FILE:memtube>)

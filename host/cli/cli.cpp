@@ -116,6 +116,7 @@ int run_command(const std::string& config_path, const std::string& output, bool 
     const std::string out = output.empty() ? config.output.file : output;
     // Rank 0 owns the results file and its lock.
     if (root) {
+      const FolderSetupLock folder_lock(out);
       check_output_path(out, config_path, resume || extend > 0, force);
       check_output_sidecars(out, config_path, resume || extend > 0 || force);
       lock = std::make_unique<OutputLock>(out);

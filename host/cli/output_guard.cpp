@@ -1,6 +1,7 @@
 #include "output_guard.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -50,6 +51,31 @@ void check_output_path(const std::string& output, const std::string& config_path
   if (!resume && !force)
     throw PathError("output " + output +
                     ": holds a memtube run; continue it with --resume or replace it with --force");
+}
+
+FolderSetupLock::FolderSetupLock(const std::string& output) {
+  std::error_code error;
+  const fs::path folder = fs::absolute(output, error).parent_path();
+  descriptor_ = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (descriptor_ >= 0 && ::flock(descriptor_, LOCK_EX) != 0) {
+    ::close(descriptor_);
+    descriptor_ = -1;
+  }
+}
+
+FolderSetupLock::~FolderSetupLock() {
+  if (descriptor_ >= 0) ::close(descriptor_);  // closing releases the flock
+}
+
+bool lock_is_held(const std::string& lock_path) {
+  const int descriptor = ::open(lock_path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
+  if (descriptor < 0) return false;
+  struct flock probe {};
+  probe.l_type = F_WRLCK;
+  probe.l_whence = SEEK_SET;
+  const bool held = ::fcntl(descriptor, F_GETLK, &probe) == 0 && probe.l_type != F_UNLCK;
+  ::close(descriptor);
+  return held;
 }
 
 OutputLock::OutputLock(const std::string& output) : path_(output + ".lock") {

@@ -60,6 +60,13 @@ void refuse_shared_sidecars(const std::string& output) {
   const fs::path folder = target.parent_path();
   for (const auto& entry : fs::directory_iterator(folder, error)) {
     const fs::path other = entry.path();
+    // A run on r.hdf5 that has not written its results file yet holds r.hdf5.lock.
+    if (other.extension() == ".lock" && other.stem() != target.filename() &&
+        other.stem().stem() == target.stem() && lock_is_held(other.string()))
+      throw PathError("output " + output + ": its log, XDMF index and snapshot folder (" +
+                      fs::path(text_log_file(output)).filename().string() +
+                      ", ...) are in use by the run on " + other.stem().filename().string() +
+                      " beside it; give another --output name");
     if (other.filename() == target.filename() || other.stem() != target.stem()) continue;
     if (!fs::is_regular_file(entry.symlink_status(error)) || !is_results_file(other.string())) continue;
     throw PathError("output " + output + ": its log, XDMF index and snapshot folder (" +
