@@ -800,12 +800,13 @@ void Run::snapshot(std::int64_t step) {
       fs::create_directories(folder);
       std::ostringstream name;
       name << "step_" << std::setw(12) << std::setfill('0') << step << ".h5";
-      write_snapshot_file((folder / name.str()).string(), frame);
+      const std::uint64_t hash = write_snapshot_file((folder / name.str()).string(), frame);
       // Paths relative to the results file, whose folder also holds the XDMF sidecar.
       const std::string relative = (folder.filename() / name.str()).string();
       if (record_.snapshot_steps.empty() || record_.snapshot_steps.back() < step) {
         record_.snapshot_steps.push_back(step);
         record_.snapshot_files.push_back(relative);
+        record_.snapshot_hashes.push_back(hash);
       }
       write_xdmf(xdmf_file(path_), record_.snapshot_steps, record_.snapshot_files,
                  static_cast<int>(frame.meshes.size()),
@@ -1263,6 +1264,7 @@ RunSummary Run::execute() {
     while (!record_.snapshot_steps.empty() && record_.snapshot_steps.back() > step) {
       record_.snapshot_steps.pop_back();
       record_.snapshot_files.pop_back();
+      record_.snapshot_hashes.pop_back();
     }
   });
   agree();
@@ -1334,9 +1336,11 @@ RunSummary Run::execute() {
       // The snapshot files written since stay listed (rank 0 keeps the list).
       std::vector<std::int64_t> snapshot_steps = std::move(record_.snapshot_steps);
       std::vector<std::string> snapshot_files = std::move(record_.snapshot_files);
+      std::vector<std::uint64_t> snapshot_hashes = std::move(record_.snapshot_hashes);
       record_ = last_written_;
       record_.snapshot_steps = std::move(snapshot_steps);
       record_.snapshot_files = std::move(snapshot_files);
+      record_.snapshot_hashes = std::move(snapshot_hashes);
     }
     record_.status = "failed";
     record_.message = error.what();

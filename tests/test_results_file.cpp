@@ -94,6 +94,7 @@ RunRecord sample_record(const std::string& extra_output = "") {
   }
   r.snapshot_steps = {5};
   r.snapshot_files = {"x.snapshots/step_5.h5"};
+  r.snapshot_hashes = {0xfedcba9876543210ULL};
   ChainState& c = r.chain;
   c.step = 10;
   c.replica_count = 2;
@@ -247,6 +248,7 @@ TEST(ResultsFile, RoundTripIsExact) {
   EXPECT_EQ(read.spectrum[1].frames, 2);
   EXPECT_EQ(read.spectrum[0].q.size(), written.spectrum[0].q.size());
   EXPECT_EQ(read.snapshot_files, written.snapshot_files);
+  EXPECT_EQ(read.snapshot_hashes, written.snapshot_hashes);  // all 64 bits, through the signed store
   EXPECT_EQ(read.chain.positions, written.chain.positions);
   EXPECT_EQ(read.chain.neighbors, written.chain.neighbors);
   EXPECT_EQ(read.chain.protein_vertex, written.chain.protein_vertex);
@@ -312,7 +314,8 @@ TEST(SnapshotFile, RoundTripTrianglesAndXdmf) {
   }
   EXPECT_EQ(mesh_triangles(frame.meshes[0]).size(), 96u);  // F = 2N on the torus
   const std::string file = (folder / "step_300.h5").string();
-  write_snapshot_file(file, frame);
+  const std::uint64_t hash = write_snapshot_file(file, frame);
+  EXPECT_EQ(snapshot_file_hash(file), hash);  // the hash the results file lists is the file's
   const SnapshotFrame read = read_snapshot_file(file);
   EXPECT_EQ(read.step, 300);
   ASSERT_EQ(read.meshes.size(), 2u);

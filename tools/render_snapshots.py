@@ -106,13 +106,14 @@ def render(args):
         fail(f"render_snapshots: {args.results} has no snapshots (set output.snapshot_interval)")
     steps = [s for s, _ in results.snapshots]
     if args.step is None:
-        step, path = results.snapshots[-1]
+        index = len(steps) - 1
     elif args.step in steps:
-        step, path = results.snapshots[steps.index(args.step)]
+        index = steps.index(args.step)
     else:
         fail(f"render_snapshots: no snapshot at step {args.step} (snapshots at {steps})")
+    step = steps[index]
     try:
-        snapshot = memtube.read_snapshot(path)
+        snapshot = results.read_snapshot(index)
     except memtube.ResultsError as error:
         fail(f"render_snapshots: {error}")
     try:

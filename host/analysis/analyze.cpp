@@ -338,9 +338,12 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     const fs::path file = folder / record.snapshot_files[s];
     if (!fs::exists(file))
       throw std::runtime_error("snapshot " + file.string() + " listed in the results is missing");
+    const std::string name = "damaged results file: snapshot " + record.snapshot_files[s] + ": ";
+    // The file the run wrote, byte for byte (format 3): not a damaged copy, not another run's frame.
+    if (!record.snapshot_hashes.empty() && snapshot_file_hash(file.string()) != record.snapshot_hashes[s])
+      throw std::runtime_error(name + "its content differs from the file the results file lists");
     const SnapshotFrame frame = read_snapshot_file(file.string());
     // The frame the results file lists: its step, every replica, the run's membranes and boxes.
-    const std::string name = "damaged results file: snapshot " + record.snapshot_files[s] + ": ";
     if (frame.step != record.snapshot_steps[s])
       throw std::runtime_error(name + "holds step " + std::to_string(frame.step) +
                                ", the results file lists " + std::to_string(record.snapshot_steps[s]));

@@ -745,6 +745,10 @@ void write_record(const Location& file, const RunRecord& record) {
       const Location g = file.create_group("snapshots");
       g.write("step", record.snapshot_steps);
       g.write_string("files", join_lines(record.snapshot_files));
+      if (record.format_version >= 3) {
+        std::vector<std::int64_t> hashes(record.snapshot_hashes.begin(), record.snapshot_hashes.end());
+        g.write("content_fnv1a64", hashes);
+      }
     }
     if (!record.history.empty()) {
       const Location g = file.create_group("history");
@@ -804,7 +808,7 @@ std::vector<unsigned char> results_image(const RunRecord& record) {
 }
 
 int results_format_version() {
-  int version = 2;
+  int version = 3;
   for (const SeriesObservable& o : series_observables()) version = std::max(version, o.since_format);
   return version;
 }
@@ -1041,6 +1045,20 @@ void read_snapshot_list(const Location& file, RunRecord& record) {
   require(record.snapshot_files.size() == record.snapshot_steps.size(), "snapshots/files",
           count_text(record.snapshot_files.size()) + " files for " +
               count_text(record.snapshot_steps.size()) + " steps");
+  // Format 3 lists each snapshot file's hash; older files have none (and may not hold one: a
+  // relabelled format 3 file would switch the check off).
+  const bool hashed = g.has("content_fnv1a64");
+  require(hashed == (record.format_version >= 3), "snapshots/content_fnv1a64",
+          record.format_version >= 3 ? "missing (format 3 lists a hash per snapshot file)"
+                                     : "present in a format " + std::to_string(record.format_version) +
+                                           " file, which has no snapshot hashes");
+  record.snapshot_hashes.clear();
+  if (hashed) {
+    const auto hashes = g.read<std::int64_t>("content_fnv1a64");
+    require(hashes.size() == record.snapshot_steps.size(), "snapshots/content_fnv1a64",
+            count_text(hashes.size()) + " hashes for " + count_text(record.snapshot_steps.size()) + " steps");
+    record.snapshot_hashes.assign(hashes.begin(), hashes.end());
+  }
   for (std::size_t i = 0; i < record.snapshot_steps.size(); ++i) {
     require(record.snapshot_steps[i] <= record.total_steps &&
                 (i == 0 || record.snapshot_steps[i] > record.snapshot_steps[i - 1]),

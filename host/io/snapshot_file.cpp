@@ -27,13 +27,13 @@ std::vector<std::array<int, 3>> mesh_triangles(const Mesh& mesh) {
   return out;
 }
 
-void write_snapshot_file(const std::string& path, const SnapshotFrame& frame) {
+std::uint64_t write_snapshot_file(const std::string& path, const SnapshotFrame& frame) {
   const hsize_t R = frame.meshes.size();
   if (R == 0) throw std::invalid_argument("snapshot without replicas");
   const hsize_t N = frame.meshes.front().vertex_count();
   std::size_t max_proteins = 0;
   for (const auto& p : frame.proteins) max_proteins = std::max(max_proteins, p.size());
-  hdf5::write_atomically(path, [&](const Location& file) {
+  return hdf5::write_atomically(path, [&](const Location& file) {
     file.set_attribute("format", std::string("memtube-snapshot"));
     file.set_attribute("step", frame.step);
     std::vector<double> positions, box, mean, field;
@@ -96,6 +96,8 @@ void write_snapshot_file(const std::string& path, const SnapshotFrame& frame) {
     }
   });
 }
+
+std::uint64_t snapshot_file_hash(const std::string& path) { return hdf5::file_hash(path); }
 
 SnapshotFrame read_snapshot_file(const std::string& path) {
   const Location file = Location::open_file(path);

@@ -12,7 +12,8 @@
 
 namespace memtube {
 
-// The format this memtube writes: 2 since history segments (2026-12-17), or the since_format of
+// The format this memtube writes: 3 since snapshot hashes (2026-12-22; 2 since history segments,
+// 2026-12-17), or the since_format of
 // the newest series observable; files of older formats are read (their series lack the later
 // observables), not resumed.
 int results_format_version();

@@ -112,7 +112,7 @@ struct HistorySegment {
 struct RunRecord {
   // Provenance.
   std::string format = "memtube-results";
-  int format_version = 2;  // results_format_version() of the memtube that wrote it
+  int format_version = 3;  // results_format_version() of the memtube that wrote it
   std::string code_version, config_text, config_name;
   std::uint64_t seed = 0;
   std::int64_t total_steps = 0, equilibration_steps = 0;
@@ -142,6 +142,9 @@ struct RunRecord {
 
   std::vector<std::int64_t> snapshot_steps;
   std::vector<std::string> snapshot_files;  // relative to the results file's folder
+  // FNV-1a of each snapshot file's bytes as written (format 3): a damaged, replaced or foreign
+  // snapshot file is refused by its readers.
+  std::vector<std::uint64_t> snapshot_hashes;
 
   StagedRecord staged;
 

@@ -19,7 +19,11 @@ struct SnapshotFrame {
   std::vector<std::vector<Real>> spontaneous_curvature;  // H0 per vertex, per replica
 };
 
-void write_snapshot_file(const std::string& path, const SnapshotFrame& frame);
+// Returns the FNV-1a hash of the file's bytes (hdf5::file_hash), which the results file lists.
+std::uint64_t write_snapshot_file(const std::string& path, const SnapshotFrame& frame);
+
+// The hash write_snapshot_file returned for this file, recomputed from its bytes.
+std::uint64_t snapshot_file_hash(const std::string& path);
 
 // Reads meshes and protein sites back (tests, analysis).
 SnapshotFrame read_snapshot_file(const std::string& path);

@@ -6,6 +6,7 @@ chain) and refuses a damaged file with the same one-line message (`ResultsError`
 numpy arrays, tables as pandas DataFrames with units in their column names (kT, a0 = the bead
 diameter, 1/a0 for curvatures)."""
 
+import io
 import os
 
 import numpy as np
@@ -13,10 +14,12 @@ import pandas as pd
 
 from . import consistency, history, layout
 from .errors import ResultsError, printable, require
+from .hashing import fnv1a64, stored_hash
 from .hdf5_reading import Group, open_hdf5, split_lines
+from .snapshots import read_snapshot
 
 # The newest results format this reader knows (include/memtube/results_file.hpp).
-SUPPORTED_FORMAT = 2
+SUPPORTED_FORMAT = 3
 
 # The /series observables (host/io/series_observables.cpp): name, the results format that
 # introduced it, and whether it is recorded only with the test-area method.
@@ -476,6 +479,14 @@ class Results:
                     "steps must increase within [0, total_steps]")
             require(name and not name.startswith("/") and ".." not in name, "snapshots/files",
                     f'"{name}" is not a snapshot name next to the results file')
+        # Format 3 lists each snapshot file's hash; older files have none and may not hold one.
+        hashed = g.has("content_fnv1a64")
+        require(hashed == (self.format_version >= 3), "snapshots/content_fnv1a64",
+                "missing (format 3 lists a hash per snapshot file)" if self.format_version >= 3 else
+                f"present in a format {self.format_version} file, which has no snapshot hashes")
+        self._snapshot_hashes = [stored_hash(h) for h in g.array("content_fnv1a64", np.int64)] if hashed else []
+        require(not hashed or len(self._snapshot_hashes) == len(steps), "snapshots/content_fnv1a64",
+                f"{len(self._snapshot_hashes)} hashes for {len(steps)} steps")
         self._snapshots = list(zip(steps.tolist(), files))
 
     def _read_checkpoint(self, g: Group):
@@ -619,6 +630,26 @@ class Results:
         """(step, path) of every snapshot file, the paths next to the results file."""
         folder = os.path.dirname(os.path.abspath(self.path))
         return [(step, os.path.join(folder, name)) for step, name in self._snapshots]
+
+    def read_snapshot(self, k: int) -> dict:
+        """The arrays of the k-th listed snapshot (memtube.read_snapshot), after checking that the
+        file is the one the run wrote: its bytes against the listed hash (format 3), its step
+        and its membranes against the results file."""
+        step, path = self.snapshots[k]
+        where = f"damaged results file: snapshot {self._snapshots[k][1]}: "
+        if not os.path.isfile(path):
+            raise ResultsError(f"snapshot {path} listed in the results is missing")
+        if self._snapshot_hashes:
+            with io.open(path, "rb") as f:  # this module's open() is memtube.open
+                if fnv1a64(f.read()) != self._snapshot_hashes[k]:
+                    raise ResultsError(where + "its content differs from the file the results file lists")
+        frame = read_snapshot(path)
+        if frame["step"] != step:
+            raise ResultsError(where + f"holds step {frame['step']}, the results file lists {step}")
+        R = len(self._replicas["point"])
+        if frame["positions"].shape[0] != R:
+            raise ResultsError(where + f"{frame['positions'].shape[0]} replicas, the run has {R}")
+        return frame
 
     # --- staged insertion ----------------------------------------------------------------------
     def _require_staged(self):

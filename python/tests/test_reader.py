@@ -120,6 +120,24 @@ def test_snapshots_read_with_their_display_triangles(work):
     # Every display triangle is small: unwrapped, none spans the box.
     p = snap["display"][0]["points"][snap["triangles"]]
     assert np.linalg.norm(p[:, 1] - p[:, 0], axis=1).max() < 2
+    checked = r.read_snapshot(len(r.snapshots) - 1)
+    assert np.array_equal(checked["positions"], snap["positions"])
+
+
+def test_a_snapshot_the_run_did_not_write_is_refused(work, tmp_path):
+    """The listed hash catches a snapshot replaced by another valid one (the run's own, of another
+    step, renamed) and a damaged copy, in both readers."""
+    folder = tmp_path / "swapped"
+    shutil.copytree(work, folder, ignore=shutil.ignore_patterns("interrupted", "*.csv"))
+    r = memtube.open(folder / "staged.h5")
+    (first, a), (_, b) = r.snapshots
+    shutil.copyfile(a, b)  # a valid snapshot file, another step's
+    with pytest.raises(memtube.ResultsError, match="content differs"):
+        r.read_snapshot(1)
+    analyzed = subprocess.run([MEMTUBE, "analyze", str(folder / "staged.h5"), "--out", str(folder / "t")],
+                              env=ENV, capture_output=True, text=True)
+    assert analyzed.returncode == 2 and "content differs" in analyzed.stderr
+    assert len(analyzed.stderr.strip().splitlines()) == 1
 
 
 def interrupted_file(work):
