@@ -386,6 +386,7 @@ RunRecord Run::fresh_record(const std::vector<ReplicaInfo>& infos) const {
   record.seed = config_.run.seed;
   record.total_steps = config_.run.steps;
   record.equilibration_steps = equilibration_steps(config_);
+  record.first_run_steps = config_.run.steps;
   record.move_counter_names = move_counter_names();
   const std::size_t R = record.replicas.size();
   record.curvature_bins = config_.output.curvature_bins;

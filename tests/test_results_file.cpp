@@ -33,7 +33,8 @@ RunRecord sample_record(const std::string& extra_output = "") {
   RunRecord r;
   r.code_version = "test";
   r.config_text =
-      "[membrane]\nnx = 6\nny = 6\n[proteins]\nc0 = [0.5, 1.5]\ncount = [1]\n[run]\nsteps = 10\nseed = "
+      "[membrane]\nnx = 6\nny = 6\n[proteins]\nc0 = [0.5, 1.5]\ncount = [1]\n[run]\nsteps = "
+      "10\nequilibration_fraction = 0.4\nseed = "
       "77\nreplicas = 1\n"
       "[widom]\ninterval = 2\ninsertions = 5\nhistogram_bins = 4\nblock_samples = "
       "1\n[output]\nsample_interval = 5\n"
@@ -44,7 +45,8 @@ RunRecord sample_record(const std::string& extra_output = "") {
   const RunConfig config = parse_run_config(r.config_text);
   r.seed = 77;
   r.total_steps = 10;
-  r.equilibration_steps = 4;
+  r.first_run_steps = config.run.steps;
+  r.equilibration_steps = equilibration_steps(config);  // 4: the fraction 0.4 of 10
   r.point_count = 2;
   r.move_counter_names = {"a", "b"};
   r.replicas = replica_table(config, sweep_points(config));

@@ -178,6 +178,15 @@ void check_record_against_config(const RunRecord& record) {
           "differs from the stored config's");
   require(record.total_steps >= config.run.steps, "total_steps",
           std::to_string(record.total_steps) + " is below the stored config's run.steps");
+  if (record.format_version >= 3) {
+    RunConfig first = config;
+    first.run.steps = record.first_run_steps;
+    require(record.equilibration_steps == equilibration_steps(first), "equilibration_steps",
+            std::to_string(record.equilibration_steps) +
+                ", the stored config's run.equilibration_fraction of " +
+                "first_run_steps = " + std::to_string(record.first_run_steps) + " gives " +
+                std::to_string(equilibration_steps(first)));
+  }
   const std::vector<ReplicaInfo> rows = replica_table(config, points);
   require(record.replicas.size() == rows.size(), "replicas",
           std::to_string(record.replicas.size()) + " rows, the stored config gives " +
@@ -377,6 +386,23 @@ void check_record_counts(const RunRecord& record) {
                     " in window " + std::to_string(w));
         held[w] = 1;
       }
+    }
+  // Every accepted swap across the boundary between windows k and k + 1 moves one replica up
+  // across it and one down, and no other swap moves a replica across it: a member in a window
+  // <= k at one sample and above k at the next crossed it at least once, so the crossings
+  // between production samples up to the checkpoint bound exchange_accepts from below.
+  for (std::size_t l = 0; windows > 1 && l * windows < s.members.size(); ++l)
+    for (std::size_t k = 0; k + 1 < windows; ++k) {
+      std::int64_t crossings = 0;
+      for (std::size_t i = 0; i + 1 < s.samples() && s.step[i + 1] <= c.step; ++i)
+        for (std::size_t j = 0; j < windows; ++j) {
+          const int member = s.members[l * windows + j];
+          crossings += s.window[i * R + member] <= int(k) && s.window[(i + 1) * R + member] > int(k);
+        }
+      require(crossings <= s.accepts[l * (windows - 1) + k], "staged/exchange_accepts",
+              "ladder " + std::to_string(l) + ", windows " + std::to_string(k) + "-" + std::to_string(k + 1) +
+                  ": " + std::to_string(s.accepts[l * (windows - 1) + k]) +
+                  " accepted swaps, but the samples show " + std::to_string(crossings) + " crossings");
     }
 }
 

@@ -17,6 +17,7 @@
 #include "hdf5_io.hpp"
 #include "memtube/autocorrelation.hpp"
 #include "memtube/curvature_histogram.hpp"
+#include "memtube/run_config.hpp"
 #include "memtube/sampler_settings.hpp"
 #include "memtube/series_observables.hpp"
 #include "record_consistency.hpp"
@@ -684,6 +685,7 @@ void write_record(const Location& file, const RunRecord& record) {
     file.set_attribute("mpi_ranks", std::int64_t(record.mpi_ranks));
     file.set_attribute("total_steps", record.total_steps);
     file.set_attribute("equilibration_steps", record.equilibration_steps);
+    if (record.format_version >= 3) file.set_attribute("first_run_steps", record.first_run_steps);
     file.set_attribute("status", record.status);
     file.set_attribute("message", record.message);
     file.set_attribute("point_count", std::int64_t(record.point_count));
@@ -968,6 +970,16 @@ void read_attributes(const Location& file, const std::string& path, RunRecord& r
   require(record.mpi_ranks >= 1, "mpi_ranks", "not a rank count");
   record.total_steps = file.integer_attribute("total_steps");
   record.equilibration_steps = file.integer_attribute("equilibration_steps");
+  // Format 3 records the length the equilibration was computed from; older formats do not.
+  require(file.has_attribute("first_run_steps") == (record.format_version >= 3), "first_run_steps",
+          record.format_version >= 3 ? "missing (format 3 records it)"
+                                     : "present in a format " + std::to_string(record.format_version) +
+                                           " file, which does not record it");
+  if (record.format_version >= 3) {
+    record.first_run_steps = file.integer_attribute("first_run_steps");
+    require(record.first_run_steps >= 1 && record.first_run_steps <= kMaxRunSteps, "first_run_steps",
+            std::to_string(record.first_run_steps) + ", expected a run length in [1, 2^50]");
+  }
   record.status = file.string_attribute("status");
   record.message = file.string_attribute("message");
   record.point_count = static_cast<int>(file.integer_attribute("point_count"));

@@ -116,6 +116,9 @@ struct RunRecord {
   std::string code_version, config_text, config_name;
   std::uint64_t seed = 0;
   std::int64_t total_steps = 0, equilibration_steps = 0;
+  // run.steps when the run began (format 3): equilibration_steps is run.equilibration_fraction of
+  // it, and stays so when run.steps or --extend lengthen the run. 0 in older formats.
+  std::int64_t first_run_steps = 0;
   std::string status = "running";  // running | completed | failed | interrupted
   int mpi_ranks = 1;               // MPI ranks of the run that last wrote the file (provenance only)
   std::string message;             // why it failed or stopped

@@ -159,6 +159,23 @@ def check_ladder_windows(staged_window: np.ndarray, members: np.ndarray) -> None
                 held.add(w)
 
 
+def check_exchange_crossings(staged_window: np.ndarray, staged_step: np.ndarray, checkpoint_step: int,
+                             members: np.ndarray, accepts: np.ndarray) -> None:
+    """Each accepted swap across the boundary of windows k and k + 1 moves one replica up across
+    it: a member below at one production sample and above at the next crossed it at least once,
+    so the crossings up to the checkpoint bound exchange_accepts (L, K - 1) from below."""
+    L, K = members.shape
+    rows = int(np.searchsorted(staged_step, checkpoint_step, side="right"))
+    w = staged_window[:rows]
+    for l in range(L if K > 1 else 0):
+        ladder = w[:, members[l]]  # (S, K): each member's window per sample
+        for k in range(K - 1):
+            crossings = int(np.sum((ladder[:-1] <= k) & (ladder[1:] > k)))
+            require(crossings <= int(accepts[l, k]), "staged/exchange_accepts",
+                    f"ladder {l}, windows {k}-{k + 1}: {int(accepts[l, k])} accepted swaps, but the samples "
+                    f"show {crossings} crossings")
+
+
 def _merge(m1, s1, m2, s2):
     """log-sum-exp (max, scaled sum) of two sums combined, as memtube's LogSumExp::merge."""
     if math.isinf(m1) and m1 < 0:

@@ -133,6 +133,13 @@ class Results:
             require(self.mpi_ranks >= 1, "mpi_ranks", "not a rank count")
             self.total_steps = root.integer_attribute("total_steps")
             self.equilibration_steps = root.integer_attribute("equilibration_steps")
+            # Format 3 records run.steps at the run's start (equilibration is a fraction of it).
+            require(("first_run_steps" in h5.attrs) == (self.format_version >= 3), "first_run_steps",
+                    "missing (format 3 records it)" if self.format_version >= 3 else
+                    f"present in a format {self.format_version} file, which does not record it")
+            self.first_run_steps = root.integer_attribute("first_run_steps") if self.format_version >= 3 else 0
+            require(self.format_version < 3 or 1 <= self.first_run_steps <= 2 ** 50, "first_run_steps",
+                    f"{self.first_run_steps}, expected a run length in [1, 2^50]")
             self.status = root.string_attribute("status")
             self.message = root.string_attribute("message")
             self.point_count = as_int32(root.integer_attribute("point_count"))
@@ -186,6 +193,9 @@ class Results:
                     consistency.check_ladder_windows(
                         self._staged["window"].reshape(-1, len(self._replicas["point"])),
                         self._staged_ladders["members"])
+                    consistency.check_exchange_crossings(
+                        self._staged["window"].reshape(-1, len(self._replicas["point"])), self._staged["step"],
+                        self.step, self._staged_ladders["members"], self._staged_ladders["exchange_accepts"])
                 consistency.check_checkpoint_state(h5, self._replicas["n_p"], self._replicas["box_x"],
                                                    self._replicas["box_y"], self.windows > 0)
 

@@ -296,6 +296,16 @@ with concurrent.futures.ProcessPoolExecutor(max_workers=2) as pool:
 # Targeted cases of the independent review (2026-12-22), each impossible: rows off the stored
 # config's schedule, a ladder with two replicas in one window, a format 2 file relabelled 1, a
 # status with a newline, and damaged snapshot files (read by analyze only).
+def swap_ladder_windows(f):
+    """From the middle sample on, the two members of ladder 0 exchange their windows."""
+    assert not f["staged/exchange_accepts"][()].any(), "the staged base must accept no swap"
+    members = f["staged/members"][()][0]
+    window = f["staged/window"][()]
+    half = window.shape[0] // 2
+    window[half:, members] = window[half:, members[::-1]]
+    f["staged/window"][...] = window
+
+
 targeted = {
     "series row off the schedule": ("plain", lambda f: f["series/step"].__setitem__(0, 10)),
     "a sample beyond the checkpoint step": ("plain", lambda f: f["checkpoint"].attrs.__setitem__("step", np.array([100]))
@@ -303,7 +313,18 @@ targeted = {
     "staged row in equilibration": ("staged", lambda f: f["staged/step"].__setitem__(0, 100)),
     "two replicas of a ladder in one window": ("staged", lambda f: f["staged/window"].__setitem__((3, 1), 0)),
     "format 2 relabelled 1": ("plain", lambda f: f.attrs.__setitem__("format_version", np.array([1]))),
+    "format 3 relabelled 2": ("plain", lambda f: f.attrs.__setitem__("format_version", np.array([2]))),
     "status with a newline": ("plain", lambda f: f.attrs.__setitem__("status", np.bytes_(b"bo\ngus"))),
+    # Within their ranges, but not the stored config's equilibration (format 3).
+    "equilibration_steps moved by one": ("plain", lambda f: f.attrs.__setitem__(
+        "equilibration_steps", np.array([int(f.attrs["equilibration_steps"]) + 1]))),
+    "first_run_steps doubled": ("plain", lambda f: f.attrs.__setitem__(
+        "first_run_steps", np.array([2 * int(f.attrs["first_run_steps"])]))),
+    "first_run_steps removed": ("plain", lambda f: f.attrs.__delitem__("first_run_steps")),
+    "snapshot hashes removed": ("plain", lambda f: f["snapshots"].__delitem__("content_fnv1a64")),
+    # Windows that change between samples while the ladder accepted no swap (the staged base
+    # accepts none): each member crosses the boundary, more crossings than accepted swaps.
+    "windows swapped without an accepted swap": ("staged", swap_ladder_windows),
 }
 for case, (kind, edit) in targeted.items():
     folder = os.path.join(work, f"{kind}_0")
@@ -312,6 +333,10 @@ for case, (kind, edit) in targeted.items():
         edit(f)
     found, counts = judge(f"{kind}: {case}", True, outputs("damaged.h5", "c.toml", folder),
                           outputs("base.h5", "c.toml", folder))
+    # Each targeted case is impossible and visible to memtube's readers: an unchanged output would
+    # mean the damage went unseen.
+    if counts["refused"] == 0:
+        found.append(f"{kind}: {case}: not refused by any command")
     problems += found
 os.makedirs("snapshots")
 with open("snapshots/c.toml", "w") as f:
