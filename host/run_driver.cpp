@@ -1042,7 +1042,9 @@ bool Run::resume_record() {
       std::int64_t total = all.total_steps;
       const bool steps_changed = !differing.empty();
       if (steps_changed && options_.extend_steps > 0)
-        throw ConfigError("--extend: give the new length by --extend or by run.steps, not both");
+        throw ConfigError("--extend: run.steps = " + std::to_string(config_.run.steps) +
+                          " in the config differs from the stored config's (" + path_ +
+                          "); give the new length by --extend or by run.steps, not both");
       if (steps_changed) total = config_.run.steps;
       if (options_.extend_steps > 0) total += options_.extend_steps;
       if (total < all.chain.step)

@@ -339,6 +339,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     if (!fs::exists(file))
       throw std::runtime_error("snapshot " + file.string() + " listed in the results is missing");
     const std::string name = "damaged results file: snapshot " + record.snapshot_files[s] + ": ";
+    if (!fs::is_regular_file(file)) throw std::runtime_error(name + "not a regular file");
     // The file the run wrote, byte for byte (format 3): not a damaged copy, not another run's frame.
     if (!record.snapshot_hashes.empty() && snapshot_file_hash(file.string()) != record.snapshot_hashes[s])
       throw std::runtime_error(name + "its content differs from the file the results file lists");

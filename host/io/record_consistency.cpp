@@ -390,12 +390,13 @@ void check_record_counts(const RunRecord& record) {
   // Every accepted swap across the boundary between windows k and k + 1 moves one replica up
   // across it and one down, and no other swap moves a replica across it: a member in a window
   // <= k at one sample and above k at the next crossed it at least once, so the crossings
-  // between production samples up to the checkpoint bound exchange_accepts from below.
+  // between production samples (the counters start with production) up to the checkpoint bound
+  // exchange_accepts from below.
   for (std::size_t l = 0; windows > 1 && l * windows < s.members.size(); ++l)
     for (std::size_t k = 0; k + 1 < windows; ++k) {
       std::int64_t crossings = 0;
       for (std::size_t i = 0; i + 1 < s.samples() && s.step[i + 1] <= c.step; ++i)
-        for (std::size_t j = 0; j < windows; ++j) {
+        for (std::size_t j = 0; j < windows && s.step[i] > record.equilibration_steps; ++j) {
           const int member = s.members[l * windows + j];
           crossings += s.window[i * R + member] <= int(k) && s.window[(i + 1) * R + member] > int(k);
         }
@@ -404,6 +405,19 @@ void check_record_counts(const RunRecord& record) {
                   ": " + std::to_string(s.accepts[l * (windows - 1) + k]) +
                   " accepted swaps, but the samples show " + std::to_string(crossings) + " crossings");
     }
+  // A sample at the checkpoint step is taken after that step's exchange (run_driver's action
+  // order): its windows are the checkpoint's ladder state, replica_of_window inverted.
+  for (std::size_t i = 0; windows > 0 && i < s.samples(); ++i) {
+    if (s.step[i] != c.step) continue;
+    for (std::size_t l = 0; l * windows < s.replica_of_window.size(); ++l)
+      for (std::size_t k = 0; k < windows; ++k) {
+        const int r = s.replica_of_window[l * windows + k];
+        require(s.window[i * R + r] == int(k), "staged/replica_of_window",
+                "ladder " + std::to_string(l) + ", window " + std::to_string(k) + ": replica " +
+                    std::to_string(r) + ", but the sample at the checkpoint step puts it in window " +
+                    std::to_string(s.window[i * R + r]));
+      }
+  }
 }
 
 void check_checkpoint_state(const RunRecord& record) {

@@ -160,13 +160,23 @@ def check_ladder_windows(staged_window: np.ndarray, members: np.ndarray) -> None
 
 
 def check_exchange_crossings(staged_window: np.ndarray, staged_step: np.ndarray, checkpoint_step: int,
-                             members: np.ndarray, accepts: np.ndarray) -> None:
+                             equilibration_steps: int, members: np.ndarray, accepts: np.ndarray,
+                             replica_of_window: np.ndarray) -> None:
     """Each accepted swap across the boundary of windows k and k + 1 moves one replica up across
     it: a member below at one production sample and above at the next crossed it at least once,
-    so the crossings up to the checkpoint bound exchange_accepts (L, K - 1) from below."""
+    so the crossings up to the checkpoint bound exchange_accepts (L, K - 1) from below. A sample
+    at the checkpoint step holds the checkpoint's ladder state (replica_of_window inverted)."""
     L, K = members.shape
+    for i in np.flatnonzero(staged_step == checkpoint_step):
+        for l in range(L):
+            for k in range(K):
+                r = int(replica_of_window[l, k])
+                require(int(staged_window[i, r]) == k, "staged/replica_of_window",
+                        f"ladder {l}, window {k}: replica {r}, but the sample at the checkpoint step puts it "
+                        f"in window {int(staged_window[i, r])}")
+    first = int(np.searchsorted(staged_step, equilibration_steps, side="right"))
     rows = int(np.searchsorted(staged_step, checkpoint_step, side="right"))
-    w = staged_window[:rows]
+    w = staged_window[first:rows] if rows > first else staged_window[:0]
     for l in range(L if K > 1 else 0):
         ladder = w[:, members[l]]  # (S, K): each member's window per sample
         for k in range(K - 1):

@@ -195,7 +195,8 @@ class Results:
                         self._staged_ladders["members"])
                     consistency.check_exchange_crossings(
                         self._staged["window"].reshape(-1, len(self._replicas["point"])), self._staged["step"],
-                        self.step, self._staged_ladders["members"], self._staged_ladders["exchange_accepts"])
+                        self.step, self.equilibration_steps, self._staged_ladders["members"],
+                        self._staged_ladders["exchange_accepts"], self._staged_ladders["replica_of_window"])
                 consistency.check_checkpoint_state(h5, self._replicas["n_p"], self._replicas["box_x"],
                                                    self._replicas["box_y"], self.windows > 0)
 
@@ -477,6 +478,7 @@ class Results:
         self._staged_ladders = {
             "members": members.reshape(L, K), "exchange_attempts": attempts.reshape(L, K - 1),
             "exchange_accepts": accepts.reshape(L, K - 1), "round_trips": round_trips.reshape(L, K),
+            "replica_of_window": replica_of_window.reshape(L, K),
         }
         self._staged = self._read_staged_samples(g)
 
@@ -647,8 +649,10 @@ class Results:
         and its membranes against the results file."""
         step, path = self.snapshots[k]
         where = f"damaged results file: snapshot {self._snapshots[k][1]}: "
-        if not os.path.isfile(path):
+        if not os.path.exists(path):
             raise ResultsError(f"snapshot {path} listed in the results is missing")
+        if not os.path.isfile(path):
+            raise ResultsError(where + "not a regular file")
         if self._snapshot_hashes:
             with io.open(path, "rb") as f:  # this module's open() is memtube.open
                 if fnv1a64(f.read()) != self._snapshot_hashes[k]:

@@ -325,6 +325,9 @@ targeted = {
     # Windows that change between samples while the ladder accepted no swap (the staged base
     # accepts none): each member crosses the boundary, more crossings than accepted swaps.
     "windows swapped without an accepted swap": ("staged", swap_ladder_windows),
+    # The checkpoint's ladder state against the sample at the checkpoint step (review 3, F2).
+    "replica_of_window permuted": ("staged", lambda f: f["staged/replica_of_window"].__setitem__(
+        0, f["staged/replica_of_window"][0][::-1])),
 }
 for case, (kind, edit) in targeted.items():
     folder = os.path.join(work, f"{kind}_0")
