@@ -58,6 +58,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   b.epsilon2 = typename B::template View<Real*>(alloc("epsilon2"), R);
   b.field_cutoff = typename B::template View<Real*>(alloc("field_cutoff"), R);
   b.link_length = typename B::template View<Real*>(alloc("link_length"), R);
+  b.frame_tension = typename B::template View<Real*>(alloc("frame_tension"), R);
   b.box_length = typename B::template View<Real* [2]>(alloc("box_length"), R);
   b.box_periodic = typename B::template View<int* [2]>(alloc("box_periodic"), R);
   b.vertex_area = typename B::template View<Real**>("memtube::vertex_area", R, N);
@@ -86,6 +87,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   auto replica_id = host_mirror(b.replica_id);
   auto kappa = host_mirror(b.kappa);
   auto sigma_bare = host_mirror(b.sigma_bare);
+  auto frame_tension = host_mirror(b.frame_tension);
   auto c0 = host_mirror(b.c0);
   auto epsilon2 = host_mirror(b.epsilon2);
   auto field_cutoff = host_mirror(b.field_cutoff);
@@ -155,6 +157,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
     epsilon2(r) = params.epsilon2;
     field_cutoff(r) = params.field_cutoff;
     link_length(r) = params.link_length;
+    frame_tension(r) = params.frame_tension;
     for (int axis = 0; axis < 2; ++axis) {
       box_length(r, axis) = setup.mesh.box.length[axis];
       box_periodic(r, axis) = setup.mesh.box.periodic[axis] ? 1 : 0;
@@ -176,6 +179,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   Kokkos::deep_copy(exec, b.epsilon2, epsilon2);
   Kokkos::deep_copy(exec, b.field_cutoff, field_cutoff);
   Kokkos::deep_copy(exec, b.link_length, link_length);
+  Kokkos::deep_copy(exec, b.frame_tension, frame_tension);
   Kokkos::deep_copy(exec, b.box_length, box_length);
   Kokkos::deep_copy(exec, b.box_periodic, box_periodic);
   exec.fence("memtube::make_replica_batch");  // the host mirrors go out of scope here

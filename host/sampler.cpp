@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "kernels/box_move.hpp"
 #include "kernels/mc_sweeps.hpp"
 #include "kernels/test_area.hpp"
 #include "kernels/undulation_move.hpp"
@@ -46,6 +47,9 @@ void check_settings(const SamplerSettings& s) {
   if (s.undulation_moves < 0) fail("undulation_moves must be >= 0");
   if (s.undulation_max_mode < 1) fail("undulation_max_mode must be >= 1");
   if (!(s.undulation_amplitude > 0)) fail("undulation_amplitude must be > 0");
+  if (s.box_moves < 0) fail("box_moves must be >= 0");
+  if (!(s.box_log_area_step > 0 && s.box_log_area_step <= kMaxBoxLogAreaStep))
+    fail("box_log_area_step must be in (0, " + std::to_string(kMaxBoxLogAreaStep) + "]");
 }
 
 TopologyRules mesh_rules(const SamplerSettings& s) {
@@ -76,7 +80,16 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
   const auto box_length = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.box_length);
   const auto box_periodic = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.box_periodic);
   const auto field_cutoff = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.field_cutoff);
+  const auto link_length = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.link_length);
   using S = SamplerState<ExecutionSpace>;
+  // With box moves the box may shrink to its floor: the decomposition is sized for that side.
+  state_.box_floor = typename S::template View<Real* [2]>("memtube::box_floor", R);
+  auto box_floor = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.box_floor);
+  for (int r = 0; r < R; ++r)
+    for (int axis = 0; axis < 2; ++axis)
+      box_floor(r, axis) = settings_.box_moves > 0 ? box_length(r, axis) / std::max(Real(1), link_length(r))
+                                                   : box_length(r, axis);
+  Kokkos::deep_copy(exec_, state_.box_floor, box_floor);
   state_.cells_per_axis = typename S::template View<int* [2]>("memtube::cells_per_axis", R);
   state_.buckets_per_axis = typename S::template View<int* [2]>("memtube::buckets_per_axis", R);
   auto cells = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.cells_per_axis);
@@ -104,11 +117,11 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
     const Real field_cell_width = 2 * field_cutoff(r) + settings_.min_cell_width;
     const bool automatic = settings_.max_cells_per_axis == kAutoCells;
     const bool widen = automatic && cut_fields &&
-                       checkerboard_cells(box_length(r, 0), true, field_cell_width) >= 2 &&
-                       checkerboard_cells(box_length(r, 1), true, field_cell_width) >= 2;
+                       checkerboard_cells(box_floor(r, 0), true, field_cell_width) >= 2 &&
+                       checkerboard_cells(box_floor(r, 1), true, field_cell_width) >= 2;
     protein_checkerboard(r) = cut_fields ? 1 : 0;
     for (int axis = 0; axis < 2; ++axis) {
-      const Real length = box_length(r, axis);
+      const Real length = box_floor(r, axis);
       const int fitting = checkerboard_cells(length, true, settings_.min_cell_width);
       cells(r, axis) = fitting;
       if (settings_.max_cells_per_axis > 0) cells(r, axis) = std::min(fitting, settings_.max_cells_per_axis);
@@ -121,8 +134,8 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
       }
       if (cells(r, axis) < 2 || length / cells(r, axis) < field_cell_width) protein_checkerboard(r) = 0;
       buckets(r, axis) =
-          std::max(1, static_cast<int>(std::floor(box_length(r, axis) / (kBucketWidthFactor * bead_width))));
-      columns(r, axis) = field_columns_per_axis(box_length(r, axis), field_cutoff(r));
+          std::max(1, static_cast<int>(std::floor(box_floor(r, axis) / (kBucketWidthFactor * bead_width))));
+      columns(r, axis) = field_columns_per_axis(box_floor(r, axis), field_cutoff(r));
     }
     state_.max_field_columns = std::max(state_.max_field_columns, columns(r, 0) * columns(r, 1));
     state_.max_cells = std::max(state_.max_cells, cells(r, 0) * cells(r, 1));
@@ -175,6 +188,9 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
   state_.undulation_height = typename S::template View<Real**>("memtube::undulation_height", R,
                                                                settings_.undulation_moves > 0 ? N : 0);
   state_.undulation_outcome = typename S::template View<Real* [2]>("memtube::undulation_outcome", R);
+  state_.box_step = typename S::template View<Real*>("memtube::box_step", R);
+  Kokkos::deep_copy(exec_, state_.box_step, settings_.box_log_area_step);
+  state_.box_outcome = typename S::template View<Real* [2]>("memtube::box_outcome", R);
   compute_geometry(exec_, batch_);
   exec_.fence("memtube::Sampler");
 }
@@ -221,6 +237,7 @@ void Sampler<ExecutionSpace>::protein_phase() {
 template <class ExecutionSpace>
 void Sampler<ExecutionSpace>::run(std::int64_t steps) {
   for (std::int64_t s = 0; s < steps; ++s) {
+    box_phase<true>();
     undulation_phase();
     build_cell_and_bucket_lists();
     vertex_phase();
@@ -303,10 +320,35 @@ void Sampler<ExecutionSpace>::undulation_phase() {
                              settings_.undulation_max_mode, settings_.undulation_amplitude, true, none,
                              state_.undulation_outcome});
     using Refresh =
-        AcceptedUndulationGeometry<ReplicaBatch<ExecutionSpace>, decltype(state_.undulation_outcome)>;
+        AcceptedReplicaGeometry<ReplicaBatch<ExecutionSpace>, decltype(state_.undulation_outcome)>;
     Kokkos::parallel_for(
         "memtube::undulation_geometry", replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
         Refresh{GeometrySweep<ReplicaBatch<ExecutionSpace>>{batch_}, state_.undulation_outcome});
+  }
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::run_box_moves_without_jacobian(std::int64_t steps) {
+  for (std::int64_t s = 0; s < steps; ++s, ++step_) box_phase<false>();
+  exec_.fence("memtube::Sampler::run_box_moves_without_jacobian");
+}
+
+template <class ExecutionSpace>
+template <bool kJacobian>
+void Sampler<ExecutionSpace>::box_phase() {
+  if (settings_.box_moves <= 0) return;
+  using S = SamplerState<ExecutionSpace>;
+  for (int attempt = 0; attempt < settings_.box_moves; ++attempt) {
+    // The bead grid and host index of the current box, then the caches of the scaled replicas.
+    build_cell_and_bucket_lists();
+    Kokkos::parallel_for(
+        "memtube::box_move", replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
+        BoxMove<ReplicaBatch<ExecutionSpace>, S, kJacobian>{batch_, state_, MoveConstraints::from(settings_),
+                                                            settings_.seed, step_, attempt});
+    using Refresh = AcceptedReplicaGeometry<ReplicaBatch<ExecutionSpace>, decltype(state_.box_outcome)>;
+    Kokkos::parallel_for("memtube::box_geometry",
+                         replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
+                         Refresh{GeometrySweep<ReplicaBatch<ExecutionSpace>>{batch_}, state_.box_outcome});
   }
 }
 
@@ -402,14 +444,16 @@ std::size_t Sampler<ExecutionSpace>::memory_bytes() const {
   add(b.positions, b.neighbors, b.degree, b.protein_vertex, b.protein_count, b.vertex_protein,
       b.protein_strength, b.test_field, b.replica_id, b.kappa, b.sigma_bare, b.c0, b.epsilon2, b.field_cutoff,
       b.link_length, b.box_length, b.box_periodic, b.vertex_area, b.vertex_normal, b.principal_curvatures,
-      b.mean_curvature, b.spontaneous_curvature, b.field_contributions, b.vertex_energy, b.total_energy);
+      b.mean_curvature, b.spontaneous_curvature, b.field_contributions, b.vertex_energy, b.total_energy,
+      b.frame_tension);
   const auto& s = state_;
   add(s.vertex_step, s.cells_per_axis, s.grid_shift, s.colour_order, s.vertex_cell, s.cell_offsets,
       s.cell_members, s.next_cell, s.buckets_per_axis, s.bucket_size, s.bucket_members, s.vertex_bucket,
       s.grid_error, s.field_columns_per_axis, s.column_offsets, s.column_members, s.host_offsets,
       s.host_members, s.host_drift, s.colour_slack, s.protein_checkerboard, s.protein_cell_offsets,
       s.protein_cell_members, s.trial_field, s.trial_energy, s.trial_contribution, s.visited_vertices,
-      s.move_counts, s.cached_energy_sum, s.undulation_height, s.undulation_outcome);
+      s.move_counts, s.cached_energy_sum, s.undulation_height, s.undulation_outcome, s.box_step, s.box_floor,
+      s.box_outcome);
   return total;
 }
 

@@ -69,4 +69,27 @@ struct CotangentCurvatureSweep {
   }
 };
 
+// The caches and the energy sum of each replica whose collective move (undulation, box) was accepted: the
+// team's threads share its vertices, then one sums the energies in vertex order (as ReplicaEnergySum).
+template <class Batch, class OutcomeView>
+struct AcceptedReplicaGeometry {
+  GeometrySweep<Batch> sweep;
+  OutcomeView outcome;
+
+  template <class Member>
+  KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
+    const int r = member.league_rank();
+    if (outcome(r, 0) == 0) return;
+    const Batch& batch = sweep.batch;
+    const int n = batch.vertex_count;
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(member, n), [&](int v) { sweep(r * n + v); });
+    member.team_barrier();
+    Kokkos::single(Kokkos::PerTeam(member), [&]() {
+      Real sum = 0;
+      for (int v = 0; v < n; ++v) sum += batch.vertex_energy(r, v);
+      batch.total_energy(r) = sum;
+    });
+  }
+};
+
 }  // namespace memtube

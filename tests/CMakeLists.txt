@@ -44,6 +44,7 @@ add_executable(memtube_tests
   test_widom.cpp
   test_test_area.cpp
   test_undulation_moves.cpp
+  test_box_moves.cpp
   test_staged_insertion.cpp
   test_run_driver.cpp)
 target_link_libraries(memtube_tests PRIVATE memtube_core memtube_analysis GTest::gtest ${HDF5_HL_LIBRARIES}
@@ -55,7 +56,7 @@ memtube_kokkos_target(memtube_tests)
 # (RUN_SERIAL): under ctest -j2 two 2-thread OpenMP processes on 2 cores wait out each other's
 # time slices at every barrier, which took those tests from 0.2 s to minutes (OMP_WAIT_POLICY=
 # PASSIVE does not help: it slows every other OpenMP test tenfold).
-set(memtube_serial_tests "DetailedBalance*:TeamCheckerboard*:StagedInsertion*:RunDriver.StagedInsertion*:RunDriver.Checkpoints*:UndulationMoves*")
+set(memtube_serial_tests "DetailedBalance*:TeamCheckerboard*:StagedInsertion*:RunDriver.StagedInsertion*:RunDriver.Checkpoints*:UndulationMoves*:BoxMoves*")
 # Kokkos::Serial is the first type of every typed suite (include/memtube/backends.hpp), so its
 # instances are "Suite/0.Test": they run once, at one thread (a thread count cannot change them).
 # The long statistical chains carry the label `long` (ctest -L long; .ci/run runs them after the
@@ -85,7 +86,8 @@ foreach(threads 1 2)
 endforeach()
 
 # Long physics validation runs (label validate; `ctest -L validate`), not part of CI.
-add_executable(memtube_validate kokkos_test_main.cpp validate_membrane.cpp validate_staged.cpp)
+add_executable(memtube_validate kokkos_test_main.cpp validate_membrane.cpp validate_staged.cpp
+                                validate_box_moves.cpp)
 target_link_libraries(memtube_validate PRIVATE memtube_core memtube_analysis GTest::gtest)
 memtube_kokkos_target(memtube_validate)
 add_test(NAME validate.membrane COMMAND memtube_validate)

@@ -11,6 +11,8 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+
+#include "memtube/move_counters.hpp"
 #include <sstream>
 
 #include "memtube/results_file.hpp"
@@ -211,8 +213,8 @@ TEST(RunDriver, UndulationMovesResumeBitwiseAndOlderCounterListsAreWidened) {
   EXPECT_EQ(a.chain.positions, b.chain.positions);
   EXPECT_EQ(a.chain.move_counts, b.chain.move_counts);
   const std::size_t counters = a.move_counter_names.size();
-  ASSERT_EQ(a.move_counter_names[counters - 1], "undulation_accepts");
-  EXPECT_GT(a.chain.move_counts[counters - 1], 0);
+  ASSERT_EQ(a.move_counter_names[undulation_accepts], "undulation_accepts");
+  EXPECT_GT(a.chain.move_counts[undulation_accepts], 0);  // replica 0's
 
   // The plain config, its checkpoint rewritten with the counters of an older memtube.
   const RunConfig plain = parse_run_config(kConfig);

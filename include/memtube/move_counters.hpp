@@ -22,7 +22,10 @@ namespace memtube {
   X(teleport_attempts) /* test-field teleports (a draw of an occupied vertex counts) */  \
   X(teleport_accepts)                                                                    \
   X(undulation_attempts) /* collective undulation moves (kernels/undulation_move.hpp) */ \
-  X(undulation_accepts)
+  X(undulation_accepts)                                                                  \
+  X(box_attempts) /* frame-tension box moves (kernels/box_move.hpp) */                   \
+  X(box_accepts)                                                                         \
+  X(box_floor_rejects) /* box moves rejected below the box floor */
 
 #define MEMTUBE_COUNTER_ENUM(name) name,
 enum MoveCounter : int { MEMTUBE_MOVE_COUNTERS(MEMTUBE_COUNTER_ENUM) move_counter_count };

@@ -38,6 +38,8 @@ struct ReplicaBatch {
 
   // Per-replica parameters: one batch can hold a whole sweep.
   View<Real*> kappa, sigma_bare, c0, epsilon2, field_cutoff, link_length;
+  View<Real*> frame_tension;  // (R) tau of the box moves
+
   View<Real* [2]> box_length;   // (R, 2) Lx, Ly
   View<int* [2]> box_periodic;  // (R, 2) 1 if the axis is periodic
 

@@ -8,12 +8,13 @@
 namespace memtube {
 
 struct MembraneParameters {
-  Real kappa = 20.0;        // bending rigidity, kT
-  Real sigma_bare = 0.0;    // bare tension, kT / a0^2
-  Real c0 = 0.8;            // protein spontaneous curvature, 1/a0
-  Real epsilon2 = 6.3;      // field width squared, a0^2
-  Real field_cutoff = 0.0;  // field range cut-off, a0; 0 = exact sum over all fields
-  Real link_length = 1.3;   // initial lattice link length l (recorded for outputs)
+  Real kappa = 20.0;         // bending rigidity, kT
+  Real sigma_bare = 0.0;     // bare tension, kT / a0^2
+  Real c0 = 0.8;             // protein spontaneous curvature, 1/a0
+  Real epsilon2 = 6.3;       // field width squared, a0^2
+  Real field_cutoff = 0.0;   // field range cut-off, a0; 0 = exact sum over all fields
+  Real link_length = 1.3;    // initial lattice link length l (recorded for outputs)
+  Real frame_tension = 0.0;  // tau of the box moves, kT / a0^2 (SamplerSettings::box_moves)
 };
 
 struct ReplicaSetup {

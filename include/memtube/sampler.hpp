@@ -92,6 +92,11 @@ struct SamplerState {
   View<Real**> undulation_height;
   View<Real* [2]> undulation_outcome;
   View<Real*> cached_energy_sum;  // (R) scratch for the drift check
+  // Box moves: the ln A_p step (R), the smallest side the decomposition allows (R, 2), and per
+  // replica whether the last proposal was accepted and its Metropolis exponent (R, 2).
+  View<Real*> box_step;
+  View<Real* [2]> box_floor;
+  View<Real* [2]> box_outcome;
 };
 
 template <class ExecutionSpace>
@@ -102,6 +107,9 @@ class Sampler {
 
   // Runs `steps` MC steps. Throws std::runtime_error if the energy check fails (drift, NaN).
   void run(std::int64_t steps);
+  // The box moves of `steps` steps alone with the Jacobian term dropped (kernels/box_move.hpp):
+  // the wrong chain the detailed-balance test (tests/test_box_moves.cpp) must tell from run().
+  void run_box_moves_without_jacobian(std::int64_t steps);
   // Recomputes every energy; returns the largest |E_cached - E_full| / max(|E_full|, 1) and
   // leaves the caches equal to the full recomputation.
   double check_energy();
@@ -155,6 +163,8 @@ class Sampler {
   void flip_phase();
   void protein_phase();
   void undulation_phase();
+  template <bool kJacobian>
+  void box_phase();
 
   ExecutionSpace exec_;
   ReplicaBatch<ExecutionSpace> batch_;

@@ -12,6 +12,9 @@ constexpr int kMaxBeadBucketCapacity = 16;
 // Largest relative xy scaling of the test-area method: the bead grid finds every pair that a
 // shrink by up to 1 % can bring into contact (kernels/bead_grid.hpp).
 constexpr Real kMaxTestAreaEpsilon = 0.005;
+// Largest |ln(A_p' / A_p)| of one box move (kernels/box_move.hpp): the sides shrink by at most
+// 0.9 %, within the 1 % the bead grid's 27 buckets cover (kernels/bead_grid.hpp).
+constexpr Real kMaxBoxLogAreaStep = 0.018;
 
 // SamplerSettings::max_cells_per_axis: cells at least auto_cell_width wide.
 constexpr int kAutoCells = -1;
@@ -38,6 +41,12 @@ struct SamplerSettings {
   int undulation_moves = 0;
   int undulation_max_mode = 2;
   Real undulation_amplitude = 0.5;
+  // Box moves per step at each replica's frame tension (kernels/box_move.hpp): x, y and the box
+  // scaled together, ln A_p by up to box_log_area_step (<= kMaxBoxLogAreaStep, 0.018). 0: none,
+  // the projected area stays fixed. With box moves the checkerboard and bead grid are sized for
+  // the box floor, the initial side over the initial link length (links of in-plane length 1).
+  int box_moves = 0;
+  Real box_log_area_step = 0.01;
 
   // Hard constraints of the moves.
   Real min_tether_squared = 1.0;  // bonds keep 1 < l^2 < 3 (a0 = 1)

@@ -1,0 +1,74 @@
+// Box moves at constant frame tension (kernels/box_move.hpp) on R replicas of the 30 x 30
+// membrane (kappa 20, n_P = 14, C0 = 0.8, eps^2 = 6.3, exact field sums): what one box move adds
+// to a full MC step (N vertex moves, 3N flips, field moves), from two copies of the same
+// membranes timed interleaved in the same run (box_move_per_step), and the acceptance at the
+// frame tension tau = range(1) / 100 kT/a0^2 with the largest step (ln A_p by up to 0.018).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+
+#include "bench_membranes.hpp"
+#include "memtube/sampler.hpp"
+
+namespace {
+
+using Exec = Kokkos::DefaultExecutionSpace;
+
+double seconds_of(memtube::Sampler<Exec>& sampler, const Exec& exec, int steps) {
+  const auto start = std::chrono::steady_clock::now();
+  sampler.run(steps);
+  exec.fence();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void BoxMoveCost(benchmark::State& state) {
+  const int replicas = static_cast<int>(state.range(0));
+  const double tau = state.range(1) / 100.0;
+  auto setups = memtube::bench::benchmark_membranes(replicas, 14, 0.05);
+  for (auto& s : setups) s.parameters.frame_tension = tau;
+  const Exec exec;
+  memtube::SamplerSettings plain;
+  plain.energy_check_interval = 0;
+  memtube::SamplerSettings boxed = plain;
+  boxed.box_moves = 1;
+  boxed.box_log_area_step = memtube::kMaxBoxLogAreaStep;
+  // Two copies of the same membranes: full MC steps without and with one box move each (the
+  // latter's decomposition sized for the box floor, a cost of box moves too).
+  memtube::Sampler<Exec> without(exec, memtube::make_replica_batch(exec, setups), plain);
+  memtube::Sampler<Exec> with(exec, memtube::make_replica_batch(exec, setups), boxed);
+  without.run(200);  // leave the perfect lattice behind
+  with.run(200);
+  with.reset_statistics();
+  const int chunk = 10;
+  double without_seconds = 0, with_seconds = 0;
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    // Interleaved, so both see the same machine load.
+    without_seconds += seconds_of(without, exec, chunk);
+    const double elapsed = seconds_of(with, exec, chunk);
+    with_seconds += elapsed;
+    steps += chunk;
+    state.SetIterationTime(elapsed);
+  }
+  const memtube::MoveStatistics stats = with.statistics();
+  double attempts = 0, accepts = 0;
+  for (int r = 0; r < replicas; ++r) {
+    attempts += stats.count(r, memtube::box_attempts);
+    accepts += stats.count(r, memtube::box_accepts);
+  }
+  state.counters["steps_per_s_per_replica"] = steps / with_seconds;
+  // What one box move adds to a full MC step, as a fraction of the step without it.
+  state.counters["box_move_per_step"] = with_seconds / without_seconds - 1;
+  state.counters["box_acceptance"] = attempts > 0 ? accepts / attempts : 0;
+}
+}  // namespace
+
+BENCHMARK(BoxMoveCost)
+    ->Args({1, 0})
+    ->Args({16, 0})
+    ->Args({16, 10})
+    ->Args({16, 50})
+    ->Args({16, 100})
+    ->Args({16, 300})
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);

@@ -1,0 +1,126 @@
+// Thermodynamic consistency of the two frame tensions (label `validate`, not part of CI; about 5
+// minutes on one core): at a fixed projected area A_0 the test-area method measures gamma(A_0);
+// a box-move run at tau = gamma must then hold <A_p> = A_0 within the errors (the statistical
+// error of <A_p> and the error of gamma carried through the area compressibility,
+// d<A_p>/dtau = Var(A_p) in kT units). A mismatch points at the box move's Jacobian or at the
+// test-area method's Jacobian and hard-constraint terms. 20 x 20 membranes, kappa 20, no
+// proteins, two replicas per link length. Filter one state with --gtest_filter; set
+// MEMTUBE_VALIDATE_STEPS (default 40000 production steps per run). Report (Markdown) to
+// $MEMTUBE_VALIDATION_REPORT (default validation_box_moves.md).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "memtube/autocorrelation.hpp"
+#include "memtube/lattice.hpp"
+#include "memtube/sampler.hpp"
+#include "memtube/test_area_tension.hpp"
+
+namespace memtube {
+namespace {
+
+using Exec = Kokkos::DefaultExecutionSpace;
+
+std::vector<ReplicaSetup> membranes(Real link_length, Real tau) {
+  std::vector<ReplicaSetup> setups;
+  for (int r = 0; r < 2; ++r) {
+    LatticeSpec spec;
+    spec.nx = spec.ny = 20;
+    spec.link_length = link_length;
+    spec.z_noise = 0.05;
+    spec.seed = 300 + r;
+    ReplicaSetup s{build_hexagonal_lattice(spec), MembraneParameters{}, {}};
+    s.parameters.kappa = 20;
+    s.parameters.link_length = link_length;
+    s.parameters.frame_tension = tau;
+    s.replica_id = r;
+    setups.push_back(s);
+  }
+  return setups;
+}
+
+struct Mean {
+  double value = 0, error = 0, variance = 0;
+};
+Mean pooled_mean(const std::vector<std::vector<double>>& series) {
+  Mean m;
+  double n = 0, inefficiency = 0;
+  for (const auto& s : series) {
+    for (double v : s) m.value += v, n += 1;
+    inefficiency += statistical_inefficiency(s) / series.size();
+  }
+  m.value /= n;
+  for (const auto& s : series)
+    for (double v : s) m.variance += (v - m.value) * (v - m.value) / n;
+  m.error = std::sqrt(m.variance * inefficiency / n);
+  return m;
+}
+
+void check_consistency(Real link_length) {
+  const long steps =
+      std::getenv("MEMTUBE_VALIDATE_STEPS") ? std::atol(std::getenv("MEMTUBE_VALIDATE_STEPS")) : 40000;
+  const long equilibration = steps / 4, interval = 10;
+  const double epsilon = kMaxTestAreaEpsilon;
+  const Exec exec;
+  SamplerSettings settings;
+  settings.seed = 20261222;
+
+  // 1. Fixed A_0: the test-area tension.
+  const std::vector<ReplicaSetup> fixed_setups = membranes(link_length, 0);
+  const double area0 = fixed_setups[0].mesh.box.length[0] * fixed_setups[0].mesh.box.length[1];
+  const int n = fixed_setups[0].mesh.vertex_count();
+  Sampler<Exec> fixed(exec, make_replica_batch(exec, fixed_setups), settings);
+  fixed.tune_vertex_step(equilibration / 2);
+  fixed.run(equilibration / 2);
+  std::vector<std::vector<double>> plus(2), minus(2);
+  for (long done = 0; done < steps; done += interval) {
+    fixed.run(interval);
+    const std::vector<double> changes = fixed.test_area_energies(epsilon);
+    for (int r = 0; r < 2; ++r) plus[r].push_back(changes[2 * r]), minus[r].push_back(changes[2 * r + 1]);
+  }
+  const TestAreaTension gamma = test_area_tension(plus, minus, n, area0, epsilon);
+
+  // 2. Box moves at tau = gamma from the same start.
+  SamplerSettings box_settings = settings;
+  box_settings.box_moves = 2;
+  box_settings.box_log_area_step = kMaxBoxLogAreaStep;
+  Sampler<Exec> boxed(exec, make_replica_batch(exec, membranes(link_length, gamma.gamma)), box_settings);
+  boxed.tune_vertex_step(equilibration / 2);
+  boxed.run(equilibration / 2);
+  boxed.reset_statistics();
+  std::vector<std::vector<double>> areas(2);
+  for (long done = 0; done < steps; done += interval) {
+    boxed.run(interval);
+    const auto box = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), boxed.batch().box_length);
+    for (int r = 0; r < 2; ++r) areas[r].push_back(box(r, 0) * box(r, 1));
+  }
+  const Mean area = pooled_mean(areas);
+  const MoveStatistics stats = boxed.statistics();
+  // gamma's error carried to <A_p>: d<A_p>/dtau = Var(A_p) / kT.
+  const double carried = area.variance * gamma.gamma_err;
+  const double tolerance = 3 * std::sqrt(area.error * area.error + carried * carried);
+
+  const char* path = std::getenv("MEMTUBE_VALIDATION_REPORT");
+  std::ofstream report(path ? path : "validation_box_moves.md", std::ios::app);
+  report << std::setprecision(5) << "| " << link_length << " | " << area0 << " | " << gamma.gamma << " +- "
+         << gamma.gamma_err << " | " << area.value << " +- " << area.error << " | "
+         << std::sqrt(area.variance) << " | " << carried << " | "
+         << (area.value - area0) / std::sqrt(area.error * area.error + carried * carried) << " | "
+         << stats.acceptance(0, box_attempts) << " | " << stats.count(0, box_floor_rejects) << " |\n";
+  EXPECT_EQ(stats.count(0, box_floor_rejects) + stats.count(1, box_floor_rejects), 0);
+  EXPECT_LT(std::abs(area.value - area0), tolerance)
+      << "l = " << link_length << ": gamma(A_0 = " << area0 << ") = " << gamma.gamma << " +- "
+      << gamma.gamma_err << ", but at tau = gamma <A_p> = " << area.value << " +- " << area.error
+      << " (carried " << carried << ")";
+}
+
+TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL135) { check_consistency(1.35); }
+TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL140) { check_consistency(1.40); }
+TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL160) { check_consistency(1.60); }
+
+}  // namespace
+}  // namespace memtube
