@@ -2,7 +2,8 @@
 // membrane (kappa 20, n_P = 14, C0 = 0.8, eps^2 = 6.3, exact field sums): what one box move adds
 // to a full MC step (N vertex moves, 3N flips, field moves), from two copies of the same
 // membranes timed interleaved in the same run (box_move_per_step), and the acceptance at the
-// frame tension tau = range(1) / 100 kT/a0^2 with the largest step (ln A_p by up to 0.018).
+// frame tension tau = range(1) / 100 kT/a0^2 and the step box_log_area_step = range(2) / 1e4
+// (the largest, 0.018, breaks some tether of a 30 x 30 membrane nearly every time).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -31,7 +32,7 @@ void BoxMoveCost(benchmark::State& state) {
   plain.energy_check_interval = 0;
   memtube::SamplerSettings boxed = plain;
   boxed.box_moves = 1;
-  boxed.box_log_area_step = memtube::kMaxBoxLogAreaStep;
+  boxed.box_log_area_step = state.range(2) / 1e4;
   // Two copies of the same membranes: full MC steps without and with one box move each (the
   // latter's decomposition sized for the box floor, a cost of box moves too).
   memtube::Sampler<Exec> without(exec, memtube::make_replica_batch(exec, setups), plain);
@@ -64,11 +65,13 @@ void BoxMoveCost(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BoxMoveCost)
-    ->Args({1, 0})
-    ->Args({16, 0})
-    ->Args({16, 10})
-    ->Args({16, 50})
-    ->Args({16, 100})
-    ->Args({16, 300})
+    ->Args({1, 0, 10})
+    ->Args({16, 0, 180})
+    ->Args({16, 0, 30})
+    ->Args({16, 0, 10})
+    ->Args({16, 0, 3})
+    ->Args({16, 10, 10})
+    ->Args({16, 50, 10})
+    ->Args({16, 100, 10})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);

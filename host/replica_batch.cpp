@@ -1,5 +1,6 @@
 #include "memtube/replica_batch.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -157,6 +158,9 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
     epsilon2(r) = params.epsilon2;
     field_cutoff(r) = params.field_cutoff;
     link_length(r) = params.link_length;
+    // A NaN tension would reject every box move silently (the Metropolis test fails on NaN).
+    if (!std::isfinite(params.frame_tension))
+      throw std::invalid_argument("replica " + std::to_string(r) + ": frame_tension is not finite");
     frame_tension(r) = params.frame_tension;
     for (int axis = 0; axis < 2; ++axis) {
       box_length(r, axis) = setup.mesh.box.length[axis];

@@ -61,7 +61,7 @@ set(memtube_serial_tests "DetailedBalance*:TeamCheckerboard*:StagedInsertion*:Ru
 # instances are "Suite/0.Test": they run once, at one thread (a thread count cannot change them).
 # The long statistical chains carry the label `long` (ctest -L long; .ci/run runs them after the
 # README's test command): every test still runs in CI, and the unit label stays short.
-set(memtube_long_tests "*.TenThousandStepsKeepEveryInvariant:*.CutoffFieldMovesKeepCachesExact:*.ExchangesOnTheProteinCheckerboardKeepBoltzmannWeights:*.ManyCellsSampleTheSameEquilibriumAsTwoByTwo")
+set(memtube_long_tests "*.TenThousandStepsKeepEveryInvariant:*.CutoffFieldMovesKeepCachesExact:*.ExchangesOnTheProteinCheckerboardKeepBoltzmannWeights:*.ManyCellsSampleTheSameEquilibriumAsTwoByTwo:*.AFlatMembraneSamplesTheExactDistributionOfItsProjectedArea")
 foreach(threads 1 2)
   set(memtube_not_again "")
   set(memtube_long_filter "${memtube_long_tests}")

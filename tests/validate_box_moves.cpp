@@ -64,7 +64,9 @@ void check_consistency(Real link_length) {
   const long steps =
       std::getenv("MEMTUBE_VALIDATE_STEPS") ? std::atol(std::getenv("MEMTUBE_VALIDATE_STEPS")) : 40000;
   const long equilibration = steps / 4, interval = 10;
-  const double epsilon = kMaxTestAreaEpsilon;
+  // memtube run's default (output.test_area_epsilon): at 5e-3 nearly every scaled state of a
+  // 20 x 20 membrane breaks some tether, and no sample has weight.
+  const double epsilon = 1e-4;
   const Exec exec;
   SamplerSettings settings;
   settings.seed = 20261222;
@@ -84,13 +86,19 @@ void check_consistency(Real link_length) {
   }
   const TestAreaTension gamma = test_area_tension(plus, minus, n, area0, epsilon);
 
-  // 2. Box moves at tau = gamma from the same start.
+  // 2. Box moves at tau = gamma, from the fixed run's last state (equilibrated at A_0, so a drift
+  // of <A_p> is the mismatch, not a relaxation). Small steps, many of them: a box move is rejected
+  // whenever any bond would cross a tether bound, and bonds sit at the bounds (about 40 % of
+  // ln A_p steps of 2e-4 break one on 30 x 30).
   SamplerSettings box_settings = settings;
-  box_settings.box_moves = 2;
-  box_settings.box_log_area_step = kMaxBoxLogAreaStep;
-  Sampler<Exec> boxed(exec, make_replica_batch(exec, membranes(link_length, gamma.gamma)), box_settings);
-  boxed.tune_vertex_step(equilibration / 2);
-  boxed.run(equilibration / 2);
+  box_settings.box_moves = 10;
+  box_settings.box_log_area_step = 3e-4;
+  box_settings.vertex_step = 0.1;
+  std::vector<ReplicaSetup> start = membranes(link_length, gamma.gamma);
+  for (int r = 0; r < 2; ++r) start[r].mesh = download_mesh(exec, fixed.batch(), r);
+  Sampler<Exec> boxed(exec, make_replica_batch(exec, start), box_settings);
+  boxed.set_vertex_steps(fixed.vertex_steps());
+  boxed.run(equilibration / 4);
   boxed.reset_statistics();
   std::vector<std::vector<double>> areas(2);
   for (long done = 0; done < steps; done += interval) {
@@ -111,6 +119,7 @@ void check_consistency(Real link_length) {
          << std::sqrt(area.variance) << " | " << carried << " | "
          << (area.value - area0) / std::sqrt(area.error * area.error + carried * carried) << " | "
          << stats.acceptance(0, box_attempts) << " | " << stats.count(0, box_floor_rejects) << " |\n";
+  ASSERT_TRUE(std::isfinite(gamma.gamma)) << "no test-area sample had weight";
   EXPECT_EQ(stats.count(0, box_floor_rejects) + stats.count(1, box_floor_rejects), 0);
   EXPECT_LT(std::abs(area.value - area0), tolerance)
       << "l = " << link_length << ": gamma(A_0 = " << area0 << ") = " << gamma.gamma << " +- "
