@@ -127,6 +127,44 @@ void check_consistency(Real link_length) {
       << " (carried " << carried << ")";
 }
 
+// The test-area tension against epsilon in one fixed-box run: scaled states that break a tether
+// have weight 0, and their fraction f grows linearly with epsilon (bonds sit at the bounds). The
+// centred difference of ln(1 - f) then carries a relative error of order f / 2, which vanishes
+// only as epsilon -> 0. Reports gamma and the zero-weight fractions at 1e-6, 1e-5 and 1e-4.
+TEST(ValidateBoxMoves, TestAreaTensionAgainstEpsilonAtL140) {
+  const long steps =
+      std::getenv("MEMTUBE_VALIDATE_STEPS") ? std::atol(std::getenv("MEMTUBE_VALIDATE_STEPS")) : 40000;
+  const long equilibration = steps / 4, interval = 10;
+  const Exec exec;
+  SamplerSettings settings;
+  settings.seed = 20261222;
+  const std::vector<ReplicaSetup> setups = membranes(1.40, 0);
+  const double area0 = setups[0].mesh.box.length[0] * setups[0].mesh.box.length[1];
+  Sampler<Exec> fixed(exec, make_replica_batch(exec, setups), settings);
+  fixed.tune_vertex_step(equilibration / 2);
+  fixed.run(equilibration / 2);
+  const std::vector<double> epsilons = {1e-6, 1e-5, 1e-4};
+  std::vector<std::vector<std::vector<double>>> plus(3, std::vector<std::vector<double>>(2)), minus = plus;
+  for (long done = 0; done < steps; done += interval) {
+    fixed.run(interval);
+    for (std::size_t e = 0; e < epsilons.size(); ++e) {
+      const std::vector<double> changes = fixed.test_area_energies(epsilons[e]);
+      for (int r = 0; r < 2; ++r)
+        plus[e][r].push_back(changes[2 * r]), minus[e][r].push_back(changes[2 * r + 1]);
+    }
+  }
+  const char* path = std::getenv("MEMTUBE_VALIDATION_REPORT");
+  std::ofstream report(path ? path : "validation_box_moves.md", std::ios::app);
+  std::vector<TestAreaTension> gammas;
+  for (std::size_t e = 0; e < epsilons.size(); ++e) {
+    gammas.push_back(test_area_tension(plus[e], minus[e], setups[0].mesh.vertex_count(), area0, epsilons[e]));
+    report << std::setprecision(5) << "| 1.4 | " << epsilons[e] << " | " << gammas.back().gamma << " +- "
+           << gammas.back().gamma_err << " | " << gammas.back().zero_weight_plus << " | "
+           << gammas.back().zero_weight_minus << " |\n";
+  }
+  for (const TestAreaTension& g : gammas) EXPECT_TRUE(std::isfinite(g.gamma));
+}
+
 TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL135) { check_consistency(1.35); }
 TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL140) { check_consistency(1.40); }
 TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL160) { check_consistency(1.60); }
