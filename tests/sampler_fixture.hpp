@@ -82,6 +82,24 @@ std::uint64_t state_hash(const Space& exec, const ReplicaBatch<Space>& batch) {
   return hash;
 }
 
+// Each replica run alone for `steps` has the positions and box it has as one of `setups` in a
+// batch: its trajectory depends on its replica id only (docs/sampler.md, random numbers).
+template <class Space>
+void expect_replicas_alone_as_in_batch(const std::vector<ReplicaSetup>& setups,
+                                       const SamplerSettings& settings, std::int64_t steps) {
+  const Space exec;
+  Sampler<Space> batch(exec, make_replica_batch(exec, setups), settings);
+  batch.run(steps);
+  for (std::size_t r = 0; r < setups.size(); ++r) {
+    Sampler<Space> alone(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setups[r]}), settings);
+    alone.run(steps);
+    const Mesh alone_mesh = download_mesh(exec, alone.batch(), 0),
+               batch_mesh = download_mesh(exec, batch.batch(), r);
+    EXPECT_EQ(alone_mesh.positions, batch_mesh.positions) << "replica " << r;
+    EXPECT_EQ(alone_mesh.box.length, batch_mesh.box.length) << "replica " << r;
+  }
+}
+
 // Link flip on a host mesh, written independently of the kernel: a-b (b in ring slot `slot` of a)
 // becomes c-d.
 inline Mesh flipped(Mesh mesh, int a, int slot) {

@@ -174,19 +174,7 @@ TYPED_TEST(BoxMoves, SameBitsAsSerialAndAsReplicasAloneWithExactCaches) {
   };
   const std::uint64_t here = run(TypeParam(), setups);
   EXPECT_EQ(here, run(Kokkos::Serial(), setups));
-  const TypeParam exec;
-  Sampler<TypeParam> batch(exec, make_replica_batch(exec, setups), settings);
-  batch.run(200);
-  const auto boxes = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch.batch().box_length);
-  for (int r = 0; r < 3; ++r) {
-    Sampler<TypeParam> alone(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setups[r]}), settings);
-    alone.run(200);
-    const auto box = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), alone.batch().box_length);
-    EXPECT_EQ(box(0, 0), boxes(r, 0)) << "replica " << r;
-    EXPECT_EQ(download_mesh(exec, alone.batch(), 0).positions,
-              download_mesh(exec, batch.batch(), r).positions)
-        << "replica " << r;
-  }
+  testing_support::expect_replicas_alone_as_in_batch<TypeParam>(setups, settings, 200);
 }
 
 }  // namespace

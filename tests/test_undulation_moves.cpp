@@ -198,16 +198,8 @@ TYPED_TEST(UndulationMoves, SameBitsAsSerialAndAsReplicasAlone) {
   };
   const std::uint64_t here = run(TypeParam(), setups);
   EXPECT_EQ(here, run(Kokkos::Serial(), setups));
+  testing_support::expect_replicas_alone_as_in_batch<TypeParam>(setups, settings, 200);
   const TypeParam exec;
-  Sampler<TypeParam> batch(exec, make_replica_batch(exec, setups), settings);
-  batch.run(200);
-  for (int r = 0; r < 3; ++r) {
-    Sampler<TypeParam> alone(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{setups[r]}), settings);
-    alone.run(200);
-    EXPECT_EQ(download_mesh(exec, alone.batch(), 0).positions,
-              download_mesh(exec, batch.batch(), r).positions)
-        << "replica " << r;
-  }
   // One replica on a team of two threads (the caches of an accepted move shared among them).
   auto alone_hash = [&](int team_size) {
     SamplerSettings s = settings;
