@@ -20,8 +20,6 @@ namespace memtube {
 // catch (tests/test_box_moves.cpp); the sampler always uses true.
 template <class Batch, class State, bool kJacobian = true>
 struct BoxMove {
-  using OutcomeView = decltype(State::box_outcome);
-
   Batch batch;
   State state;
   MoveConstraints limits;

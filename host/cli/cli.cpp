@@ -171,19 +171,18 @@ int run_command(const std::string& config_path, const std::string& output, bool 
 }  // namespace
 
 void install_signal_handlers() {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  // Open MPI's mpirun passes SIGUSR1 on to every rank without killing them afterwards (docs/mpi.md).
-  std::signal(SIGUSR1, on_signal);
-  // A file-size limit (ulimit -f) then fails the write with EFBIG: the full-disk path, exit 1.
-  std::signal(SIGXFSZ, SIG_IGN);
-  // The `memtube` launcher (host/cli/launcher.c) started this program with the stop signals
-  // blocked; now that they have a handler, a signal held since then is delivered to it.
+  // The stop signals (the launcher, host/cli/launcher.c, blocks the same three). Open MPI's mpirun
+  // passes SIGUSR1 on to every rank without killing them afterwards (docs/mpi.md).
   sigset_t stop_signals;
   sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  sigaddset(&stop_signals, SIGUSR1);
+  for (const int number : {SIGINT, SIGTERM, SIGUSR1}) {
+    std::signal(number, on_signal);
+    sigaddset(&stop_signals, number);
+  }
+  // A file-size limit (ulimit -f) then fails the write with EFBIG: the full-disk path, exit 1.
+  std::signal(SIGXFSZ, SIG_IGN);
+  // The launcher started this program with the stop signals blocked; now that they have a
+  // handler, a signal held since then is delivered to it.
   sigprocmask(SIG_UNBLOCK, &stop_signals, nullptr);
 }
 

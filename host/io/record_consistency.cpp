@@ -392,19 +392,20 @@ void check_record_counts(const RunRecord& record) {
   // <= k at one sample and above k at the next crossed it at least once, so the crossings
   // between production samples (the counters start with production) up to the checkpoint bound
   // exchange_accepts from below.
-  for (std::size_t l = 0; windows > 1 && l * windows < s.members.size(); ++l)
-    for (std::size_t k = 0; k + 1 < windows; ++k) {
-      std::int64_t crossings = 0;
-      for (std::size_t i = 0; i + 1 < s.samples() && s.step[i + 1] <= c.step; ++i)
-        for (std::size_t j = 0; j < windows && s.step[i] > record.equilibration_steps; ++j) {
-          const int member = s.members[l * windows + j];
-          crossings += s.window[i * R + member] <= int(k) && s.window[(i + 1) * R + member] > int(k);
-        }
-      require(crossings <= s.accepts[l * (windows - 1) + k], "staged/exchange_accepts",
+  // One pass over the samples: a member that rose from window w to w' crossed boundaries w .. w' - 1.
+  for (std::size_t l = 0; windows > 1 && l * windows < s.members.size(); ++l) {
+    std::vector<std::int64_t> crossings(windows - 1, 0);
+    for (std::size_t i = 0; i + 1 < s.samples() && s.step[i + 1] <= c.step; ++i)
+      for (std::size_t j = 0; j < windows && s.step[i] > record.equilibration_steps; ++j) {
+        const int member = s.members[l * windows + j];
+        for (int k = s.window[i * R + member]; k < s.window[(i + 1) * R + member]; ++k) ++crossings[k];
+      }
+    for (std::size_t k = 0; k + 1 < windows; ++k)
+      require(crossings[k] <= s.accepts[l * (windows - 1) + k], "staged/exchange_accepts",
               "ladder " + std::to_string(l) + ", windows " + std::to_string(k) + "-" + std::to_string(k + 1) +
                   ": " + std::to_string(s.accepts[l * (windows - 1) + k]) +
-                  " accepted swaps, but the samples show " + std::to_string(crossings) + " crossings");
-    }
+                  " accepted swaps, but the samples show " + std::to_string(crossings[k]) + " crossings");
+  }
   // A sample at the checkpoint step is taken after that step's exchange (run_driver's action
   // order): its windows are the checkpoint's ladder state, replica_of_window inverted.
   for (std::size_t i = 0; windows > 0 && i < s.samples(); ++i) {
