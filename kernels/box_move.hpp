@@ -46,11 +46,14 @@ struct BoxMove {
       const Real reach = cutoff > 0 ? cutoff / (scale < 1 ? scale : Real(1)) + 1e-6 : Real(1e30);
       Real scaled = 0;
       if (!scaled_replica_energy(batch, state, limits, r, scale, reach, scaled)) return;
+      // The current energy from the per-vertex caches the local moves keep exact (in vertex
+      // order); batch.total_energy is refreshed only by energy checks and collective moves.
+      Real current = 0;
+      for (int v = 0; v < batch.vertex_count; ++v) current += batch.vertex_energy(r, v);
       const Real area = batch.box_length(r, 0) * batch.box_length(r, 1);
       const Real area_change = area * Kokkos::expm1(delta);
       const Real jacobian = kJacobian ? (batch.vertex_count + 1) * delta : Real(0);
-      const Real exponent =
-          (scaled - batch.total_energy(r)) - batch.frame_tension(r) * area_change - jacobian;
+      const Real exponent = (scaled - current) - batch.frame_tension(r) * area_change - jacobian;
       if (!metropolis_accepts(exponent, uniform_open(bits[1]))) return;
       for (int v = 0; v < batch.vertex_count; ++v) {
         batch.positions(r, v, 0) *= scale;

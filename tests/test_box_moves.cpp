@@ -141,6 +141,32 @@ TYPED_TEST(BoxMoves, AFlatMembraneSamplesTheExactDistributionOfItsProjectedArea)
       << "<ln A_p> " << mean << ", exact " << exact_mean << " +- " << standard_error;
 }
 
+// A box move compares the scaled energy with the energy of the state the local moves left, not
+// with a stale total: at a vanishing step (|d ln A_p| <= 1e-8) the scaled state is the current
+// one to O(1e-8), so nearly every move is accepted. Without energy checks nothing else refreshes
+// the replica's total between box moves, so comparing with it would reject about half of them
+// (the vertex moves change E by several kT per step).
+TYPED_TEST(BoxMoves, AVanishingStepIsAcceptedAmongLocalMoves) {
+  std::vector<ReplicaSetup> setups;
+  for (int r = 0; r < 2; ++r) {
+    ReplicaSetup s = membrane(12, 12, 1.3, 2 * r, 5 + r);
+    s.parameters.frame_tension = 0.4;
+    s.replica_id = 70 + r;
+    setups.push_back(s);
+  }
+  SamplerSettings settings;
+  settings.seed = 17;
+  settings.box_moves = 1;
+  settings.box_log_area_step = 1e-8;
+  settings.energy_check_interval = 0;
+  Sampler<TypeParam> sampler(TypeParam(), make_replica_batch(TypeParam(), setups), settings);
+  sampler.run(300);
+  for (std::size_t r = 0; r < setups.size(); ++r) {
+    EXPECT_EQ(sampler.statistics().count(r, box_attempts), 300) << r;
+    EXPECT_GT(sampler.statistics().acceptance(r, box_attempts), 0.97) << r;
+  }
+}
+
 // Serial and this backend, one batch and replicas alone: the same bits with box moves among all
 // the other moves (fields with and without a cutoff), the caches exact (energy checks at 1e-11),
 // and the boxes really move.

@@ -60,13 +60,58 @@ Mean pooled_mean(const std::vector<std::vector<double>>& series) {
   return m;
 }
 
+// The test-area tension at epsilon -> 0. Scaled states that break a hard constraint have weight
+// 0 and their fraction grows linearly with epsilon, so the centred difference carries an O(epsilon)
+// bias (not O(epsilon^2)): at 1e-4 on 20 x 20 a third of the grown states break a tether. gamma at
+// each fit epsilon from the same samples, a weighted straight line in epsilon, its intercept; the
+// error from the intercepts of 5 blocks in time (each fitted alike).
+struct ExtrapolatedTension {
+  double gamma = 0, error = 0;
+  std::vector<TestAreaTension> at;  // per epsilon, all samples
+};
+ExtrapolatedTension extrapolate_test_area(const std::vector<std::vector<std::vector<double>>>& plus,
+                                          const std::vector<std::vector<std::vector<double>>>& minus,
+                                          int vertices, double area, const std::vector<double>& epsilons) {
+  ExtrapolatedTension out;
+  for (std::size_t e = 0; e < epsilons.size(); ++e)
+    out.at.push_back(test_area_tension(plus[e], minus[e], vertices, area, epsilons[e]));
+  auto intercept = [&](double begin, double end) {
+    double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (std::size_t e = 0; e < epsilons.size(); ++e) {
+      auto slice = [&](const std::vector<std::vector<double>>& series) {
+        std::vector<std::vector<double>> part;
+        for (const auto& s : series)
+          part.emplace_back(s.begin() + static_cast<long>(begin * s.size()),
+                            s.begin() + static_cast<long>(end * s.size()));
+        return part;
+      };
+      const double g = test_area_tension(slice(plus[e]), slice(minus[e]), vertices, area, epsilons[e]).gamma;
+      const double w = 1 / (out.at[e].gamma_err * out.at[e].gamma_err), x = epsilons[e];
+      sw += w, sx += w * x, sy += w * g, sxx += w * x * x, sxy += w * x * g;
+    }
+    const double slope = (sw * sxy - sx * sy) / (sw * sxx - sx * sx);
+    return (sy - slope * sx) / sw;
+  };
+  out.gamma = intercept(0, 1);
+  const int blocks = 5;
+  std::vector<double> b(blocks);
+  double mean = 0, var = 0;
+  for (int k = 0; k < blocks; ++k)
+    mean += (b[k] = intercept(double(k) / blocks, double(k + 1) / blocks)) / blocks;
+  for (double v : b) var += (v - mean) * (v - mean) / (blocks - 1);
+  out.error = std::sqrt(var / blocks);
+  return out;
+}
+
 void check_consistency(Real link_length) {
   const long steps =
       std::getenv("MEMTUBE_VALIDATE_STEPS") ? std::atol(std::getenv("MEMTUBE_VALIDATE_STEPS")) : 40000;
   const long equilibration = steps / 4, interval = 10;
-  // memtube run's default (output.test_area_epsilon): at 5e-3 nearly every scaled state of a
-  // 20 x 20 membrane breaks some tether, and no sample has weight.
-  const double epsilon = 1e-4;
+  // Fit epsilons for gamma at epsilon -> 0, and memtube run's default (output.test_area_epsilon,
+  // 1e-4; at 5e-3 nearly every scaled state of a 20 x 20 membrane breaks some tether).
+  const std::vector<double> epsilons = {1e-5, 2e-5, 3e-5, 5e-5}, reported = {1e-4};
+  std::vector<double> all_epsilons = epsilons;
+  all_epsilons.insert(all_epsilons.end(), reported.begin(), reported.end());
   const Exec exec;
   SamplerSettings settings;
   settings.seed = 20261222;
@@ -78,18 +123,28 @@ void check_consistency(Real link_length) {
   Sampler<Exec> fixed(exec, make_replica_batch(exec, fixed_setups), settings);
   fixed.tune_vertex_step(equilibration / 2);
   fixed.run(equilibration / 2);
-  std::vector<std::vector<double>> plus(2), minus(2);
+  std::vector<std::vector<std::vector<double>>> plus(all_epsilons.size(),
+                                                     std::vector<std::vector<double>>(2)),
+      minus = plus;
   for (long done = 0; done < steps; done += interval) {
     fixed.run(interval);
-    const std::vector<double> changes = fixed.test_area_energies(epsilon);
-    for (int r = 0; r < 2; ++r) plus[r].push_back(changes[2 * r]), minus[r].push_back(changes[2 * r + 1]);
+    for (std::size_t e = 0; e < all_epsilons.size(); ++e) {
+      const std::vector<double> changes = fixed.test_area_energies(all_epsilons[e]);
+      for (int r = 0; r < 2; ++r)
+        plus[e][r].push_back(changes[2 * r]), minus[e][r].push_back(changes[2 * r + 1]);
+    }
   }
-  const TestAreaTension gamma = test_area_tension(plus, minus, n, area0, epsilon);
+  const TestAreaTension at_default = test_area_tension(plus.back(), minus.back(), n, area0, reported[0]);
+  plus.pop_back(), minus.pop_back();
+  const ExtrapolatedTension extrapolated = extrapolate_test_area(plus, minus, n, area0, epsilons);
+  TestAreaTension gamma;
+  gamma.gamma = extrapolated.gamma;
+  gamma.gamma_err = extrapolated.error;
 
   // 2. Box moves at tau = gamma, from the fixed run's last state (equilibrated at A_0, so a drift
   // of <A_p> is the mismatch, not a relaxation). Small steps, many of them: a box move is rejected
-  // whenever any bond would cross a tether bound, and bonds sit at the bounds (about 40 % of
-  // ln A_p steps of 2e-4 break one on 30 x 30).
+  // whenever any bond would cross a tether bound, and bonds sit at the bounds (scaling lengths by
+  // 1 + 1e-4 breaks one in about a third of the states).
   SamplerSettings box_settings = settings;
   box_settings.box_moves = 10;
   box_settings.box_log_area_step = 3e-4;
@@ -100,7 +155,7 @@ void check_consistency(Real link_length) {
   boxed.set_vertex_steps(fixed.vertex_steps());
   boxed.run(equilibration / 4);
   boxed.reset_statistics();
-  std::vector<std::vector<double>> areas(2);
+  std::vector<std::vector<double>> areas(2);  // per replica, every 10 steps
   for (long done = 0; done < steps; done += interval) {
     boxed.run(interval);
     const auto box = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), boxed.batch().box_length);
@@ -114,8 +169,17 @@ void check_consistency(Real link_length) {
 
   const char* path = std::getenv("MEMTUBE_VALIDATION_REPORT");
   std::ofstream report(path ? path : "validation_box_moves.md", std::ios::app);
-  report << std::setprecision(5) << "| " << link_length << " | " << area0 << " | " << gamma.gamma << " +- "
+  // Drift: the pooled means of the first and the second half.
+  std::vector<std::vector<double>> first, second;
+  for (const auto& a : areas) {
+    first.emplace_back(a.begin(), a.begin() + a.size() / 2);
+    second.emplace_back(a.begin() + a.size() / 2, a.end());
+  }
+  report << std::setprecision(5) << "| " << link_length << " | " << area0 << " | ";
+  for (const TestAreaTension& g : extrapolated.at) report << g.gamma << " +- " << g.gamma_err << " | ";
+  report << at_default.gamma << " +- " << at_default.gamma_err << " | " << gamma.gamma << " +- "
          << gamma.gamma_err << " | " << area.value << " +- " << area.error << " | "
+         << pooled_mean(first).value << " / " << pooled_mean(second).value << " | "
          << std::sqrt(area.variance) << " | " << carried << " | "
          << (area.value - area0) / std::sqrt(area.error * area.error + carried * carried) << " | "
          << stats.acceptance(0, box_attempts) << " | " << stats.count(0, box_floor_rejects) << " |\n";

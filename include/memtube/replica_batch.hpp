@@ -56,7 +56,8 @@ struct ReplicaBatch {
   bool cached_field_contributions = false;
   View<Real***> field_contributions;
   View<Real**> vertex_energy;  // (R, N)
-  View<Real*> total_energy;    // (R) sum of vertex_energy in vertex order
+  View<Real*> total_energy;    // (R) sum of vertex_energy in vertex order, as of the last energy check or
+                               // collective move
 };
 
 // Allocates a batch and copies the replicas in. All meshes must have the same vertex count and
