@@ -61,6 +61,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   b.link_length = typename B::template View<Real*>(alloc("link_length"), R);
   b.frame_tension = typename B::template View<Real*>(alloc("frame_tension"), R);
   b.box_length = typename B::template View<Real* [2]>(alloc("box_length"), R);
+  b.reference_box = typename B::template View<Real* [2]>(alloc("reference_box"), R);
   b.box_periodic = typename B::template View<int* [2]>(alloc("box_periodic"), R);
   b.vertex_area = typename B::template View<Real**>("memtube::vertex_area", R, N);
   b.vertex_normal = typename B::template View<Real** [3]>("memtube::vertex_normal", R, N);
@@ -94,6 +95,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   auto field_cutoff = host_mirror(b.field_cutoff);
   auto link_length = host_mirror(b.link_length);
   auto box_length = host_mirror(b.box_length);
+  auto reference_box = host_mirror(b.reference_box);
   auto box_periodic = host_mirror(b.box_periodic);
 
   for (int r = 0; r < R; ++r) {
@@ -164,6 +166,8 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
     frame_tension(r) = params.frame_tension;
     for (int axis = 0; axis < 2; ++axis) {
       box_length(r, axis) = setup.mesh.box.length[axis];
+      reference_box(r, axis) =
+          setup.reference_box[axis] > 0 ? setup.reference_box[axis] : setup.mesh.box.length[axis];
       box_periodic(r, axis) = setup.mesh.box.periodic[axis] ? 1 : 0;
     }
   }
@@ -185,6 +189,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   Kokkos::deep_copy(exec, b.link_length, link_length);
   Kokkos::deep_copy(exec, b.frame_tension, frame_tension);
   Kokkos::deep_copy(exec, b.box_length, box_length);
+  Kokkos::deep_copy(exec, b.reference_box, reference_box);
   Kokkos::deep_copy(exec, b.box_periodic, box_periodic);
   exec.fence("memtube::make_replica_batch");  // the host mirrors go out of scope here
   return b;
@@ -213,6 +218,7 @@ HostGeometry download_geometry(const ExecutionSpace& exec, const ReplicaBatch<Ex
   g.spontaneous_curvature = to_vector(batch.spontaneous_curvature);
   g.vertex_energy = to_vector(batch.vertex_energy);
   g.total_energy = to_vector(batch.total_energy);
+  g.box_length = to_vector(batch.box_length);
   return g;
 }
 

@@ -128,6 +128,8 @@ SamplerSettings sampler_settings(const RunConfig& c) {
   s.undulation_moves = c.run.undulation_moves;
   s.undulation_max_mode = c.run.undulation_max_mode;
   s.undulation_amplitude = c.run.undulation_amplitude;
+  s.box_moves = c.run.box_moves;
+  s.box_log_area_step = c.run.box_step;
   return s;
 }
 
@@ -182,7 +184,11 @@ std::vector<ReplicaSetup> checkpointed_replicas(const RunRecord& record) {
     ReplicaSetup setup;
     setup.parameters = info.parameters;
     setup.replica_id = info.replica_id;
+    // The box the run holds now (it moves at constant frame tension); the decomposition is sized
+    // from the starting lattice's, as in the fresh run.
     setup.mesh.box.length = {info.box_x, info.box_y};
+    if (!c.box.empty()) setup.mesh.box.length = {c.box[2 * r], c.box[2 * r + 1]};
+    setup.reference_box = {info.box_x, info.box_y};
     setup.mesh.box.periodic = {true, true};
     for (int v = 0; v < c.vertex_count; ++v) {
       const std::size_t i = static_cast<std::size_t>(r) * c.vertex_count + v;
@@ -354,6 +360,8 @@ class Run {
   std::unique_ptr<Sampler<Exec>> sampler_;
   std::vector<WindowLadder> ladders_;
   std::int64_t tune_end_ = 0;
+  bool tunes_vertex_step() const { return config_.run.tune_vertex_step; }
+  bool tunes_box_step() const { return config_.run.box_moves > 0 && config_.run.tune_box_step; }
   RunSummary summary_;
   Clock::time_point started_, last_progress_;
   std::int64_t progress_first_step_ = 0, last_progress_step_ = -1, next_tenth_ = 0;
@@ -469,22 +477,27 @@ void Run::write_text_log(std::int64_t step, const std::vector<double>& means) {
             << std::flush;
 }
 
-// First half of equilibration: every 100 steps, scale delta towards 30-50% vertex acceptance.
+// First half of equilibration: every 100 steps, scale delta towards 30-50 % vertex acceptance
+// and the box step towards 15-35 % box acceptance (each where the config tunes it).
 void Run::tune(std::int64_t step) {
   constexpr std::int64_t window = 100;
   if (step > tune_end_ || step % window != 0) return;
   const auto now = counts();
   auto& before = record_.chain.window_counts;
-  std::vector<Real> deltas = sampler_->vertex_steps();
-  for (std::size_t r = 0; r < deltas.size(); ++r) {
-    const std::size_t base = r * move_counter_count;
-    const auto tried = now[base + vertex_attempts] - before[base + vertex_attempts];
-    const auto taken = now[base + vertex_accepts] - before[base + vertex_accepts];
-    if (tried == 0) continue;
-    const double acceptance = static_cast<double>(taken) / tried;
-    deltas[r] = tuned_vertex_step(deltas[r], acceptance);
-  }
-  sampler_->set_vertex_steps(deltas);
+  auto retune = [&](std::vector<Real> steps, int attempts, auto update) {
+    for (std::size_t r = 0; r < steps.size(); ++r) {
+      const std::size_t base = r * move_counter_count;
+      const auto tried = now[base + attempts] - before[base + attempts];
+      const auto taken = now[base + attempts + 1] - before[base + attempts + 1];
+      if (tried > 0) steps[r] = update(steps[r], static_cast<double>(taken) / tried);
+    }
+    return steps;
+  };
+  if (tunes_vertex_step())
+    sampler_->set_vertex_steps(
+        retune(sampler_->vertex_steps(), vertex_attempts,
+               [](Real delta, double acceptance) { return tuned_vertex_step(delta, acceptance); }));
+  if (tunes_box_step()) sampler_->set_box_steps(retune(sampler_->box_steps(), box_attempts, tuned_box_step));
   before = now;
 }
 
@@ -526,12 +539,14 @@ void Run::observe(std::int64_t step) {
     view.counts = now.data() + static_cast<std::size_t>(r) * move_counter_count;
     view.counts_before = before.data() + static_cast<std::size_t>(r) * move_counter_count;
     view.vertex_step = deltas[r];
+    view.box_x = g.box_length[2 * static_cast<std::size_t>(r)];
+    view.box_y = g.box_length[2 * static_cast<std::size_t>(r) + 1];
     view.test_area = test_area.empty() ? nullptr : test_area.data() + 2 * r;
     for (std::size_t k = 0; k < observables.size(); ++k)
       if (records(observables[k], record_.test_area_epsilon))
         s.columns[k].push_back(observables[k].value(view));
     log_sums_[0] += view.total_energy / total_rows_;
-    log_sums_[1] += view.area() / (info.box_x * info.box_y) / total_rows_;
+    log_sums_[1] += view.area() / (view.box_x * view.box_y) / total_rows_;
     log_sums_[2] += view.acceptance(vertex_attempts) / total_rows_;
     log_sums_[3] += view.acceptance(flip_attempts) / total_rows_;
     if (!in_production) continue;
@@ -827,9 +842,11 @@ void Run::capture_chain(std::int64_t step) {
   c.neighbors.clear();
   c.protein_vertex.assign(static_cast<std::size_t>(c.replica_count) * c.max_proteins, -1);
   c.protein_count.assign(c.replica_count, 0);
+  c.box.clear();
   const HostConfigurations now = download_configurations(exec_, batch);
   for (int r = 0; r < c.replica_count; ++r) {
     const Mesh& mesh = now.meshes[r];
+    c.box.insert(c.box.end(), mesh.box.length.begin(), mesh.box.length.end());
     for (const auto& p : mesh.positions) c.positions.insert(c.positions.end(), p.begin(), p.end());
     for (const auto& ring : mesh.rings)
       for (int k = 0; k < kMaxDegree; ++k)
@@ -840,6 +857,7 @@ void Run::capture_chain(std::int64_t step) {
               c.protein_vertex.begin() + static_cast<std::size_t>(r) * c.max_proteins);
   }
   c.vertex_step = sampler_->vertex_steps();
+  c.box_step = config_.run.box_moves > 0 ? sampler_->box_steps() : std::vector<Real>(c.replica_count, 0.0);
   c.move_counts = counts();
   if (staged()) store_ladders(ladders_, record_.staged);
 }
@@ -1262,6 +1280,7 @@ RunSummary Run::execute() {
     }
     sampler_->set_step(step);
     sampler_->set_vertex_steps(record_.chain.vertex_step);
+    if (config_.run.box_moves > 0) sampler_->set_box_steps(record_.chain.box_step);
     sampler_->restore_statistics(MoveStatistics{record_.chain.move_counts});
     // Snapshots after the checkpoint belong to the lost part of the run; they are written again.
     while (!record_.snapshot_steps.empty() && record_.snapshot_steps.back() > step) {
@@ -1278,7 +1297,7 @@ RunSummary Run::execute() {
     const std::int64_t tenth = std::max<std::int64_t>(1, record_.total_steps / 10);
     next_tenth_ = (step / tenth + 1) * tenth;
   }
-  tune_end_ = config_.run.tune_vertex_step ? record_.equilibration_steps / 2 : 0;
+  tune_end_ = tunes_vertex_step() || tunes_box_step() ? record_.equilibration_steps / 2 : 0;
   const std::int64_t total = record_.total_steps, equilibration = record_.equilibration_steps;
 
   const std::vector<Action> actions = schedule(total, equilibration);

@@ -78,6 +78,7 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
   check_settings(settings_);
   const int R = batch_.replica_count, N = batch_.vertex_count;
   const auto box_length = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.box_length);
+  const auto reference_box = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.reference_box);
   const auto box_periodic = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.box_periodic);
   const auto field_cutoff = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.field_cutoff);
   const auto link_length = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), batch_.link_length);
@@ -87,8 +88,9 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
   auto box_floor = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.box_floor);
   for (int r = 0; r < R; ++r)
     for (int axis = 0; axis < 2; ++axis)
-      box_floor(r, axis) = settings_.box_moves > 0 ? box_length(r, axis) / std::max(Real(1), link_length(r))
-                                                   : box_length(r, axis);
+      box_floor(r, axis) = settings_.box_moves > 0
+                               ? reference_box(r, axis) / std::max(Real(1), link_length(r))
+                               : box_length(r, axis);
   Kokkos::deep_copy(exec_, state_.box_floor, box_floor);
   state_.cells_per_axis = typename S::template View<int* [2]>("memtube::cells_per_axis", R);
   state_.buckets_per_axis = typename S::template View<int* [2]>("memtube::buckets_per_axis", R);
@@ -443,9 +445,9 @@ std::size_t Sampler<ExecutionSpace>::memory_bytes() const {
   const auto& b = batch_;
   add(b.positions, b.neighbors, b.degree, b.protein_vertex, b.protein_count, b.vertex_protein,
       b.protein_strength, b.test_field, b.replica_id, b.kappa, b.sigma_bare, b.c0, b.epsilon2, b.field_cutoff,
-      b.link_length, b.box_length, b.box_periodic, b.vertex_area, b.vertex_normal, b.principal_curvatures,
-      b.mean_curvature, b.spontaneous_curvature, b.field_contributions, b.vertex_energy, b.total_energy,
-      b.frame_tension);
+      b.link_length, b.box_length, b.reference_box, b.box_periodic, b.vertex_area, b.vertex_normal,
+      b.principal_curvatures, b.mean_curvature, b.spontaneous_curvature, b.field_contributions,
+      b.vertex_energy, b.total_energy, b.frame_tension);
   const auto& s = state_;
   add(s.vertex_step, s.cells_per_axis, s.grid_shift, s.colour_order, s.vertex_cell, s.cell_offsets,
       s.cell_members, s.next_cell, s.buckets_per_axis, s.bucket_size, s.bucket_members, s.vertex_bucket,
@@ -503,6 +505,25 @@ void Sampler<ExecutionSpace>::set_vertex_steps(const std::vector<Real>& steps) {
     deltas(r) = steps[r];
   }
   Kokkos::deep_copy(exec_, state_.vertex_step, deltas);
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::set_box_steps(const std::vector<Real>& steps) {
+  auto host = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.box_step);
+  if (steps.size() != host.size()) throw std::invalid_argument("set_box_steps: one step per replica");
+  for (std::size_t r = 0; r < steps.size(); ++r) {
+    if (!(steps[r] > 0 && steps[r] <= kMaxBoxLogAreaStep))
+      throw std::invalid_argument("set_box_steps: step outside (0, " + std::to_string(kMaxBoxLogAreaStep) +
+                                  "]");
+    host(r) = steps[r];
+  }
+  Kokkos::deep_copy(exec_, state_.box_step, host);
+}
+
+template <class ExecutionSpace>
+std::vector<Real> Sampler<ExecutionSpace>::box_steps() const {
+  const auto steps = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.box_step);
+  return std::vector<Real>(steps.data(), steps.data() + steps.size());
 }
 
 template <class ExecutionSpace>

@@ -68,8 +68,43 @@ TEST(RunConfig, ExcessAreaTargetsMapThroughTheCalibration) {
   EXPECT_GT(points[0].parameters.link_length, points[1].parameters.link_length);
   EXPECT_GT(points[1].parameters.link_length, 1.0);
   EXPECT_NE(error_of("[membrane]\nexcess_area = 2.0\n").find("membrane.excess_area = 2"), std::string::npos);
-  EXPECT_NE(error_of("[membrane]\nexcess_area = 1.02\nlink_length = 1.3\n").find("not both"),
+  EXPECT_NE(error_of("[membrane]\nexcess_area = 1.02\nlink_length = 1.3\n").find("give one of"),
             std::string::npos);
+}
+
+// Constant frame tension: a third way to give the state point, sweepable, from the l = 1.3
+// lattice, with box moves (10 per step unless given); every box key is validated, and none is
+// accepted without a frame tension.
+TEST(RunConfig, FrameTensionPointsSweepWithBoxMovesAndBadKeysAreRefused) {
+  const RunConfig c =
+      parse_run_config("[membrane]\nframe_tension = [0.0, 0.5, 2.0]\n[output]\nspectrum_q_max = 0\n");
+  const auto points = sweep_points(c);
+  ASSERT_EQ(points.size(), 3u);
+  EXPECT_EQ(batch_replica_count(c), 3 * c.run.replicas);
+  EXPECT_DOUBLE_EQ(points[2].parameters.frame_tension, 2.0);
+  EXPECT_DOUBLE_EQ(points[2].parameters.link_length, kDefaultLinkLength);
+  EXPECT_EQ(c.run.box_moves, 10);
+  EXPECT_DOUBLE_EQ(parse_run_config("[membrane]\nlink_length = 1.4\n").membrane.frame_tension.size(), 0);
+  EXPECT_EQ(parse_run_config("[membrane]\nlink_length = 1.4\n").run.box_moves, 0);
+  const std::string tension = "[membrane]\nframe_tension = 1.0\n[output]\nspectrum_q_max = 0\n";
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"[membrane]\nframe_tension = 1.0\nlink_length = 1.3\n", "give one of"},
+      {"[membrane]\nframe_tension = 1.0\nexcess_area = 1.02\n", "give one of"},
+      {"[membrane]\nframe_tension = nan\n", "membrane.frame_tension"},
+      {"[membrane]\nframe_tension = 1e3\n", "membrane.frame_tension"},
+      {"[membrane]\nframe_tension = \"high\"\n", "membrane.frame_tension"},
+      {"[membrane]\nframe_tension = 1.0\n", "output.spectrum_q_max"},
+      {"[run]\nbox_moves = 2\n", "run.box_moves"},
+      {"[run]\nbox_step = 0.001\n", "need membrane.frame_tension"},
+      {"[run]\ntune_box_step = false\n", "need membrane.frame_tension"},
+      {tension + "[run]\nbox_moves = 0\n", "run.box_moves"},
+      {tension + "[run]\nbox_moves = 4294967297\n", "run.box_moves"},
+      {tension + "[run]\nbox_step = 0.5\n", "run.box_step"},
+      {tension + "[run]\nbox_step = 0\n", "run.box_step"},
+      {tension + "[run]\nbox_steps = 0.001\n", "box_steps"},
+  };
+  for (const auto& [text, key] : refused)
+    EXPECT_NE(error_of(text).find(key), std::string::npos) << text << " -> " << error_of(text);
 }
 
 TEST(RunConfig, AutoCutoffFollowsEachFieldWidth) {

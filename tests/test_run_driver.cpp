@@ -12,8 +12,8 @@
 #include <iostream>
 #include <map>
 
-#include "memtube/move_counters.hpp"
 #include <sstream>
+#include "memtube/move_counters.hpp"
 
 #include "memtube/results_file.hpp"
 #include "memtube/run_driver.hpp"
@@ -251,6 +251,82 @@ TEST(RunDriver, UndulationMovesResumeBitwiseAndOlderCounterListsAreWidened) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("counts moves this memtube does not know"), std::string::npos)
         << e.what();
+  }
+}
+
+// Constant frame tension: box moves in the run, the tuner setting their step in the first half
+// of equilibration, A_p per sample in /series/projected_area and the box in the checkpoint; a
+// killed run resumes and an extended one continues with the same bits, and a checkpoint box
+// below the floor or a box step the stored config does not allow is refused.
+TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
+  RunFolder dir("frame_tension");
+  std::string text = kConfig;
+  text.replace(text.find("link_length = 1.3\n"), 18, "frame_tension = [0.0, 2.0]\n");
+  text.replace(text.find("[output]\n"), 9, "[output]\nspectrum_q_max = 0\n");
+  const RunConfig config = parse_run_config(text);
+  run_simulation(config, options_for(dir.file("whole.h5")));
+  RunOptions first = options_for(dir.file("split.h5"));
+  first.abort_after_step = 450;
+  run_simulation(config, first);
+  RunOptions again = options_for(dir.file("split.h5"));
+  again.resume = true;
+  EXPECT_TRUE(run_simulation(config, again).completed);
+  // 600 steps with 150 of equilibration, in one go and as 300 (equilibration 150) extended by 300.
+  std::string quarter = text, half = text;
+  quarter.replace(quarter.find("equilibration_fraction = 0.5"), 28, "equilibration_fraction = 0.25");
+  half.replace(half.find("steps = 600"), 11, "steps = 300");
+  run_simulation(parse_run_config(quarter), options_for(dir.file("quarter.h5")));
+  run_simulation(parse_run_config(half), options_for(dir.file("parts.h5")));
+  RunOptions extend = options_for(dir.file("parts.h5"));
+  extend.resume = true;
+  extend.extend_steps = 300;
+  EXPECT_TRUE(run_simulation(parse_run_config(half), extend).completed);
+  {
+    const RunRecord one = read_results_file(dir.file("quarter.h5")),
+                    two = read_results_file(dir.file("parts.h5"));
+    EXPECT_EQ(two.total_steps, 600);
+    EXPECT_EQ(one.chain.positions, two.chain.positions);
+    EXPECT_EQ(one.chain.box, two.chain.box);
+    EXPECT_EQ(one.series.column("projected_area"), two.series.column("projected_area"));
+  }
+  const RunRecord a = read_results_file(dir.file("whole.h5")), b = read_results_file(dir.file("split.h5"));
+  EXPECT_EQ(a.chain.positions, b.chain.positions);
+  EXPECT_EQ(a.chain.box, b.chain.box);
+  EXPECT_EQ(a.chain.box_step, b.chain.box_step);
+  EXPECT_EQ(a.chain.move_counts, b.chain.move_counts);
+  EXPECT_EQ(a.series.column("projected_area"), b.series.column("projected_area"));
+  EXPECT_EQ(a.series.column("excess_area"), b.series.column("excess_area"));
+  const std::size_t R = a.replicas.size(), counters = a.move_counter_names.size();
+  ASSERT_EQ(R, 8u);
+  const std::vector<double>& area = a.series.column("projected_area");
+  for (std::size_t r = 0; r < R; ++r) {
+    EXPECT_DOUBLE_EQ(a.replicas[r].parameters.frame_tension, r < 4 ? 0.0 : 2.0) << r;
+    EXPECT_GT(a.chain.move_counts[r * counters + box_accepts], 50) << r;
+    EXPECT_NE(a.chain.box_step[r], config.run.box_step) << r << ": the tuner did not move the step";
+    EXPECT_NE(a.chain.box[2 * r], a.replicas[r].box_x) << r << ": the box did not move";
+  }
+  // The pull of tau = 2 opens the frame against tau = 0: mean production A_p of each point.
+  double mean[2] = {0, 0};
+  int count[2] = {0, 0};
+  for (std::size_t i = 0; i < a.series.samples(); ++i)
+    for (std::size_t r = 0; r < R && a.series.production[i]; ++r)
+      mean[r / 4] += area[i * R + r], ++count[r / 4];
+  EXPECT_GT(mean[1] / count[1], 1.02 * mean[0] / count[0]);
+
+  // A checkpoint box below the floor, or a box step outside (0, 0.018]: refused on reading.
+  for (int damage = 0; damage < 2; ++damage) {
+    RunRecord bad = b;
+    if (damage == 0) bad.chain.box[0] = 0.5 * bad.replicas[0].box_x;
+    if (damage == 1) bad.chain.box_step[1] = 0.5;
+    write_results_file(dir.file("bad.h5"), bad);
+    try {
+      read_results_file(dir.file("bad.h5"));
+      ADD_FAILURE() << "damage " << damage << " was read";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(damage == 0 ? "checkpoint/box" : "checkpoint/box_step"),
+                std::string::npos)
+          << e.what();
+    }
   }
 }
 

@@ -263,6 +263,7 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   const bool has_link = membrane.find("link_length") != nullptr;
   c.membrane.link_length = membrane.reals("link_length", c.membrane.link_length);
   c.membrane.excess_area = membrane.reals("excess_area", {});
+  c.membrane.frame_tension = membrane.reals("frame_tension", {});
   c.membrane.kappa = membrane.reals("kappa", c.membrane.kappa);
   c.membrane.sigma_bare = membrane.reals("sigma_bare", c.membrane.sigma_bare);
   c.membrane.initial_noise = membrane.real("initial_noise", c.membrane.initial_noise);
@@ -297,6 +298,14 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.run.undulation_max_mode = static_cast<int>(undulation_max_mode);
   c.run.undulation_amplitude = run.real("undulation_amplitude", c.run.undulation_amplitude);
   c.run.energy_check_interval = run.small_integer("energy_check_interval", c.run.energy_check_interval);
+  const bool has_box_keys = run.find("box_moves") || run.find("box_step") || run.find("tune_box_step");
+  const std::int64_t box_moves = run.integer("box_moves", c.membrane.by_frame_tension() ? 10 : 0);
+  check_range<std::int64_t>(
+      "run.box_moves", box_moves, c.membrane.by_frame_tension() ? 1 : 0, 1000,
+      c.membrane.by_frame_tension() ? "[1, 1000] per step" : "0 without membrane.frame_tension");
+  c.run.box_moves = static_cast<int>(box_moves);
+  c.run.box_step = run.real("box_step", c.run.box_step);
+  c.run.tune_box_step = run.boolean("tune_box_step", c.run.tune_box_step);
   if (const toml::node* cells = run.find("max_cells_per_axis"); cells && cells->is_string()) {
     if (*cells->value<std::string>() != "auto")
       fail("run.max_cells_per_axis", describe(*cells), "\"auto\", 0 or an even number");
@@ -350,8 +359,19 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   check_range("membrane.nx", c.membrane.nx, 3, 4096, "[3, 4096]");
   check_range("membrane.ny", c.membrane.ny, 4, 4096, "[4, 4096]");
   if (c.membrane.ny % 2 != 0) fail("membrane.ny", std::to_string(c.membrane.ny), "must be even");
-  if (has_link && !c.membrane.excess_area.empty())
-    throw ConfigError("membrane: give link_length or excess_area, not both");
+  if (int(has_link) + int(!c.membrane.excess_area.empty()) + int(c.membrane.by_frame_tension()) > 1)
+    throw ConfigError("membrane: give one of link_length, excess_area and frame_tension");
+  // |tau| of 100 kT/a0^2 stretches every tether to its bound long before; the limit keeps
+  // tau dA_p finite and says the value was meant.
+  check_each("membrane.frame_tension", c.membrane.frame_tension, -100.0, 100.0, "[-100, 100] kT/a0^2");
+  if (has_box_keys && !c.membrane.by_frame_tension())
+    throw ConfigError("run.box_moves, run.box_step and run.tune_box_step need membrane.frame_tension");
+  check_range("run.box_step", c.run.box_step, 1e-6, static_cast<double>(kMaxBoxLogAreaStep),
+              "[1e-6, " + text_of(kMaxBoxLogAreaStep) + "] (largest |d ln A_p| of a box move)");
+  if (c.membrane.by_frame_tension() && c.output.spectrum_q_max > 0)
+    throw ConfigError(
+        "output.spectrum_q_max: the undulation spectrum needs a fixed box; set it to 0 with "
+        "membrane.frame_tension (the spectrum at a fluctuating box is not implemented yet)");
   check_each("membrane.link_length", c.membrane.link_length, 1.0 + 1e-9, kSqrt3 - 1e-9, "(1, sqrt(3)) a0");
   for (std::size_t i = 0; i < c.membrane.excess_area.size(); ++i)
     link_length_for_excess_area(c.membrane.excess_area[i]);  // throws outside the calibration
@@ -436,8 +456,10 @@ RunConfig load_run_config(const std::string& path) {
 }
 
 std::vector<SweepPoint> sweep_points(const RunConfig& config) {
-  const bool by_area = !config.membrane.excess_area.empty();
-  const std::vector<Real>& lengths = by_area ? config.membrane.excess_area : config.membrane.link_length;
+  const bool by_area = !config.membrane.excess_area.empty(), by_tension = config.membrane.by_frame_tension();
+  const std::vector<Real>& lengths = by_tension ? config.membrane.frame_tension
+                                     : by_area  ? config.membrane.excess_area
+                                                : config.membrane.link_length;
   std::vector<SweepPoint> points;
   for (Real kappa : config.membrane.kappa)
     for (Real sigma : config.membrane.sigma_bare)
@@ -451,7 +473,10 @@ std::vector<SweepPoint> sweep_points(const RunConfig& config) {
               p.parameters.c0 = c0;
               p.parameters.epsilon2 = epsilon2;
               p.parameters.field_cutoff = config.proteins.cutoff_for(epsilon2);
-              p.parameters.link_length = by_area ? link_length_for_excess_area(length) : length;
+              p.parameters.link_length = by_tension ? kDefaultLinkLength
+                                         : by_area  ? link_length_for_excess_area(length)
+                                                    : length;
+              p.parameters.frame_tension = by_tension ? length : 0.0;
               p.excess_area_target = by_area ? length : 0.0;
               p.protein_count = count;
               points.push_back(p);
@@ -487,8 +512,9 @@ std::int64_t equilibration_steps(const RunConfig& config) {
 }
 
 std::int64_t batch_replica_count(const RunConfig& c) {
-  const std::size_t lengths =
-      c.membrane.excess_area.empty() ? c.membrane.link_length.size() : c.membrane.excess_area.size();
+  const std::size_t lengths = c.membrane.by_frame_tension()    ? c.membrane.frame_tension.size()
+                              : c.membrane.excess_area.empty() ? c.membrane.link_length.size()
+                                                               : c.membrane.excess_area.size();
   double points = double(c.membrane.kappa.size()) * c.membrane.sigma_bare.size() * lengths *
                   c.proteins.c0.size() * c.proteins.epsilon2.size() * c.proteins.count.size();
   const double total = points * c.run.replicas * (c.insertion.staged() ? c.insertion.windows : 1);

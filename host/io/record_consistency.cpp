@@ -1,5 +1,7 @@
 #include "record_consistency.hpp"
 
+#include "memtube/sampler_settings.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -22,7 +24,8 @@ void require(bool ok, const std::string& dataset, const std::string& what) {
 
 bool same_parameters(const MembraneParameters& a, const MembraneParameters& b) {
   return a.kappa == b.kappa && a.sigma_bare == b.sigma_bare && a.c0 == b.c0 && a.epsilon2 == b.epsilon2 &&
-         a.field_cutoff == b.field_cutoff && a.link_length == b.link_length;
+         a.field_cutoff == b.field_cutoff && a.link_length == b.link_length &&
+         a.frame_tension == b.frame_tension;
 }
 
 // Which column of a stored replica row differs from the row its config gives ("" if none).
@@ -31,7 +34,7 @@ std::string differing_column(const ReplicaInfo& stored, const ReplicaInfo& expec
   if (stored.replica_in_point != expected.replica_in_point) return "replica_in_point";
   if (stored.replica_id != expected.replica_id) return "replica_id";
   if (!same_parameters(stored.parameters, expected.parameters))
-    return "kappa, sigma_bare, c0, epsilon2, field_cutoff, link_length";
+    return "kappa, sigma_bare, c0, epsilon2, field_cutoff, link_length, frame_tension";
   if (stored.protein_count != expected.protein_count) return "n_p";
   if (stored.excess_area_target != expected.excess_area_target) return "excess_area_target";
   if (stored.box_x != expected.box_x || stored.box_y != expected.box_y) return "box_x, box_y";
@@ -234,6 +237,28 @@ void check_record_against_config(const RunRecord& record) {
                 "row " + std::to_string(i) + ", replica " + std::to_string(r) +
                     ": not the vertex step the tuner left (the stored config's run.tune_vertex_step)");
   }
+  // The box: the replica table's without box moves; at constant frame tension at or above the
+  // floor the sampler keeps (starting side over starting link length), with a box step in
+  // (0, 0.018] (the config's own when not tuned).
+  const ChainState& c = record.chain;
+  for (std::size_t r = 0; r < c.box_step.size() && r < record.replicas.size(); ++r) {
+    const ReplicaInfo& info = record.replicas[r];
+    const std::string replica = "replica " + std::to_string(r);
+    if (config.run.box_moves == 0) {
+      require(c.box[2 * r] == info.box_x && c.box[2 * r + 1] == info.box_y, "checkpoint/box",
+              replica + ": not the replica table's box, and the stored config has no box moves");
+      require(c.box_step[r] == 0, "checkpoint/box_step", replica + ": not 0 without box moves");
+      continue;
+    }
+    const Real floor_x = info.box_x / std::max(Real(1), info.parameters.link_length),
+               floor_y = info.box_y / std::max(Real(1), info.parameters.link_length);
+    require(c.box[2 * r] >= floor_x && c.box[2 * r + 1] >= floor_y, "checkpoint/box",
+            replica + ": below the box floor (starting side over starting link length)");
+    require(c.box_step[r] > 0 && c.box_step[r] <= kMaxBoxLogAreaStep, "checkpoint/box_step",
+            replica + ": outside (0, 0.018]");
+    require(config.run.tune_box_step || c.box_step[r] == config.run.box_step, "checkpoint/box_step",
+            replica + ": not the stored config's run.box_step (run.tune_box_step is false)");
+  }
   require(record.chain.vertex_count == config.membrane.nx * config.membrane.ny, "checkpoint/positions",
           std::to_string(record.chain.vertex_count) + " vertices, the stored config gives nx * ny = " +
               std::to_string(config.membrane.nx * config.membrane.ny));
@@ -430,6 +455,7 @@ void check_checkpoint_state(const RunRecord& record) {
     const std::string replica = "replica " + std::to_string(r);
     Mesh mesh;
     mesh.box.length = {info.box_x, info.box_y};
+    if (!c.box.empty()) mesh.box.length = {c.box[2 * r], c.box[2 * r + 1]};  // the box now (format 4)
     mesh.box.periodic = {true, true};
     mesh.positions.resize(N);
     mesh.rings.resize(N);

@@ -136,6 +136,8 @@ RunRecord select_rows(const RunRecord& record, RowRange rows) {
     c.protein_vertex = cut(from.protein_vertex, first, count, from.max_proteins);
     c.protein_count = cut(from.protein_count, first, count, 1);
     c.vertex_step = cut(from.vertex_step, first, count, 1);
+    if (!from.box.empty()) c.box = cut(from.box, first, count, 2);
+    if (!from.box_step.empty()) c.box_step = cut(from.box_step, first, count, 1);
     c.move_counts = cut(from.move_counts, first, count, C);
     c.window_counts = cut(from.window_counts, first, count, C);
     c.sample_counts = cut(from.sample_counts, first, count, C);
@@ -205,6 +207,8 @@ RunRecord merge_rows(const std::vector<RunRecord>& parts) {
   }
   c.protein_count = join(parts, &RunRecord::chain, &ChainState::protein_count);
   c.vertex_step = join(parts, &RunRecord::chain, &ChainState::vertex_step);
+  c.box = join(parts, &RunRecord::chain, &ChainState::box);
+  c.box_step = join(parts, &RunRecord::chain, &ChainState::box_step);
   c.move_counts = join(parts, &RunRecord::chain, &ChainState::move_counts);
   c.window_counts = join(parts, &RunRecord::chain, &ChainState::window_counts);
   c.sample_counts = join(parts, &RunRecord::chain, &ChainState::sample_counts);

@@ -705,6 +705,8 @@ void write_record(const Location& file, const RunRecord& record) {
       g.write("link_length", column<double>(rs, [](auto& r) { return r.parameters.link_length; }));
       g.write("n_p", column<int>(rs, [](auto& r) { return r.protein_count; }));
       g.write("excess_area_target", column<double>(rs, [](auto& r) { return r.excess_area_target; }));
+      if (record.format_version >= 4)
+        g.write("frame_tension", column<double>(rs, [](auto& r) { return r.parameters.frame_tension; }));
       g.write("box_x", column<double>(rs, [](auto& r) { return r.box_x; }));
       g.write("box_y", column<double>(rs, [](auto& r) { return r.box_y; }));
       g.write("projected_area", column<double>(rs, [](auto& r) { return r.box_x * r.box_y; }));
@@ -790,6 +792,10 @@ void write_record(const Location& file, const RunRecord& record) {
       g.write("protein_vertex", c.protein_vertex, {R, hsize_t(c.max_proteins)});
       g.write("protein_count", c.protein_count);
       g.write("vertex_step", c.vertex_step);
+      if (record.format_version >= 4) {
+        g.write("box", c.box, {R, 2});
+        g.write("box_step", c.box_step);
+      }
       g.write("move_counts", c.move_counts, {R, counters});
       g.write("window_counts", c.window_counts, {R, counters});
       g.write("sample_counts", c.sample_counts, {R, counters});
@@ -996,6 +1002,12 @@ void read_replica_table(const Location& file, RunRecord& record, bool part) {
              eps2 = g.read<double>("epsilon2"), cutoff = g.read<double>("field_cutoff"),
              link = g.read<double>("link_length"), target = g.read<double>("excess_area_target"),
              bx = g.read<double>("box_x"), by = g.read<double>("box_y");
+  require(g.has("frame_tension") == (record.format_version >= 4), "replicas/frame_tension",
+          record.format_version >= 4 ? "missing (format 4 records it)"
+                                     : "present in a format " + std::to_string(record.format_version) +
+                                           " file, which does not record it");
+  const std::vector<double> tension =
+      record.format_version >= 4 ? g.read<double>("frame_tension") : std::vector<double>{};
   const std::size_t R = point.size();
   require(R >= 1, "replicas/point", "no replicas");
   require(record.point_count >= 1, "point_count", "no sweep point");
@@ -1012,6 +1024,7 @@ void read_replica_table(const Location& file, RunRecord& record, bool part) {
     info.parameters = {kappa[r], sigma[r], c0[r], eps2[r], cutoff[r], link[r]};
     info.protein_count = n_p[r];
     info.excess_area_target = target[r];
+    if (!tension.empty()) info.parameters.frame_tension = tension[r];
     info.box_x = bx[r];
     info.box_y = by[r];
     record.replicas.push_back(info);
@@ -1097,6 +1110,15 @@ void read_checkpoint_state(const Location& file, RunRecord& record) {
   c.protein_vertex = g.read<int>("protein_vertex");
   c.protein_count = g.read<int>("protein_count");
   c.vertex_step = g.read<double>("vertex_step");
+  require(g.has("box") == (record.format_version >= 4) && g.has("box_step") == (record.format_version >= 4),
+          "checkpoint/box, box_step",
+          record.format_version >= 4 ? "missing (format 4 records them)"
+                                     : "present in a format " + std::to_string(record.format_version) +
+                                           " file, which does not record them");
+  if (record.format_version >= 4) {
+    c.box = g.read<double>("box");
+    c.box_step = g.read<double>("box_step");
+  }
   c.move_counts = g.read<std::int64_t>("move_counts");
   c.window_counts = g.read<std::int64_t>("window_counts");
   c.sample_counts = g.read<std::int64_t>("sample_counts");

@@ -26,7 +26,7 @@ const std::vector<SeriesObservable>& series_observables() {
        [](const SampleView& s) { return s.total_energy; }},
       {"area", "membrane area A (a0^2)", Tabulated::no, false, [](const SampleView& s) { return s.area(); }},
       {"excess_area", "A / A_p", Tabulated::mean_and_error, false,
-       [](const SampleView& s) { return s.area() / (s.info->box_x * s.info->box_y); }},
+       [](const SampleView& s) { return s.area() / (s.box_x * s.box_y); }},
       {"vertex_acceptance", "vertex-move acceptance over the last sample interval", Tabulated::mean, false,
        [](const SampleView& s) { return static_cast<Real>(s.acceptance(vertex_attempts)); }},
       {"flip_acceptance", "link-flip acceptance over the last sample interval", Tabulated::mean, false,
@@ -46,6 +46,8 @@ const std::vector<SeriesObservable>& series_observables() {
          return weighted / s.area();
        },
        2},
+      {"projected_area", "projected area A_p = L_x L_y (a0^2; fluctuates at constant frame tension)",
+       Tabulated::mean_and_error, false, [](const SampleView& s) { return s.box_x * s.box_y; }, 4},
       {"test_area_plus",
        "energy change (kT) of the frozen state scaled by 1 + epsilon in x, y and the box (+inf: weight 0)",
        Tabulated::no, true, [](const SampleView& s) { return static_cast<Real>(s.test_area[0]); }},

@@ -40,7 +40,10 @@ struct ReplicaBatch {
   View<Real*> kappa, sigma_bare, c0, epsilon2, field_cutoff, link_length;
   View<Real*> frame_tension;  // (R) tau of the box moves
 
-  View<Real* [2]> box_length;   // (R, 2) Lx, Ly
+  View<Real* [2]> box_length;  // (R, 2) Lx, Ly
+  // (R, 2) the box of the starting lattice (ReplicaSetup::reference_box): box moves size the
+  // checkerboard for its floor, so a resumed run at another box decomposes alike.
+  View<Real* [2]> reference_box;
   View<int* [2]> box_periodic;  // (R, 2) 1 if the axis is periodic
 
   // Cached per-vertex geometry and energy (written by compute_geometry).
@@ -76,6 +79,7 @@ struct HostGeometry {
   int replica_count = 0, vertex_count = 0;
   std::vector<Real> vertex_area, vertex_normal, principal_curvatures, mean_curvature, spontaneous_curvature,
       vertex_energy, total_energy;
+  std::vector<Real> box_length;  // (R, 2)
 };
 
 template <class ExecutionSpace>

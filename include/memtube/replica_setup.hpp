@@ -1,6 +1,7 @@
 #pragma once
 // What one replica starts from, on the host: its mesh, its physical parameters and where its
 // protein fields sit. Pure C++; make_replica_batch uploads a list of these.
+#include <array>
 #include <vector>
 
 #include "memtube/mesh.hpp"
@@ -30,6 +31,9 @@ struct ReplicaSetup {
   // Index of the staged-insertion test field among the fields (-1: none). It moves like the
   // others and also by teleports (SamplerSettings::test_field_teleports).
   int test_field = -1;
+  // The box of the replica's starting lattice, where it differs from mesh.box (a resumed run at
+  // constant frame tension); 0: mesh.box. Box moves size the decomposition from it.
+  std::array<Real, 2> reference_box{0, 0};
 };
 
 }  // namespace memtube

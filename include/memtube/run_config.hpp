@@ -19,10 +19,17 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The starting lattice's link length when none is given (and always at constant frame tension).
+constexpr Real kDefaultLinkLength = 1.3;
+
 struct MembraneConfig {
   int nx = 30, ny = 30;
-  std::vector<Real> link_length{1.3};  // initial link length l (a0)
-  std::vector<Real> excess_area;       // alternative to link_length: target A/A_p (calibrated l)
+  std::vector<Real> link_length{kDefaultLinkLength};  // initial link length l (a0)
+  std::vector<Real> excess_area;  // alternative to link_length: target A/A_p (calibrated l)
+  // Alternative to both: constant frame tension tau (kT/a0^2), A_p sampled by box moves from the
+  // l = 1.3 lattice (kDefaultLinkLength).
+  std::vector<Real> frame_tension;
+  bool by_frame_tension() const { return !frame_tension.empty(); }
   std::vector<Real> kappa{20.0};
   std::vector<Real> sigma_bare{0.0};
   Real initial_noise = 0.05;  // heights of the starting lattice uniform in [-noise, noise]
@@ -49,6 +56,11 @@ struct RunLength {
   int undulation_max_mode = 2;       // their modes: max(|m|, |n|) <= this
   Real undulation_amplitude = 0.5;   // their amplitude limit, in units of the mode's 1-kT amplitude
   int energy_check_interval = 1000;  // full recomputation and mesh validation
+  // Box moves per step (membrane.frame_tension only; default 10 there), their initial largest
+  // |d ln A_p|, and whether the first half of equilibration tunes it as it does delta.
+  int box_moves = 0;
+  Real box_step = 3e-4;
+  bool tune_box_step = true;
   int max_cells_per_axis = -1;  // -1: "auto" (kAutoCells)        // checkerboard cells (see SamplerSettings)
 };
 
@@ -108,8 +120,8 @@ struct SweepPoint {
 RunConfig parse_run_config(const std::string& toml_text, const std::string& source_name = "<string>");
 RunConfig load_run_config(const std::string& path);  // reads the file, then parse_run_config
 
-// Cartesian product, in the order kappa, sigma_bare, link length (or excess area), c0, epsilon2,
-// count (the last varies fastest).
+// Cartesian product, in the order kappa, sigma_bare, link length (or excess area, or frame
+// tension), c0, epsilon2, count (the last varies fastest).
 std::vector<SweepPoint> sweep_points(const RunConfig& config);
 
 // Link length whose tensionless membrane (kappa = 20, no proteins) has the given excess area,

@@ -64,6 +64,8 @@ struct ChainState {
   std::vector<int> protein_vertex;          // (R, max_proteins), -1 padded
   std::vector<int> protein_count;           // (R)
   std::vector<Real> vertex_step;            // (R)
+  std::vector<Real> box;                    // (R, 2) Lx, Ly now (format 4; moves at frame tension)
+  std::vector<Real> box_step;               // (R) largest |d ln A_p| of a box move (0: no box moves)
   std::vector<std::int64_t> move_counts;    // (R, move counters) since the start of the run
   std::vector<std::int64_t> window_counts;  // counters at the start of the running tuning window
   std::vector<std::int64_t> sample_counts;  // counters at the last time-series sample

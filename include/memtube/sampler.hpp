@@ -34,12 +34,22 @@ struct TrialResult {
   double energy_change = 0;  // local dE as the sampler computes it (valid when allowed)
 };
 
-// One tuning update of delta from the vertex acceptance of the last window: x0.9 below `low`,
-// x1.1 (at most 0.5) above `high`. Shared by tune_vertex_step and the run driver.
+// One tuning update of a move's step from its acceptance over the last window: x0.9 below
+// `low`, x1.1 (at most `largest`) above `high`.
+inline Real tuned_step(Real step, double acceptance, double low, double high, Real largest) {
+  if (acceptance < low) return 0.9 * step;
+  if (acceptance > high) return 1.1 * step < largest ? 1.1 * step : largest;
+  return step;
+}
+// delta towards 30-50 % vertex acceptance. Shared by tune_vertex_step and the run driver.
 inline Real tuned_vertex_step(Real delta, double acceptance, double low = 0.3, double high = 0.5) {
-  if (acceptance < low) return 0.9 * delta;
-  if (acceptance > high) return 1.1 * delta < 0.5 ? 1.1 * delta : 0.5;
-  return delta;
+  return tuned_step(delta, acceptance, low, high, 0.5);
+}
+// The box step towards 15-35 % acceptance: where broken tethers reject (their chance grows
+// linearly with the step) acceptance times step^2 peaks at e^-2 = 14 %, where the energy does, at
+// 25-45 %.
+inline Real tuned_box_step(Real step, double acceptance) {
+  return tuned_step(step, acceptance, 0.15, 0.35, kMaxBoxLogAreaStep);
 }
 
 // Auxiliary state of the chain that is not part of the configuration.
@@ -147,6 +157,8 @@ class Sampler {
   void restore_statistics(const MoveStatistics& statistics);  // resuming from a checkpoint
   std::vector<Real> vertex_steps() const;
   void set_vertex_steps(const std::vector<Real>& steps);  // one delta per replica
+  std::vector<Real> box_steps() const;                    // largest |d ln A_p| of a box move
+  void set_box_steps(const std::vector<Real>& steps);     // one per replica, in (0, 0.018]
   std::int64_t step() const { return step_; }
   void set_step(std::int64_t step) { step_ = step; }  // resuming from a checkpoint
   const ReplicaBatch<ExecutionSpace>& batch() const { return batch_; }

@@ -23,6 +23,7 @@ struct SampleView {
   const std::int64_t* counts = nullptr;         // move counters now (move_counters.hpp order)
   const std::int64_t* counts_before = nullptr;  // the same at the previous sample
   Real vertex_step = 0;
+  Real box_x = 0, box_y = 0;          // the box now (moves at constant frame tension)
   const double* test_area = nullptr;  // dE(+eps), dE(-eps); null without test-area samples
 
   Real area() const;

@@ -291,6 +291,8 @@ def check_checkpoint_state(h5, n_p: np.ndarray, box_x: np.ndarray, box_y: np.nda
     positions, neighbors = c["positions"][()], c["neighbors"][()]
     protein_vertex, protein_count = c["protein_vertex"][()], c["protein_count"][()]
     R, N = positions.shape[0], positions.shape[1]
+    # The box the chain holds now (format 4; it moves at constant frame tension).
+    box = c["box"][()] if "box" in c else np.stack([box_x, box_y], axis=1)
     for r in range(R):
         replica = f"replica {r}"
         rings = []
@@ -302,7 +304,7 @@ def check_checkpoint_state(h5, n_p: np.ndarray, box_x: np.ndarray, box_y: np.nda
                         f"{replica}: vertex {v}: a neighbour after the -1 padding")
                 padded = padded or u < 0
             rings.append([u for u in row if u >= 0])
-        problem = topology_problem(rings, positions[r].astype(np.float64), (float(box_x[r]), float(box_y[r])))
+        problem = topology_problem(rings, positions[r].astype(np.float64), (float(box[r, 0]), float(box[r, 1])))
         require(problem is None, "checkpoint/positions, neighbors", f"{replica}: not a valid membrane ({problem})")
         fields = int(n_p[r]) + (1 if staged else 0)
         require(int(protein_count[r]) == fields, "checkpoint/protein_count",

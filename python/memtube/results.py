@@ -19,14 +19,15 @@ from .hdf5_reading import Group, open_hdf5, split_lines
 from .snapshots import read_snapshot
 
 # The newest results format this reader knows (include/memtube/results_file.hpp).
-SUPPORTED_FORMAT = 3
+SUPPORTED_FORMAT = 4
 
 # The /series observables (host/io/series_observables.cpp): name, the results format that
 # introduced it, and whether it is recorded only with the test-area method.
 SERIES_OBSERVABLES = [
     ("energy", 1, False), ("area", 1, False), ("excess_area", 1, False), ("vertex_acceptance", 1, False),
     ("flip_acceptance", 1, False), ("exchange_acceptance", 1, False), ("vertex_step", 1, False),
-    ("mean_curvature_squared", 2, False), ("test_area_plus", 1, True), ("test_area_minus", 1, True),
+    ("mean_curvature_squared", 2, False), ("projected_area", 4, False), ("test_area_plus", 1, True),
+    ("test_area_minus", 1, True),
 ]
 
 # Units of the known /series columns (docs/output.md); others keep their bare name.
@@ -36,6 +37,7 @@ SERIES_UNITS = {
     "excess_area": "A/A_p",
     "vertex_step": "a0",
     "mean_curvature_squared": "1/a0^2",
+    "projected_area": "a0^2",
     "test_area_plus": "kT",
     "test_area_minus": "kT",
 }
@@ -46,6 +48,7 @@ REPLICA_UNITS = {
     "epsilon2": "a0^2",
     "field_cutoff": "a0",
     "link_length": "a0",
+    "frame_tension": "kT/a0^2",
     "box_x": "a0",
     "box_y": "a0",
 }
@@ -208,6 +211,11 @@ class Results:
         for n in ["kappa", "sigma_bare", "c0", "epsilon2", "field_cutoff", "link_length", "excess_area_target",
                   "box_x", "box_y"]:
             columns[n] = g.array(n, np.float64)
+        require(g.has("frame_tension") == (self.format_version >= 4), "replicas/frame_tension",
+                "missing (format 4 records it)" if self.format_version >= 4 else
+                f"present in a format {self.format_version} file, which does not record it")
+        if self.format_version >= 4:
+            columns["frame_tension"] = g.array("frame_tension", np.float64)
         R = len(columns["point"])
         require(R >= 1, "replicas/point", "no replicas")
         for n, values in columns.items():
@@ -589,8 +597,10 @@ class Results:
             members = np.flatnonzero((self._replicas["point"] == p) & (self._replicas["window"] <= 0))
             first = members[0]
             row = {"point": p}
-            for k in ("kappa", "sigma_bare", "c0", "epsilon2", "link_length", "n_p", "excess_area_target"):
-                row[with_unit(k, REPLICA_UNITS.get(k, ""))] = self._replicas[k][first]
+            for k in ("kappa", "sigma_bare", "c0", "epsilon2", "link_length", "n_p", "excess_area_target",
+                      "frame_tension"):
+                if k in self._replicas:
+                    row[with_unit(k, REPLICA_UNITS.get(k, ""))] = self._replicas[k][first]
             row["replicas"] = len(members)
             row["excess_area [A/A_p]"] = (float(area[production][:, members].mean())
                                           if area is not None and production.any() else np.nan)
