@@ -111,6 +111,8 @@ RunRecord sample_record(const std::string& extra_output = "") {
   c.protein_vertex = {0, 2};
   c.protein_count = {1, 1};
   c.vertex_step = {0.1, 0.2};
+  c.box = {r.replicas[0].box_x, r.replicas[0].box_y, r.replicas[1].box_x, r.replicas[1].box_y};
+  c.box_step = {0, 0};
   c.move_counts = {1, 2, 3, 4};
   c.window_counts = {0, 1, 0, 1};
   c.sample_counts = {1, 2, 3, 4};
@@ -255,6 +257,8 @@ TEST(ResultsFile, RoundTripIsExact) {
   EXPECT_EQ(read.chain.neighbors, written.chain.neighbors);
   EXPECT_EQ(read.chain.protein_vertex, written.chain.protein_vertex);
   EXPECT_EQ(read.chain.sample_counts, written.chain.sample_counts);
+  EXPECT_EQ(read.chain.box, written.chain.box);
+  EXPECT_EQ(read.chain.box_step, written.chain.box_step);
   EXPECT_EQ(read.move_counter_names, written.move_counter_names);
   fs::remove_all(folder);
 }

@@ -13,7 +13,9 @@
 #include <map>
 
 #include <sstream>
+#include "memtube/analyze.hpp"
 #include "memtube/move_counters.hpp"
+#include "memtube/record_partition.hpp"
 
 #include "memtube/results_file.hpp"
 #include "memtube/run_driver.hpp"
@@ -254,6 +256,20 @@ TEST(RunDriver, UndulationMovesResumeBitwiseAndOlderCounterListsAreWidened) {
   }
 }
 
+// Reads a CSV into its header and rows of fields.
+std::vector<std::vector<std::string>> read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> fields;
+    std::stringstream s(line);
+    for (std::string f; std::getline(s, f, ',');) fields.push_back(f);
+    if (!line.empty() && line.back() == ',') fields.push_back("");
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
 // Constant frame tension: box moves in the run, the tuner setting their step in the first half
 // of equilibration, A_p per sample in /series/projected_area and the box in the checkpoint; a
 // killed run resumes and an extended one continues with the same bits, and a checkpoint box
@@ -312,6 +328,30 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
     for (std::size_t r = 0; r < R && a.series.production[i]; ++r)
       mean[r / 4] += area[i * R + r], ++count[r / 4];
   EXPECT_GT(mean[1] / count[1], 1.02 * mean[0] / count[0]);
+
+  // analyze: the frame-tension table, tau per point, the area it holds and the test-area tension
+  // of the same samples (a short run: finite, not yet equal to tau); the snapshots at moved boxes
+  // are this run's.
+  AnalyzeOptions analysis;
+  analysis.out_dir = dir.file("tables");
+  analyze_results(dir.file("whole.h5"), analysis);
+  const auto table = read_csv(dir.file("tables/frame_tension.csv"));
+  ASSERT_EQ(table.size(), 5u);  // points: tau 0 and 2, each with n_p = 0 and 3
+  const auto& header = table[0];
+  auto cell = [&](std::size_t row, const std::string& column) {
+    return std::stod(table[row][std::find(header.begin(), header.end(), column) - header.begin()]);
+  };
+  double point0 = 0;
+  int samples0 = 0;
+  for (std::size_t i = 0; i < a.series.samples(); ++i)
+    for (std::size_t r = 0; r < 2 && a.series.production[i]; ++r) point0 += area[i * R + r], ++samples0;
+  for (std::size_t row = 1; row <= 4; ++row)
+    EXPECT_DOUBLE_EQ(cell(row, "frame_tension"), row <= 2 ? 0.0 : 2.0) << row;
+  EXPECT_NEAR(cell(1, "projected_area"), point0 / samples0, 1e-9 * point0 / samples0);
+  EXPECT_GT(cell(3, "projected_area"), cell(1, "projected_area"));
+  EXPECT_GT(cell(3, "projected_area_err"), 0);
+  EXPECT_GT(cell(3, "box_acceptance"), 0.1);
+  EXPECT_TRUE(std::isfinite(cell(3, "test_area_gamma")));
 
   // A checkpoint box below the floor, or a box step outside (0, 0.018]: refused on reading.
   for (int damage = 0; damage < 2; ++damage) {
@@ -561,29 +601,6 @@ TEST(RunDriver, ANonFiniteEnergyStopsTheRunAndTheFileSaysWhy) {
     EXPECT_NE(std::string(error.what()).find("a failed run is not resumed"), std::string::npos)
         << error.what();
   }
-}
-
-}  // namespace
-}  // namespace memtube
-
-#include "memtube/analyze.hpp"
-#include "memtube/record_partition.hpp"
-
-namespace memtube {
-namespace {
-
-// Reads a CSV into its header and rows of fields.
-std::vector<std::vector<std::string>> read_csv(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> fields;
-    std::stringstream s(line);
-    for (std::string f; std::getline(s, f, ',');) fields.push_back(f);
-    if (!line.empty() && line.back() == ',') fields.push_back("");
-    rows.push_back(fields);
-  }
-  return rows;
 }
 
 TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {

@@ -229,6 +229,74 @@ TEST(ValidateBoxMoves, TestAreaTensionAgainstEpsilonAtL140) {
   for (const TestAreaTension& g : gammas) EXPECT_TRUE(std::isfinite(g.gamma));
 }
 
+// Box moves alone on a frozen equilibrated shape (no vertex moves, no flips): the chain samples
+// x = ln A_p from p(x) ~ exp((N + 1) x - E(s(x)) + tau A_p(x)) wherever the scaled shape is valid,
+// s = exp((x - x_0) / 2). E(s) and validity come from the test-area energies of the same state on
+// a fine grid of scalings, so the exact <x> is known; the chain's must match it. The test-area
+// tension pooled over the chain's samples is reported beside tau.
+TEST(ValidateBoxMoves, FrozenShapeBoxEnsembleIsTheExactOneAtL135) {
+  const Exec exec;
+  SamplerSettings settings;
+  settings.seed = 4242;
+  const std::vector<ReplicaSetup> setups = membranes(1.35, 0);
+  Sampler<Exec> fixed(exec, make_replica_batch(exec, setups), settings);
+  fixed.tune_vertex_step(2000);
+  fixed.run(8000);
+  const double tau = 0.3;
+  std::vector<ReplicaSetup> start = membranes(1.35, tau);
+  for (int r = 0; r < 2; ++r) start[r].mesh = download_mesh(exec, fixed.batch(), r);
+  const int n = start[0].mesh.vertex_count();
+  // The exact distribution of the scale s on a grid: E(s) - E(1) and validity, per replica.
+  const std::vector<double> base = fixed.test_area_energies(1e-6);  // warms the call
+  (void)base;
+  const int grid = 2000;
+  const double reach = 0.002;  // |s - 1|: beyond the nearest tether wall of an equilibrated shape
+  std::vector<double> exact_mean(2, 0), weight_sum(2, 0);
+  const double area0 = start[0].mesh.box.length[0] * start[0].mesh.box.length[1];
+  for (int k = 1; k <= grid; ++k) {
+    const double epsilon = reach * k / grid;
+    const std::vector<double> changes = fixed.test_area_energies(epsilon);
+    for (int r = 0; r < 2; ++r)
+      for (int sign = 0; sign < 2; ++sign) {
+        const double s = sign == 0 ? 1 + epsilon : 1 - epsilon, x = 2 * std::log(s);  // x - x_0
+        const double dE = changes[2 * r + sign];
+        if (!std::isfinite(dE)) continue;
+        const double area = area0 * s * s;
+        // Density in x: (N + 1) x from the coordinates and the ln A_p measure; grid in s: dx/ds.
+        const double w = std::exp((n + 1) * x - dE + tau * (area - area0)) * 2 / s;
+        exact_mean[r] += w * x, weight_sum[r] += w;
+      }
+  }
+  SamplerSettings box_settings = settings;
+  box_settings.vertex_moves_per_vertex = 0;
+  box_settings.link_flips_per_vertex = 0;
+  box_settings.protein_exchanges_per_vertex = 0;
+  box_settings.box_moves = 4;
+  box_settings.box_log_area_step = 2e-4;
+  Sampler<Exec> boxed(exec, make_replica_batch(exec, start), box_settings);
+  std::vector<std::vector<double>> x(2), plus(2), minus(2);
+  for (int step = 0; step < 20000; ++step) {
+    boxed.run(1);
+    const auto box = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), boxed.batch().box_length);
+    if (step % 5 != 4) continue;
+    for (int r = 0; r < 2; ++r) x[r].push_back(std::log(box(r, 0) * box(r, 1) / area0));
+    const std::vector<double> changes = boxed.test_area_energies(1e-5);
+    for (int r = 0; r < 2; ++r) plus[r].push_back(changes[2 * r]), minus[r].push_back(changes[2 * r + 1]);
+  }
+  const char* path = std::getenv("MEMTUBE_VALIDATION_REPORT");
+  std::ofstream report(path ? path : "validation_box_moves.md", std::ios::app);
+  for (int r = 0; r < 2; ++r) {
+    const Mean m = pooled_mean({x[r]});
+    const double exact = exact_mean[r] / weight_sum[r];
+    const TestAreaTension g = test_area_tension({plus[r]}, {minus[r]}, n, area0 * std::exp(m.value), 1e-5);
+    report << std::setprecision(6) << "| frozen 1.35, replica " << r << " | tau " << tau << " | <x> "
+           << m.value << " +- " << m.error << " | exact " << exact << " | sd " << std::sqrt(m.variance)
+           << " | gamma " << g.gamma << " +- " << g.gamma_err << " | zero weight " << g.zero_weight_plus
+           << " / " << g.zero_weight_minus << " |\n";
+    EXPECT_LT(std::abs(m.value - exact), 4 * m.error + 1e-7) << r;
+  }
+}
+
 TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL135) { check_consistency(1.35); }
 TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL140) { check_consistency(1.40); }
 TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL160) { check_consistency(1.60); }

@@ -15,6 +15,7 @@
 #include "memtube/curvature_histogram.hpp"
 #include "memtube/curvature_modes.hpp"
 #include "memtube/harmonic_insertion.hpp"
+#include "memtube/move_counters.hpp"
 #include "memtube/replica_estimate.hpp"
 #include "memtube/results_file.hpp"
 #include "memtube/series_observables.hpp"
@@ -95,6 +96,8 @@ struct Point {
   std::vector<int> replicas;
   const ReplicaInfo* info = nullptr;
   Estimate excess_area;
+  // A_p: the box's, or at constant frame tension the mean over the production samples.
+  double projected_area = std::nan("");
   PooledWidom mu[3];                  // overall, planar, tubular: pooled over the replicas
   std::vector<double> replica_mu[3];  // per replica, in the order of `replicas`
   std::vector<SpectrumBin> spectrum, planar_spectrum;
@@ -172,6 +175,40 @@ GroupKey group_of(const ReplicaInfo& r) {
 // the Monge prediction of mu_ex at zero tension, at the test-area tension and at the spectrum's
 // sigma, the lowest mode's amplitude against the tensionless one (a buckled frame's lowest mode
 // is far larger), and for staged points the measured var_0(b), the Gaussian estimate and MBAR.
+// Constant frame tension (runs with box moves): per point the tension the frame pulls with,
+// the projected area it holds (mean, error, statistical inefficiency of A_p) and the test-area
+// tension measured in the same samples, which in equilibrium must agree with tau (the average
+// of dF/dA_p over the constant-tension ensemble is tau); box acceptance over the run.
+void write_frame_tension_table(const RunRecord& record, const std::vector<Point>& points, const fs::path& out,
+                               AnalyzeReport& report) {
+  const std::size_t R = record.replicas.size(), C = record.move_counter_names.size();
+  Csv csv(out / "frame_tension.csv",
+          {"point", "n_p", "frame_tension", "projected_area", "projected_area_err", "projected_area_g",
+           "excess_area", "test_area_gamma", "test_area_gamma_err", "test_area_zero_weight_plus",
+           "test_area_zero_weight_minus", "box_acceptance", "box_floor_rejects", "replicas"});
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Point& p = points[i];
+    std::vector<double> means, single;
+    double g = 0, attempts = 0, accepts = 0, floor_rejects = 0;
+    for (int r : p.replicas) {
+      const std::vector<double> areas = record.series.production_values("projected_area", R, r);
+      means.push_back(mean_or_nan(areas));
+      g += statistical_inefficiency(areas) / p.replicas.size();
+      if (p.replicas.size() == 1) single = areas;
+      const std::int64_t* counts = record.chain.move_counts.data() + r * C;
+      attempts += box_attempts < C ? counts[box_attempts] : 0;
+      accepts += box_accepts < C ? counts[box_accepts] : 0;
+      floor_rejects += box_floor_rejects < C ? counts[box_floor_rejects] : 0;
+    }
+    const Estimate area = over_replicas(means, block_error(single));
+    csv << int(i) << p.info->protein_count << p.info->parameters.frame_tension << area.mean << area.error << g
+        << p.excess_area.mean << p.test_area.gamma << p.test_area.gamma_err << p.test_area.zero_weight_plus
+        << p.test_area.zero_weight_minus << (attempts > 0 ? accepts / attempts : std::nan(""))
+        << static_cast<int>(floor_rejects) << int(p.replicas.size());
+  }
+  csv.commit(report);
+}
+
 void write_harmonic_anchor(const std::vector<Point>& points, double fit_q_max, const fs::path& out,
                            AnalyzeReport& report) {
   Csv csv(out / "harmonic.csv", {"point",
@@ -220,7 +257,7 @@ void write_harmonic_anchor(const std::vector<Point>& points, double fit_q_max, c
     };
     const TensionFit* fit = find_fit(p.fits, "exact", fit_q_max);
     const double sigma = fit && fit->ok ? fit->sigma : nan, sigma_err = fit && fit->ok ? fit->sigma_err : nan;
-    const double area = p.info->box_x * p.info->box_y;
+    const double area = p.projected_area;
     const SpectrumBin* lowest = p.spectrum.empty() ? nullptr : &p.spectrum.front();
     const double q = lowest ? lowest->q : nan;
     csv << int(i) << p.info->protein_count << m.kappa << m.c0 << m.epsilon2 << m.link_length << area
@@ -288,6 +325,13 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       if (p.replicas.size() == 1) single_series = series;
     }
     p.excess_area = over_replicas(areas, block_error(single_series));
+    p.projected_area = p.info->box_x * p.info->box_y;
+    if (record.format_version >= 4) {
+      double sum = 0, n = 0;
+      for (int r : p.replicas)
+        for (double a : record.series.production_values("projected_area", R, r)) sum += a, n += 1;
+      if (n > 0) p.projected_area = sum / n;
+    }
     std::vector<const WidomRecord*> widom;
     for (int r : p.replicas) widom.push_back(&record.widom[r]);
     const double test_site = p.has_staged() ? staged_test_site_shift(vertices, p.info->protein_count) : 0.0;
@@ -307,7 +351,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
         plus.push_back(record.series.production_values("test_area_plus", R, r));
         minus.push_back(record.series.production_values("test_area_minus", R, r));
       }
-      p.test_area = test_area_tension(plus, minus, record.chain.vertex_count, p.info->box_x * p.info->box_y,
+      p.test_area = test_area_tension(plus, minus, record.chain.vertex_count, p.projected_area,
                                       record.test_area_epsilon);
     }
 
@@ -351,11 +395,17 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     if (frame.meshes.size() != R)
       throw std::runtime_error(name + std::to_string(frame.meshes.size()) + " replicas, the run has " +
                                std::to_string(R));
-    for (std::size_t r = 0; r < R; ++r)
-      if (frame.meshes[r].vertex_count() != record.chain.vertex_count ||
-          frame.meshes[r].box.length[0] != record.replicas[r].box_x ||
-          frame.meshes[r].box.length[1] != record.replicas[r].box_y)
+    // The box: the replica table's, or with box moves (frame tension) one at or above its floor.
+    for (std::size_t r = 0; r < R; ++r) {
+      const ReplicaInfo& info = record.replicas[r];
+      const bool moving = r < record.chain.box_step.size() && record.chain.box_step[r] > 0;
+      const double floor = std::max(1.0, static_cast<double>(info.parameters.link_length));
+      const auto& box = frame.meshes[r].box.length;
+      const bool box_ok = moving ? box[0] >= info.box_x / floor && box[1] >= info.box_y / floor
+                                 : box[0] == info.box_x && box[1] == info.box_y;
+      if (frame.meshes[r].vertex_count() != record.chain.vertex_count || !box_ok)
         throw std::runtime_error(name + "replica " + std::to_string(r) + " is not a membrane of this run");
+    }
     for (std::size_t r = 0; r < frame.meshes.size() && r < R; ++r) {
       const Mesh& mesh = frame.meshes[r];
       // A staged run's lambda = 0 test field (its last field) is no protein of the n_P.
@@ -461,8 +511,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
           << p.info->parameters.link_length << p.excess_area.mean << p.info->protein_count << p.mu[0].mu
           << p.mu[0].error() << p.mu[1].mu << p.mu[1].error() << p.mu[2].mu << p.mu[2].error()
           << p.excess_area.error << p.mu[0].effective_sample_size << p.mu[1].effective_sample_size
-          << p.mu[2].effective_sample_size << int(p.replicas.size()) << p.info->box_x * p.info->box_y
-          << p.mu[1].replicas << p.mu[2].replicas;
+          << p.mu[2].effective_sample_size << int(p.replicas.size()) << p.projected_area << p.mu[1].replicas
+          << p.mu[2].replicas;
       for (const PooledWidom& m : p.mu) csv << m.bootstrap_error;
       for (const PooledWidom& m : p.mu) csv << int(m.converged);
     }
@@ -742,6 +792,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     tension.commit(report);
     write_harmonic_anchor(points, options.fit_q_max, out, report);
   }
+  if (std::any_of(record.chain.box_step.begin(), record.chain.box_step.end(), [](double s) { return s > 0; }))
+    write_frame_tension_table(record, points, out, report);
   {
     Csv tubes(out / "tubes.csv", {"point", "n_p", "n_tubes", "n_tubes_err", "n_vpt", "n_vpt_err", "n_ppt",
                                   "n_ppt_err", "n_1", "n_1_err", "frames", "n_1_g", "n_1_ess"});

@@ -114,7 +114,7 @@ struct HistorySegment {
 struct RunRecord {
   // Provenance.
   std::string format = "memtube-results";
-  int format_version = 3;  // results_format_version() of the memtube that wrote it
+  int format_version = 4;  // results_format_version() of the memtube that wrote it
   std::string code_version, config_text, config_name;
   std::uint64_t seed = 0;
   std::int64_t total_steps = 0, equilibration_steps = 0;
