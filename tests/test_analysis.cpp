@@ -373,24 +373,26 @@ TEST(TestAreaTension, KnownFreeEnergyChanges) {
   EXPECT_NEAR(flat.gamma, s + jacobian, 1e-9);
   EXPECT_NEAR(jacobian, -n / area, 1e-6);  // -N / A_p to first order
   EXPECT_EQ(flat.samples, 100);
-  // Gaussian dE(+-) = +-m + noise of variance v: -ln <exp(-dE)> = +-m - v / 2; half the shrinks
-  // with weight 0 add ln 2 to dF(-).
+  // Gaussian dE(+-) = +-m + noise of variance v(+-): -ln <exp(-dE)> = +-m - v(+-) / 2 over the
+  // samples with weight; half the shrinks have none, a contact term 2 [ln(1/2) - ln 1] / 2dA.
   std::mt19937_64 engine(9);
   std::normal_distribution<double> normal(0.0, 1.0);
-  const double m = 0.8, sd = 0.5;
+  const double m = 0.8, sd = 0.5, sd_minus = 1.0;
   std::vector<std::vector<double>> gp(4), gm(4);
   for (int r = 0; r < 4; ++r)
     for (int k = 0; k < 5000; ++k) {
       gp[r].push_back(m + sd * normal(engine));
-      gm[r].push_back(k % 2 ? INFINITY : -m + sd * normal(engine));
+      gm[r].push_back(k % 2 ? INFINITY : -m + sd_minus * normal(engine));
     }
   const TestAreaTension g = test_area_tension(gp, gm, n, area, epsilon);
-  const double expected_energy = (2 * m - std::log(2.0)) / (4 * epsilon * area);
+  const double expected_energy = (2 * m + (sd_minus * sd_minus - sd * sd) / 2) / (4 * epsilon * area);
   EXPECT_NEAR(g.energy, expected_energy, 3 * g.energy_err);
   EXPECT_GT(g.energy_err, 0);
   EXPECT_LT(g.energy_err, 0.05 * std::abs(expected_energy));
   EXPECT_NEAR(g.zero_weight_minus, 0.5, 1e-12);
-  // The naive estimate, the mean dE of the samples with weight, misses the hard-core ln 2.
+  EXPECT_NEAR(g.contact, -2 * std::log(2.0) / (4 * epsilon * area), 1e-9);
+  // The naive estimate, the mean dE of the samples with weight, is no free energy: it misses
+  // the unequal variances.
   double naive_plus = 0, naive_minus = 0;
   int finite_minus = 0;
   for (int r = 0; r < 4; ++r)
@@ -403,7 +405,38 @@ TEST(TestAreaTension, KnownFreeEnergyChanges) {
     }
   const double naive_energy = (naive_plus - naive_minus / finite_minus) / (4 * epsilon * area);
   EXPECT_GT(std::abs(naive_energy - expected_energy), 5 * g.energy_err);
-  EXPECT_NEAR(g.gamma - g.energy, jacobian, 1e-12);
+  EXPECT_NEAR(g.gamma - g.energy - g.contact, jacobian, 1e-12);
+}
+
+// The hard-constraint (contact) term against an exact answer. M independent in-plane bonds of
+// length b = u sqrt(A_p), u uniform where 1 < b^2 < 3 (no energy): Z(A_p) = A_p^N (A_p^(-1/2))^M
+// up to a constant, so gamma = -dlnZ/dA_p = -N / A_p + M / (2 A_p). Growing the frame by 1 + eps
+// breaks the bonds within eps of sqrt 3, shrinking those within eps of 1: a one-sided average
+// over A_p's states counts M / (4 A_p), half the contact term, and must be told apart.
+TEST(TestAreaTension, TheContactTermOfTwoSidedTethersIsExact) {
+  const int n = 100, bonds = 50;
+  const double area = 100, epsilon = 1e-4, root3 = std::sqrt(3.0);
+  std::mt19937_64 engine(2026);
+  std::uniform_real_distribution<double> length(1.0, root3);  // b itself: uniform in b too
+  std::vector<std::vector<double>> plus(2), minus(2);
+  for (int r = 0; r < 2; ++r)
+    for (int k = 0; k < 200000; ++k) {
+      bool grown = true, shrunk = true;
+      for (int j = 0; j < bonds; ++j) {
+        const double b = length(engine);
+        grown = grown && b * (1 + epsilon) < root3;
+        shrunk = shrunk && b * (1 - epsilon) > 1;
+      }
+      plus[r].push_back(grown ? 0.0 : INFINITY);
+      minus[r].push_back(shrunk ? 0.0 : INFINITY);
+    }
+  const TestAreaTension g = test_area_tension(plus, minus, n, area, epsilon);
+  const double exact = -n / area + bonds / (2 * area), one_sided = -n / area + bonds / (4 * area);
+  EXPECT_NEAR(g.gamma, exact, 4 * g.gamma_err) << "contact " << g.contact << " +- " << g.contact_err;
+  EXPECT_GT(std::abs(one_sided - exact), 8 * g.gamma_err) << "the test cannot tell the two apart";
+  EXPECT_NEAR(g.energy, 0, 1e-12);
+  // Each side breaks bonds linearly in epsilon: M eps sqrt3 / (sqrt3 - 1) and M eps / (sqrt3 - 1).
+  EXPECT_NEAR(g.zero_weight_plus, 1 - std::exp(-bonds * epsilon * root3 / (root3 - 1)), 0.001);
 }
 
 // Replicas of Widom insertions with dH ~ N(m, s^2): exactly -ln <exp(-dH)> = m - s^2 / 2, blocks

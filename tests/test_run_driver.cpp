@@ -633,7 +633,7 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
       {"spectrum.csv", "point,q,hq2,hq2_err,h_h0q,h0q2,modes,replicas,source"},
       {"tension.csv",
        "point,kappa_fit,kappa_err,sigma_fit,sigma_err,method,q_max,bins,reduced_chi2,ok,flag,selected,gamma,"
-       "gamma_err,gamma_energy,gamma_energy_err,test_area_zero_weight"},
+       "gamma_err,gamma_energy,gamma_energy_err,gamma_contact,gamma_contact_err,test_area_zero_weight"},
       {"tubes.csv",
        "point,n_p,n_tubes,n_tubes_err,n_vpt,n_vpt_err,n_ppt,n_ppt_err,n_1,n_1_err,frames,n_1_g,n_1_ess"},
       {"curvature_hist.csv", "point,h_low,h_high,density"},

@@ -772,7 +772,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     Csv tension(out / "tension.csv",
                 {"point", "kappa_fit", "kappa_err", "sigma_fit", "sigma_err", "method", "q_max", "bins",
                  "reduced_chi2", "ok", "flag", "selected", "gamma", "gamma_err", "gamma_energy",
-                 "gamma_energy_err", "test_area_zero_weight"});
+                 "gamma_energy_err", "gamma_contact", "gamma_contact_err", "test_area_zero_weight"});
     for (std::size_t i = 0; i < points.size(); ++i) {
       for (const auto& b : points[i].spectrum)
         spectrum << int(i) << b.q << b.hh << b.hh_err << b.h_h0 << b.h0h0 << b.modes << b.replicas
@@ -786,7 +786,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
                   << f.bins << f.reduced_chi2 << int(f.ok) << f.flag
                   << int(std::abs(f.q_max - options.fit_q_max) < 1e-9) << points[i].test_area.gamma
                   << points[i].test_area.gamma_err << points[i].test_area.energy
-                  << points[i].test_area.energy_err << points[i].test_area.zero_weight_minus;
+                  << points[i].test_area.energy_err << points[i].test_area.contact
+                  << points[i].test_area.contact_err << points[i].test_area.zero_weight_minus;
     }
     spectrum.commit(report);
     tension.commit(report);
