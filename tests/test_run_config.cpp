@@ -93,7 +93,6 @@ TEST(RunConfig, FrameTensionPointsSweepWithBoxMovesAndBadKeysAreRefused) {
       {"[membrane]\nframe_tension = nan\n", "membrane.frame_tension"},
       {"[membrane]\nframe_tension = 1e3\n", "membrane.frame_tension"},
       {"[membrane]\nframe_tension = \"high\"\n", "membrane.frame_tension"},
-      {"[membrane]\nframe_tension = 1.0\n", "output.spectrum_q_max"},
       {"[run]\nbox_moves = 2\n", "run.box_moves"},
       {"[run]\nbox_step = 0.001\n", "need membrane.frame_tension"},
       {"[run]\ntune_box_step = false\n", "need membrane.frame_tension"},

@@ -278,7 +278,6 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
   RunFolder dir("frame_tension");
   std::string text = kConfig;
   text.replace(text.find("link_length = 1.3\n"), 18, "frame_tension = [0.0, 2.0]\n");
-  text.replace(text.find("[output]\n"), 9, "[output]\nspectrum_q_max = 0\n");
   const RunConfig config = parse_run_config(text);
   run_simulation(config, options_for(dir.file("whole.h5")));
   RunOptions first = options_for(dir.file("split.h5"));
@@ -312,6 +311,7 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
   EXPECT_EQ(a.chain.move_counts, b.chain.move_counts);
   EXPECT_EQ(a.series.column("projected_area"), b.series.column("projected_area"));
   EXPECT_EQ(a.series.column("excess_area"), b.series.column("excess_area"));
+  EXPECT_EQ(a.spectrum[5].hh, b.spectrum[5].hh);  // the spectrum of the moving box, resumed
   const std::size_t R = a.replicas.size(), counters = a.move_counter_names.size();
   ASSERT_EQ(R, 8u);
   const std::vector<double>& area = a.series.column("projected_area");

@@ -125,5 +125,45 @@ TEST(UndulationSpectrum, SingleModeIsRecovered) {
   }
 }
 
+// At constant frame tension the box moves. A frame of a scaled box contributes its own mode
+// (n, m), weighted by its A_p over the reference A_p: two frames of the same mode shape in boxes
+// scaled by 1.02 and 0.97 give mean_hh = (a^2 / 4) <A_p> / A_ref, and the copy at the mean box has
+// q scaled by sqrt(A_ref / <A_p>) (the wave vector of the mean box). A frame in the reference box
+// keeps weight 1 exactly.
+TEST(UndulationSpectrum, FramesOfAMovingBoxAreWeightedByTheirArea) {
+  LatticeSpec spec;
+  const Mesh reference = build_hexagonal_lattice(spec);
+  SpectrumAccumulator spectrum(reference.box, 1.0);
+  const Real a = 0.3, area0 = reference.box.length[0] * reference.box.length[1];
+  double mean_area = 0;
+  for (Real scale : {1.02, 0.97}) {
+    Mesh mesh = reference;
+    mesh.box.length = {scale * reference.box.length[0], scale * reference.box.length[1]};
+    for (auto& p : mesh.positions) {
+      p[0] *= scale, p[1] *= scale;
+      p[2] = a * std::cos(2 * kPi * (p[0] / mesh.box.length[0] + p[1] / mesh.box.length[1]));
+    }
+    spectrum.add(mesh, {});
+    mean_area += mesh.box.length[0] * mesh.box.length[1] / 2;
+  }
+  std::size_t target = spectrum.q.size();
+  for (std::size_t i = 0; i < spectrum.q.size(); ++i)
+    if (spectrum.q[i].n == 1 && spectrum.q[i].m == 1) target = i;
+  ASSERT_LT(target, spectrum.q.size());
+  EXPECT_NEAR(spectrum.mean_hh(target), a * a / 4 * mean_area / area0, 1e-3 * a * a);
+  EXPECT_GT(std::abs(spectrum.mean_hh(target) - a * a / 4), 1e-3 * a * a);  // the weight matters here
+  const SpectrumAccumulator at_mean = spectrum_at_mean_box(spectrum, mean_area);
+  EXPECT_NEAR(at_mean.q[target].q, spectrum.q[target].q * std::sqrt(area0 / mean_area), 1e-12);
+  EXPECT_EQ(at_mean.hh, spectrum.hh);
+  // The reference box itself: weight 1, the same bits as an accumulator without a reference.
+  SpectrumAccumulator plain = SpectrumAccumulator(reference.box, 1.0), bare = plain;
+  bare.reference_area = 0;
+  Mesh bumpy = reference;
+  for (auto& p : bumpy.positions) p[2] = 0.1 * std::sin(p[0]);
+  plain.add(bumpy, {});
+  bare.add(bumpy, {});
+  EXPECT_EQ(plain.hh, bare.hh);
+}
+
 }  // namespace
 }  // namespace memtube

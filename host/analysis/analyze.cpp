@@ -175,6 +175,11 @@ GroupKey group_of(const ReplicaInfo& r) {
 // the Monge prediction of mu_ex at zero tension, at the test-area tension and at the spectrum's
 // sigma, the lowest mode's amplitude against the tensionless one (a buckled frame's lowest mode
 // is far larger), and for staged points the measured var_0(b), the Gaussian estimate and MBAR.
+bool has_box_moves(const RunRecord& record) {
+  return std::any_of(record.chain.box_step.begin(), record.chain.box_step.end(),
+                     [](double s) { return s > 0; });
+}
+
 // Constant frame tension (runs with box moves): per point the tension the frame pulls with,
 // the projected area it holds (mean, error, statistical inefficiency of A_p) and the test-area
 // tension measured in the same samples, which in equilibrium must agree with tau (the average
@@ -326,7 +331,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     }
     p.excess_area = over_replicas(areas, block_error(single_series));
     p.projected_area = p.info->box_x * p.info->box_y;
-    if (record.format_version >= 4) {
+    if (has_box_moves(record)) {
       double sum = 0, n = 0;
       for (int r : p.replicas)
         for (double a : record.series.production_values("projected_area", R, r)) sum += a, n += 1;
@@ -365,7 +370,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   for (Point& p : points) {
     std::vector<SpectrumAccumulator> spectra;
     for (int r : p.replicas)
-      if (r < static_cast<int>(record.spectrum.size())) spectra.push_back(record.spectrum[r]);
+      if (r < static_cast<int>(record.spectrum.size()))
+        spectra.push_back(spectrum_at_mean_box(record.spectrum[r], p.projected_area));
     if (spectra.empty() || spectra.front().q.empty()) continue;
     p.spectrum = bin_spectrum(spectra, options.spectrum_bin_width, record.spectrum_q_max);
     const double area = p.info->box_x * p.info->box_y;
@@ -417,7 +423,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
       const TubeCensus& census_now = per_replica[r].back();
       if (census_now.tubes > 0) frames_with_tubes[record.replicas[r].point] = 1;
       if (planar[r].q.empty() && record.spectrum_q_max > 0)
-        planar[r] = SpectrumAccumulator(mesh.box, record.spectrum_q_max);
+        planar[r] = SpectrumAccumulator(
+            Box{{record.replicas[r].box_x, record.replicas[r].box_y}, {true, true}}, record.spectrum_q_max);
       if (planar[r].q.empty()) continue;
       planar[r].add_planar(mesh, tubule_mask(mesh, census_now), frame.spontaneous_curvature[r]);
     }
@@ -426,7 +433,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     if (!frames_with_tubes[i]) continue;
     std::vector<SpectrumAccumulator> spectra;
     for (int r : points[i].replicas)
-      if (planar[r].frames > 0) spectra.push_back(planar[r]);
+      if (planar[r].frames > 0) spectra.push_back(spectrum_at_mean_box(planar[r], points[i].projected_area));
     if (spectra.empty()) continue;
     Point& p = points[i];
     p.planar_spectrum = bin_spectrum(spectra, options.spectrum_bin_width, record.spectrum_q_max);
@@ -793,8 +800,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     tension.commit(report);
     write_harmonic_anchor(points, options.fit_q_max, out, report);
   }
-  if (std::any_of(record.chain.box_step.begin(), record.chain.box_step.end(), [](double s) { return s > 0; }))
-    write_frame_tension_table(record, points, out, report);
+  if (has_box_moves(record)) write_frame_tension_table(record, points, out, report);
   {
     Csv tubes(out / "tubes.csv", {"point", "n_p", "n_tubes", "n_tubes_err", "n_vpt", "n_vpt_err", "n_ppt",
                                   "n_ppt_err", "n_1", "n_1_err", "frames", "n_1_g", "n_1_ess"});

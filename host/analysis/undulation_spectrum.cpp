@@ -134,7 +134,18 @@ std::vector<std::complex<Real>> fourier_amplitudes_direct(const Mesh& mesh, cons
 }
 
 SpectrumAccumulator::SpectrumAccumulator(const Box& box, Real q_max)
-    : q(wave_vectors(box, q_max)), hh(q.size(), 0.0), h_h0(q.size(), 0.0), h0h0(q.size(), 0.0) {}
+    : q(wave_vectors(box, q_max)),
+      hh(q.size(), 0.0),
+      h_h0(q.size(), 0.0),
+      h0h0(q.size(), 0.0),
+      reference_area(box.length[0] * box.length[1]) {}
+
+SpectrumAccumulator spectrum_at_mean_box(SpectrumAccumulator s, Real mean_projected_area) {
+  if (!(s.reference_area > 0) || !(mean_projected_area > 0)) return s;
+  const Real scale = std::sqrt(s.reference_area / mean_projected_area);
+  for (WaveVector& w : s.q) w.qx *= scale, w.qy *= scale, w.q *= scale;
+  return s;
+}
 
 void SpectrumAccumulator::add(const Mesh& mesh, const std::vector<Real>& spontaneous_curvature) {
   add_values(mesh, centred_heights(mesh), spontaneous_curvature);
@@ -180,6 +191,9 @@ void SpectrumAccumulator::add_planar(const Mesh& mesh, const std::vector<char>& 
 
 void SpectrumAccumulator::add_values(const Mesh& mesh, const std::vector<Real>& heights,
                                      const std::vector<Real>& spontaneous_curvature, Real weight) {
+  // The transforms use the mesh's own box for (n, m) and for the 1 / A_p normalization.
+  const Real frame_area = mesh.box.length[0] * mesh.box.length[1];
+  if (reference_area > 0 && frame_area != reference_area) weight *= frame_area / reference_area;
   const auto h = fourier_amplitudes(mesh, heights, q);
   std::vector<std::complex<Real>> h0(q.size());
   if (!spontaneous_curvature.empty()) h0 = fourier_amplitudes(mesh, spontaneous_curvature, q);

@@ -368,10 +368,6 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
     throw ConfigError("run.box_moves, run.box_step and run.tune_box_step need membrane.frame_tension");
   check_range("run.box_step", c.run.box_step, 1e-6, static_cast<double>(kMaxBoxLogAreaStep),
               "[1e-6, " + text_of(kMaxBoxLogAreaStep) + "] (largest |d ln A_p| of a box move)");
-  if (c.membrane.by_frame_tension() && c.output.spectrum_q_max > 0)
-    throw ConfigError(
-        "output.spectrum_q_max: the undulation spectrum needs a fixed box; set it to 0 with "
-        "membrane.frame_tension (the spectrum at a fluctuating box is not implemented yet)");
   check_each("membrane.link_length", c.membrane.link_length, 1.0 + 1e-9, kSqrt3 - 1e-9, "(1, sqrt(3)) a0");
   for (std::size_t i = 0; i < c.membrane.excess_area.size(); ++i)
     link_length_for_excess_area(c.membrane.excess_area[i]);  // throws outside the calibration

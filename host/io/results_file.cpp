@@ -307,6 +307,7 @@ void read_spectrum(const Location& file, RunRecord& record) {
               "spectrum/hh_sum, h_h0_sum, h0h0_sum", "mode " + count_text(i) + ": not a sum of squares");
     }
     SpectrumAccumulator s;
+    s.reference_area = info.box_x * info.box_y;
     s.frames = frames[r];
     for (auto i = offsets[r]; i < offsets[r + 1]; ++i) {
       s.q.push_back({n[i], m[i], qx[i], qy[i], q[i]});

@@ -33,11 +33,16 @@ std::vector<std::complex<Real>> fourier_amplitudes_direct(const Mesh& mesh, cons
 std::vector<std::complex<Real>> fourier_amplitudes_gridded(const Mesh& mesh, const std::vector<Real>& values,
                                                            const std::vector<WaveVector>& q);
 
-// Running sums of |h_q|^2, Re(h_q h0_q*), |h0_q|^2 over frames.
+// Running sums of |h_q|^2, Re(h_q h0_q*), |h0_q|^2 over frames. The modes are those (n, m) of
+// the reference box (the run's starting box). At constant frame tension the box moves: each frame
+// contributes its own box's mode (n, m), with the products weighted by A_p(frame) / A_p(reference),
+// so that A_ref * mean_hh is <A_p |h_q|^2> (the quantity the spectrum fit models), and the fit
+// takes q at the mean box (spectrum_at_mean_box).
 struct SpectrumAccumulator {
   std::vector<WaveVector> q;
   std::vector<Real> hh, h_h0, h0h0;
   long frames = 0;
+  Real reference_area = 0;  // A_p of the box the modes belong to (0: every frame's weight is 1)
 
   SpectrumAccumulator() = default;
   SpectrumAccumulator(const Box& box, Real q_max);
@@ -54,6 +59,10 @@ struct SpectrumAccumulator {
   void add_planar(const Mesh& mesh, const std::vector<char>& removed, const std::vector<Real>& field);
   Real mean_hh(std::size_t i) const { return hh[i] / frames; }
 };
+
+// A copy whose wave vectors are those of the mean box of a frame-tension run, q scaled by
+// sqrt(reference_area / mean_projected_area) (isotropic box moves keep the aspect ratio).
+SpectrumAccumulator spectrum_at_mean_box(SpectrumAccumulator s, Real mean_projected_area);
 
 // Heights z_v - mean z of a mesh.
 std::vector<Real> centred_heights(const Mesh& mesh);
