@@ -21,10 +21,13 @@ import time
 import h5py
 import numpy as np
 
+# At constant frame tension: box moves, their tuner and the checkpointed boxes go through the
+# ranks' split and merge like every other state (CACHE_CONFIG below keeps a fixed box).
 CONFIG = """
 [membrane]
 nx = 10
 ny = 10
+frame_tension = 0.5
 [proteins]
 c0 = 0.5
 count = [2]
