@@ -353,6 +353,11 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
   EXPECT_GT(cell(3, "box_acceptance"), 0.1);
   EXPECT_TRUE(std::isfinite(cell(3, "test_area_gamma")));
 
+  // memtube info: each point by its tau and the mean A_p it held.
+  const std::string info = describe_results_file(a, dir.file("whole.h5"));
+  EXPECT_NE(info.find("tau     <A_p>"), std::string::npos) << info;
+  EXPECT_NE(info.find(" 2.000 "), std::string::npos) << info;
+
   // A checkpoint box below the floor, or a box step outside (0, 0.018]: refused on reading.
   for (int damage = 0; damage < 2; ++damage) {
     RunRecord bad = b;

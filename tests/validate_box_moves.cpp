@@ -297,6 +297,8 @@ TEST(ValidateBoxMoves, FrozenShapeBoxEnsembleIsTheExactOneAtL135) {
   }
 }
 
+// The buckled side: negative frame tension, A/A_p 1.019 on 20 x 20.
+TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL130) { check_consistency(1.30); }
 TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL135) { check_consistency(1.35); }
 TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL140) { check_consistency(1.40); }
 TEST(ValidateBoxMoves, TestAreaTensionHoldsItsAreaAtL160) { check_consistency(1.60); }

@@ -1313,10 +1313,15 @@ std::string describe_results_file(const RunRecord& r, const std::string& path) {
         << detected << " (detected, latest replica"
         << (detected > r.equilibration_steps ? ": LATER than the production start" : "")
         << "); statistical inefficiency up to " << g_max << " samples\n";
-  out << "  point  kappa   c0     eps2   l      n_p   A/A_p          mu_ex (pooled over replicas +- their "
-         "std; ESS < 50: unconverged)\n";
+  // At constant frame tension the point is given by tau (the link length is the start's) and the
+  // frame's area is measured: tau and <A_p> take the l column's place.
+  const bool by_tension =
+      std::any_of(r.chain.box_step.begin(), r.chain.box_step.end(), [](double step) { return step > 0; });
+  out << (by_tension ? "  point  kappa   c0     eps2   tau     <A_p>      n_p   A/A_p          mu_ex "
+                     : "  point  kappa   c0     eps2   l      n_p   A/A_p          mu_ex ")
+      << "(pooled over replicas +- their std; ESS < 50: unconverged)\n";
   for (int p = 0; p < r.point_count; ++p) {
-    std::vector<double> areas;
+    std::vector<double> areas, projected;
     const ReplicaInfo* first = nullptr;
     std::vector<const WidomRecord*> widom;
     for (std::size_t k = 0; k < r.replicas.size(); ++k) {
@@ -1326,13 +1331,23 @@ std::string describe_results_file(const RunRecord& r, const std::string& path) {
       widom.push_back(&r.widom[k]);
       const std::vector<double> values = r.series.production_values("excess_area", r.replicas.size(), k);
       if (!values.empty()) areas.push_back(mean_or_nan(values));
+      if (by_tension) {
+        const std::vector<double> frame = r.series.production_values("projected_area", r.replicas.size(), k);
+        if (!frame.empty()) projected.push_back(mean_or_nan(frame));
+      }
     }
     if (!first) continue;
     char line[256];
-    std::snprintf(line, sizeof line, "  %5d  %5.1f  %5.2f  %5.2f  %5.3f  %4d  %-13s  ", p,
-                  first->parameters.kappa, first->parameters.c0, first->parameters.epsilon2,
-                  first->parameters.link_length, first->protein_count,
-                  areas.empty() ? "-" : std::to_string(mean_of(areas)).substr(0, 6).c_str());
+    const std::string excess = areas.empty() ? "-" : std::to_string(mean_of(areas)).substr(0, 6);
+    if (by_tension)
+      std::snprintf(line, sizeof line, "  %5d  %5.1f  %5.2f  %5.2f  %6.3f  %9.2f  %4d  %-13s  ", p,
+                    first->parameters.kappa, first->parameters.c0, first->parameters.epsilon2,
+                    first->parameters.frame_tension, projected.empty() ? std::nan("") : mean_of(projected),
+                    first->protein_count, excess.c_str());
+    else
+      std::snprintf(line, sizeof line, "  %5d  %5.1f  %5.2f  %5.2f  %5.3f  %4d  %-13s  ", p,
+                    first->parameters.kappa, first->parameters.c0, first->parameters.epsilon2,
+                    first->parameters.link_length, first->protein_count, excess.c_str());
     out << line;
     PooledWidom mu = pool_widom(widom, WidomKind::overall);
     if (r.staged.windows > 0) mu.mu += staged_test_site_shift(r.chain.vertex_count, first->protein_count);
