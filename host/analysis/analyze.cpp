@@ -252,9 +252,11 @@ void write_harmonic_anchor(const std::vector<Point>& points, double fit_q_max, c
     in.kappa = m.kappa;
     in.c0 = m.c0;
     in.epsilon2 = m.epsilon2;
-    in.box_x = p.info->box_x;
-    in.box_y = p.info->box_y;
-    in.q_lattice = 2 * std::acos(-1.0) / (std::sqrt(3.0) * m.link_length);  // the zone's inner radius
+    // The mean box (at constant frame tension the starting box scaled to <A_p>; else the box).
+    const double stretch = std::sqrt(p.projected_area / (p.info->box_x * p.info->box_y));
+    in.box_x = p.info->box_x * stretch;
+    in.box_y = p.info->box_y * stretch;
+    in.q_lattice = 2 * std::acos(-1.0) / (std::sqrt(3.0) * m.link_length * stretch);  // the zone's inner radius
     auto anchor = [&](double sigma) {
       if (!std::isfinite(sigma)) return nan;
       in.sigma = sigma;
