@@ -84,6 +84,24 @@ RunOptions options_for(const std::string& file) {
   return o;
 }
 
+// A run killed after step 450 (its file holds the step-300 checkpoint).
+void killed_at_450(const RunConfig& config, const std::string& file) {
+  RunOptions options = options_for(file);
+  options.abort_after_step = 450;
+  run_simulation(config, options);
+}
+
+// The config run in one go (whole.h5) and killed after step 450 then resumed (split.h5): the
+// two records, to compare bit for bit.
+std::pair<RunRecord, RunRecord> whole_and_resumed(const RunConfig& config, const RunFolder& dir) {
+  run_simulation(config, options_for(dir.file("whole.h5")));
+  killed_at_450(config, dir.file("split.h5"));
+  RunOptions again = options_for(dir.file("split.h5"));
+  again.resume = true;
+  EXPECT_TRUE(run_simulation(config, again).completed);
+  return {read_results_file(dir.file("whole.h5")), read_results_file(dir.file("split.h5"))};
+}
+
 TEST(RunDriver, WritesEveryDocumentedOutput) {
   RunFolder dir("outputs");
   const RunConfig config = parse_run_config(kConfig);
@@ -200,18 +218,7 @@ TEST(RunDriver, UndulationMovesResumeBitwiseAndOlderCounterListsAreWidened) {
   std::string text = kConfig;
   text.replace(text.find("replicas = 2\n"), 13, "replicas = 2\nundulation_moves = 1\n");
   const RunConfig config = parse_run_config(text);
-  run_simulation(config, options_for(dir.file("whole.h5")));
-  // A run killed after step 450 (its file holds the step-300 checkpoint).
-  auto killed_at_450 = [](const RunConfig& c, const std::string& file) {
-    RunOptions options = options_for(file);
-    options.abort_after_step = 450;
-    run_simulation(c, options);
-  };
-  killed_at_450(config, dir.file("split.h5"));
-  RunOptions again = options_for(dir.file("split.h5"));
-  again.resume = true;
-  EXPECT_TRUE(run_simulation(config, again).completed);
-  const RunRecord a = read_results_file(dir.file("whole.h5")), b = read_results_file(dir.file("split.h5"));
+  const auto [a, b] = whole_and_resumed(config, dir);
   EXPECT_EQ(a.chain.positions, b.chain.positions);
   EXPECT_EQ(a.chain.move_counts, b.chain.move_counts);
   const std::size_t counters = a.move_counter_names.size();
@@ -279,13 +286,7 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
   std::string text = kConfig;
   text.replace(text.find("link_length = 1.3\n"), 18, "frame_tension = [0.0, 2.0]\n");
   const RunConfig config = parse_run_config(text);
-  run_simulation(config, options_for(dir.file("whole.h5")));
-  RunOptions first = options_for(dir.file("split.h5"));
-  first.abort_after_step = 450;
-  run_simulation(config, first);
-  RunOptions again = options_for(dir.file("split.h5"));
-  again.resume = true;
-  EXPECT_TRUE(run_simulation(config, again).completed);
+  const auto [a, b] = whole_and_resumed(config, dir);
   // 600 steps with 150 of equilibration, in one go and as 300 (equilibration 150) extended by 300.
   std::string quarter = text, half = text;
   quarter.replace(quarter.find("equilibration_fraction = 0.5"), 28, "equilibration_fraction = 0.25");
@@ -304,7 +305,6 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
     EXPECT_EQ(one.chain.box, two.chain.box);
     EXPECT_EQ(one.series.column("projected_area"), two.series.column("projected_area"));
   }
-  const RunRecord a = read_results_file(dir.file("whole.h5")), b = read_results_file(dir.file("split.h5"));
   EXPECT_EQ(a.chain.positions, b.chain.positions);
   EXPECT_EQ(a.chain.box, b.chain.box);
   EXPECT_EQ(a.chain.box_step, b.chain.box_step);

@@ -60,11 +60,10 @@ Mean pooled_mean(const std::vector<std::vector<double>>& series) {
   return m;
 }
 
-// The test-area tension at epsilon -> 0. Scaled states that break a hard constraint have weight
-// 0 and their fraction grows linearly with epsilon, so the centred difference carries an O(epsilon)
-// bias (not O(epsilon^2)): at 1e-4 on 20 x 20 a third of the grown states break a tether. gamma at
-// each fit epsilon from the same samples, a weighted straight line in epsilon, its intercept; the
-// error from the intercepts of 5 blocks in time (each fitted alike).
+// The test-area tension at epsilon -> 0, in case a residual O(epsilon) term remains (at 1e-4 on
+// 20 x 20 a third of the grown states break a tether): gamma at each fit epsilon from the same
+// samples, a weighted straight line in epsilon, its intercept; the error from the intercepts of 5
+// blocks in time (each fitted alike).
 struct ExtrapolatedTension {
   double gamma = 0, error = 0;
   std::vector<TestAreaTension> at;  // per epsilon, all samples
@@ -192,9 +191,10 @@ void check_consistency(Real link_length) {
 }
 
 // The test-area tension against epsilon in one fixed-box run: scaled states that break a tether
-// have weight 0, and their fraction f grows linearly with epsilon (bonds sit at the bounds). The
-// centred difference of ln(1 - f) then carries a relative error of order f / 2, which vanishes
-// only as epsilon -> 0. Reports gamma and the zero-weight fractions at 1e-6, 1e-5 and 1e-4.
+// have weight 0, and their fraction f grows linearly with epsilon (bonds sit at the bounds). With
+// the contact term counted in full (host/analysis/test_area_tension.cpp) gamma is the same at
+// every epsilon within its errors; at 1e-6 the few zero-weight samples make it noisy. Reports gamma
+// and the zero-weight fractions at 1e-6, 1e-5 and 1e-4.
 TEST(ValidateBoxMoves, TestAreaTensionAgainstEpsilonAtL140) {
   const long steps =
       std::getenv("MEMTUBE_VALIDATE_STEPS") ? std::atol(std::getenv("MEMTUBE_VALIDATE_STEPS")) : 40000;
