@@ -3,10 +3,10 @@
 // a box-move run at tau = gamma must then hold <A_p> = A_0 within the errors (the statistical
 // error of <A_p> and the error of gamma carried through the area compressibility,
 // d<A_p>/dtau = Var(A_p) in kT units). A mismatch points at the box move's Jacobian or at the
-// test-area method's Jacobian and hard-constraint terms. 20 x 20 membranes, kappa 20, no
-// proteins, two replicas per link length. Filter one state with --gtest_filter; set
-// MEMTUBE_VALIDATE_STEPS (default 40000 production steps per run). Report (Markdown) to
-// $MEMTUBE_VALIDATION_REPORT (default validation_box_moves.md).
+// test-area method's Jacobian and hard-constraint terms. 20 x 20 membranes (MEMTUBE_VALIDATE_SIZE), kappa 20,
+// no proteins, two replicas per link length. Filter one state with --gtest_filter; set MEMTUBE_VALIDATE_STEPS
+// (default 40000 production steps per run). Report (Markdown) to $MEMTUBE_VALIDATION_REPORT (default
+// validation_box_moves.md).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -29,7 +29,9 @@ std::vector<ReplicaSetup> membranes(Real link_length, Real tau) {
   std::vector<ReplicaSetup> setups;
   for (int r = 0; r < 2; ++r) {
     LatticeSpec spec;
-    spec.nx = spec.ny = 20;
+    // MEMTUBE_VALIDATE_SIZE: nx = ny (default 20).
+    spec.nx = spec.ny =
+        std::getenv("MEMTUBE_VALIDATE_SIZE") ? std::atoi(std::getenv("MEMTUBE_VALIDATE_SIZE")) : 20;
     spec.link_length = link_length;
     spec.z_noise = 0.05;
     spec.seed = 300 + r;
@@ -174,7 +176,7 @@ void check_consistency(Real link_length) {
     first.emplace_back(a.begin(), a.begin() + a.size() / 2);
     second.emplace_back(a.begin() + a.size() / 2, a.end());
   }
-  report << std::setprecision(5) << "| " << link_length << " | " << area0 << " | ";
+  report << std::setprecision(5) << "| " << link_length << " (" << n << " vertices) | " << area0 << " | ";
   for (const TestAreaTension& g : extrapolated.at) report << g.gamma << " +- " << g.gamma_err << " | ";
   report << at_default.gamma << " +- " << at_default.gamma_err << " | " << gamma.gamma << " +- "
          << gamma.gamma_err << " | " << area.value << " +- " << area.error << " | "
