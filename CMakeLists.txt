@@ -67,6 +67,7 @@ add_library(memtube_io STATIC
   host/io/atomic_file.cpp
   host/io/record_partition.cpp
   host/io/results_file.cpp
+  host/io/results_summary.cpp
   host/io/series_observables.cpp
   host/io/snapshot_file.cpp)
 target_include_directories(memtube_io PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE ${HDF5_INCLUDE_DIRS})

@@ -18,6 +18,7 @@
 #include "memtube/record_partition.hpp"
 
 #include "memtube/results_file.hpp"
+#include "memtube/results_summary.hpp"
 #include "memtube/run_driver.hpp"
 #include "memtube/series_observables.hpp"
 #include "memtube/snapshot_file.hpp"

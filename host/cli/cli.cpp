@@ -24,6 +24,7 @@
 #include "memtube/convergence_advice.hpp"
 #include "memtube/mpi_session.hpp"
 #include "memtube/results_file.hpp"
+#include "memtube/results_summary.hpp"
 #include "memtube/run_config.hpp"
 #include "memtube/run_driver.hpp"
 #include "memtube/runtime.hpp"

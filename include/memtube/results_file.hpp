@@ -66,11 +66,6 @@ bool starts_with_hdf5_signature(const std::string& path);
 // the root attributes).
 bool is_results_file(const std::string& path);
 
-// Human-readable summary for `memtube info FILE`: provenance, status, sweep points, progress,
-// Widom estimates per point.
-std::string describe_results_file(const std::string& path);
-std::string describe_results_file(const RunRecord& record, const std::string& path);
-
 // Per-replica Widom estimates derived from the accumulators (what the file's widom/ group holds).
 struct WidomSummary {
   double mu = 0, block_error = 0, effective_sample_size = 0;
