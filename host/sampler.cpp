@@ -512,8 +512,8 @@ void Sampler<ExecutionSpace>::set_box_steps(const std::vector<Real>& steps) {
   auto host = Kokkos::create_mirror_view(Kokkos::HostSpace(), state_.box_step);
   if (steps.size() != host.size()) throw std::invalid_argument("set_box_steps: one step per replica");
   for (std::size_t r = 0; r < steps.size(); ++r) {
-    if (!(steps[r] > 0 && steps[r] <= kMaxBoxLogAreaStep))
-      throw std::invalid_argument("set_box_steps: step outside (0, " + std::to_string(kMaxBoxLogAreaStep) +
+    if (!(steps[r] >= kMinBoxLogAreaStep && steps[r] <= kMaxBoxLogAreaStep))
+      throw std::invalid_argument("set_box_steps: step outside [1e-6, " + std::to_string(kMaxBoxLogAreaStep) +
                                   "]");
     host(r) = steps[r];
   }

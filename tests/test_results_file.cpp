@@ -62,6 +62,10 @@ RunRecord sample_record(const std::string& extra_output = "") {
     if (!o.needs_test_area || r.test_area_epsilon > 0) r.series.column(o.name) = {0.5, 0.25, 0.75, 1.0};
   // After the tuner (half of equilibration) every row holds the checkpoint's vertex step.
   r.series.column("vertex_step") = {0.1, 0.2, 0.1, 0.2};
+  // A fixed box: every sample's A_p is the replica's box.
+  const double area0 = r.replicas[0].box_x * r.replicas[0].box_y,
+               area1 = r.replicas[1].box_x * r.replicas[1].box_y;
+  r.series.column("projected_area") = {area0, area1, area0, area1};
   r.curvature_bins = 3;
   r.curvature_min = -1;
   r.curvature_max = 2;
@@ -153,6 +157,9 @@ TEST(ResultsFile, EverySeriesObservableIsDocumentedWrittenReadAndAssembled) {
     // Distinct in every column and possible in each (acceptances and the step lie in (0, 1]).
     for (std::size_t i = 0; i < S * R; ++i) column.push_back(0.001 * (10 * k + i + 1));
   }
+  // A fixed box: A_p is the box's in every row.
+  for (std::size_t i = 0; i < S * R; ++i)
+    record.series.column("projected_area")[i] = record.replicas[i % R].box_x * record.replicas[i % R].box_y;
   // The vertex step is frozen after the tuner: each replica's rows hold the checkpoint's value.
   std::vector<Real>& steps = record.series.column("vertex_step");
   steps[2] = steps[0];

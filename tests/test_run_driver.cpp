@@ -360,18 +360,25 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
   EXPECT_NE(info.find(" 2.000 "), std::string::npos) << info;
 
   // A checkpoint box below the floor, or a box step outside (0, 0.018]: refused on reading.
-  for (int damage = 0; damage < 2; ++damage) {
+  // So is a box step below 1e-6 (a box that could never move), an A_p sample below the floor's
+  // area, and a last sample that is not the checkpoint's box.
+  for (int damage = 0; damage < 5; ++damage) {
     RunRecord bad = b;
     if (damage == 0) bad.chain.box[0] = 0.5 * bad.replicas[0].box_x;
     if (damage == 1) bad.chain.box_step[1] = 0.5;
+    if (damage == 2) bad.chain.box_step[1] = 1e-300;
+    if (damage == 3)
+      bad.series.column("projected_area")[3] = 0.5 * bad.replicas[3].box_x * bad.replicas[3].box_y;
+    if (damage == 4) bad.series.column("projected_area").back() *= 1.0001;
     write_results_file(dir.file("bad.h5"), bad);
     try {
       read_results_file(dir.file("bad.h5"));
       ADD_FAILURE() << "damage " << damage << " was read";
     } catch (const std::exception& e) {
-      EXPECT_NE(std::string(e.what()).find(damage == 0 ? "checkpoint/box" : "checkpoint/box_step"),
-                std::string::npos)
-          << e.what();
+      const char* dataset = damage == 0   ? "checkpoint/box"
+                            : damage <= 2 ? "checkpoint/box_step"
+                                          : "series/projected_area";
+      EXPECT_NE(std::string(e.what()).find(dataset), std::string::npos) << damage << ": " << e.what();
     }
   }
 }

@@ -366,7 +366,8 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   check_each("membrane.frame_tension", c.membrane.frame_tension, -100.0, 100.0, "[-100, 100] kT/a0^2");
   if (has_box_keys && !c.membrane.by_frame_tension())
     throw ConfigError("run.box_moves, run.box_step and run.tune_box_step need membrane.frame_tension");
-  check_range("run.box_step", c.run.box_step, 1e-6, static_cast<double>(kMaxBoxLogAreaStep),
+  check_range("run.box_step", c.run.box_step, static_cast<double>(kMinBoxLogAreaStep),
+              static_cast<double>(kMaxBoxLogAreaStep),
               "[1e-6, " + text_of(kMaxBoxLogAreaStep) + "] (largest |d ln A_p| of a box move)");
   check_each("membrane.link_length", c.membrane.link_length, 1.0 + 1e-9, kSqrt3 - 1e-9, "(1, sqrt(3)) a0");
   for (std::size_t i = 0; i < c.membrane.excess_area.size(); ++i)

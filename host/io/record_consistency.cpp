@@ -254,10 +254,32 @@ void check_record_against_config(const RunRecord& record) {
                floor_y = info.box_y / std::max(Real(1), info.parameters.link_length);
     require(c.box[2 * r] >= floor_x && c.box[2 * r + 1] >= floor_y, "checkpoint/box",
             replica + ": below the box floor (starting side over starting link length)");
-    require(c.box_step[r] > 0 && c.box_step[r] <= kMaxBoxLogAreaStep, "checkpoint/box_step",
-            replica + ": outside (0, 0.018]");
+    require(c.box_step[r] >= kMinBoxLogAreaStep && c.box_step[r] <= kMaxBoxLogAreaStep, "checkpoint/box_step",
+            replica + ": outside [1e-6, 0.018]");
     require(config.run.tune_box_step || c.box_step[r] == config.run.box_step, "checkpoint/box_step",
             replica + ": not the stored config's run.box_step (run.tune_box_step is false)");
+  }
+  // Every sample's A_p: the box's own without box moves; at or above the floor's with them; and a
+  // plain run's sample at the checkpoint step is the checkpoint's box.
+  {
+    const std::size_t R = record.replicas.size(), S = record.series.samples();
+    const std::vector<double>& area = record.series.column("projected_area");
+    for (std::size_t i = 0; i < S && area.size() == S * R; ++i)
+      for (std::size_t r = 0; r < R; ++r) {
+        const ReplicaInfo& info = record.replicas[r];
+        const double link = std::max(Real(1), info.parameters.link_length);
+        const std::string where = "row " + std::to_string(i) + ", replica " + std::to_string(r);
+        if (config.run.box_moves == 0)
+          require(area[i * R + r] == info.box_x * info.box_y, "series/projected_area",
+                  where + ": not the box's area, and the stored config has no box moves");
+        else
+          require(area[i * R + r] >= (info.box_x / link) * (info.box_y / link), "series/projected_area",
+                  where + ": below the box floor's area");
+        if (config.run.box_moves > 0 && record.staged.windows == 0 && record.series.step[i] == c.step &&
+            c.box.size() == 2 * R)
+          require(area[i * R + r] == c.box[2 * r] * c.box[2 * r + 1], "series/projected_area",
+                  where + ": the sample at the checkpoint step is not the checkpoint's box");
+      }
   }
   require(record.chain.vertex_count == config.membrane.nx * config.membrane.ny, "checkpoint/positions",
           std::to_string(record.chain.vertex_count) + " vertices, the stored config gives nx * ny = " +

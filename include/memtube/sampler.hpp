@@ -49,7 +49,8 @@ inline Real tuned_vertex_step(Real delta, double acceptance, double low = 0.3, d
 // linearly with the step) acceptance times step^2 peaks at e^-2 = 14 %, where the energy does, at
 // 25-45 %.
 inline Real tuned_box_step(Real step, double acceptance) {
-  return tuned_step(step, acceptance, 0.15, 0.35, kMaxBoxLogAreaStep);
+  const Real tuned = tuned_step(step, acceptance, 0.15, 0.35, kMaxBoxLogAreaStep);
+  return tuned > kMinBoxLogAreaStep ? tuned : kMinBoxLogAreaStep;
 }
 
 // Auxiliary state of the chain that is not part of the configuration.

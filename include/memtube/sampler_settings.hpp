@@ -15,6 +15,9 @@ constexpr Real kMaxTestAreaEpsilon = 0.005;
 // Largest |ln(A_p' / A_p)| of one box move (kernels/box_move.hpp): the sides shrink by at most
 // 0.9 %, within the 1 % the bead grid's 27 buckets cover (kernels/bead_grid.hpp).
 constexpr Real kMaxBoxLogAreaStep = 0.018;
+// The smallest (run.box_step's lower bound, and the tuner's floor): below it a box move cannot
+// change A_p measurably in a run's length.
+constexpr Real kMinBoxLogAreaStep = 1e-6;
 
 // SamplerSettings::max_cells_per_axis: cells at least auto_cell_width wide.
 constexpr int kAutoCells = -1;
