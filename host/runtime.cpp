@@ -3,6 +3,7 @@
 #include <Kokkos_Core.hpp>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "memtube/geometry.hpp"
@@ -17,6 +18,10 @@ KokkosRuntime::KokkosRuntime(int threads, int local_rank) {
   // num_devices() may be called before initialize; it is -1 without a device backend.
   const int devices = Kokkos::num_devices();
   if (devices > 0 && local_rank > 0) settings.set_device_id(local_rank % devices);
+  // The OpenMP runtime has read its environment when the program loaded, so this changes no
+  // binding; it keeps Kokkos from printing its 5-line OMP_PROC_BIND advice before a one-line
+  // refusal (docs/cli.md: bad input gets one line).
+  ::setenv("OMP_PROC_BIND", "false", 0);
   Kokkos::initialize(settings);
 }
 
