@@ -171,15 +171,6 @@ GroupKey group_of(const ReplicaInfo& r) {
           r.parameters.epsilon2, r.parameters.link_length, r.excess_area_target};
 }
 
-// The harmonic anchor of each n_P = 0 point (harmonic_insertion.hpp; docs/method.md section 5):
-// the Monge prediction of mu_ex at zero tension, at the test-area tension and at the spectrum's
-// sigma, the lowest mode's amplitude against the tensionless one (a buckled frame's lowest mode
-// is far larger), and for staged points the measured var_0(b), the Gaussian estimate and MBAR.
-bool has_box_moves(const RunRecord& record) {
-  return std::any_of(record.chain.box_step.begin(), record.chain.box_step.end(),
-                     [](double s) { return s > 0; });
-}
-
 // Constant frame tension (runs with box moves): per point the tension the frame pulls with,
 // the projected area it holds (mean, error, statistical inefficiency of A_p) and the test-area
 // tension measured in the same samples, which in equilibrium must agree with tau (the average
@@ -214,6 +205,10 @@ void write_frame_tension_table(const RunRecord& record, const std::vector<Point>
   csv.commit(report);
 }
 
+// The harmonic anchor of each n_P = 0 point (harmonic_insertion.hpp; docs/method.md section 5):
+// the Monge prediction of mu_ex at zero tension, at the test-area tension and at the spectrum's
+// sigma, the lowest mode's amplitude against the tensionless one (a buckled frame's lowest mode
+// is far larger), and for staged points the measured var_0(b), the Gaussian estimate and MBAR.
 void write_harmonic_anchor(const std::vector<Point>& points, double fit_q_max, const fs::path& out,
                            AnalyzeReport& report) {
   Csv csv(out / "harmonic.csv", {"point",
@@ -256,7 +251,8 @@ void write_harmonic_anchor(const std::vector<Point>& points, double fit_q_max, c
     const double stretch = std::sqrt(p.projected_area / (p.info->box_x * p.info->box_y));
     in.box_x = p.info->box_x * stretch;
     in.box_y = p.info->box_y * stretch;
-    in.q_lattice = 2 * std::acos(-1.0) / (std::sqrt(3.0) * m.link_length * stretch);  // the zone's inner radius
+    in.q_lattice =
+        2 * std::acos(-1.0) / (std::sqrt(3.0) * m.link_length * stretch);  // the zone's inner radius
     auto anchor = [&](double sigma) {
       if (!std::isfinite(sigma)) return nan;
       in.sigma = sigma;
@@ -333,7 +329,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     }
     p.excess_area = over_replicas(areas, block_error(single_series));
     p.projected_area = p.info->box_x * p.info->box_y;
-    if (has_box_moves(record)) {
+    if (record.chain.moves_box()) {
       double sum = 0, n = 0;
       for (int r : p.replicas)
         for (double a : record.series.production_values("projected_area", R, r)) sum += a, n += 1;
@@ -407,9 +403,8 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     for (std::size_t r = 0; r < R; ++r) {
       const ReplicaInfo& info = record.replicas[r];
       const bool moving = r < record.chain.box_step.size() && record.chain.box_step[r] > 0;
-      const double floor = std::max(1.0, static_cast<double>(info.parameters.link_length));
       const auto& box = frame.meshes[r].box.length;
-      const bool box_ok = moving ? box[0] >= info.box_x / floor && box[1] >= info.box_y / floor
+      const bool box_ok = moving ? box[0] >= info.box_floor_x() && box[1] >= info.box_floor_y()
                                  : box[0] == info.box_x && box[1] == info.box_y;
       if (frame.meshes[r].vertex_count() != record.chain.vertex_count || !box_ok)
         throw std::runtime_error(name + "replica " + std::to_string(r) + " is not a membrane of this run");
@@ -802,7 +797,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
     tension.commit(report);
     write_harmonic_anchor(points, options.fit_q_max, out, report);
   }
-  if (has_box_moves(record)) write_frame_tension_table(record, points, out, report);
+  if (record.chain.moves_box()) write_frame_tension_table(record, points, out, report);
   {
     Csv tubes(out / "tubes.csv", {"point", "n_p", "n_tubes", "n_tubes_err", "n_vpt", "n_vpt_err", "n_ppt",
                                   "n_ppt_err", "n_1", "n_1_err", "frames", "n_1_g", "n_1_ess"});

@@ -250,9 +250,7 @@ void check_record_against_config(const RunRecord& record) {
       require(c.box_step[r] == 0, "checkpoint/box_step", replica + ": not 0 without box moves");
       continue;
     }
-    const Real floor_x = info.box_x / std::max(Real(1), info.parameters.link_length),
-               floor_y = info.box_y / std::max(Real(1), info.parameters.link_length);
-    require(c.box[2 * r] >= floor_x && c.box[2 * r + 1] >= floor_y, "checkpoint/box",
+    require(c.box[2 * r] >= info.box_floor_x() && c.box[2 * r + 1] >= info.box_floor_y(), "checkpoint/box",
             replica + ": below the box floor (starting side over starting link length)");
     require(c.box_step[r] >= kMinBoxLogAreaStep && c.box_step[r] <= kMaxBoxLogAreaStep, "checkpoint/box_step",
             replica + ": outside [1e-6, 0.018]");
@@ -260,25 +258,27 @@ void check_record_against_config(const RunRecord& record) {
             replica + ": not the stored config's run.box_step (run.tune_box_step is false)");
   }
   // Every sample's A_p: the box's own without box moves; at or above the floor's with them; and a
-  // plain run's sample at the checkpoint step is the checkpoint's box.
+  // plain run's sample at the checkpoint step is the checkpoint's box. (The message is built only
+  // for a failure: files hold up to S x R = 1e8 samples.)
   {
     const std::size_t R = record.replicas.size(), S = record.series.samples();
     const std::vector<double>& area = record.series.column("projected_area");
     for (std::size_t i = 0; i < S && area.size() == S * R; ++i)
       for (std::size_t r = 0; r < R; ++r) {
         const ReplicaInfo& info = record.replicas[r];
-        const double link = std::max(Real(1), info.parameters.link_length);
-        const std::string where = "row " + std::to_string(i) + ", replica " + std::to_string(r);
-        if (config.run.box_moves == 0)
-          require(area[i * R + r] == info.box_x * info.box_y, "series/projected_area",
-                  where + ": not the box's area, and the stored config has no box moves");
-        else
-          require(area[i * R + r] >= (info.box_x / link) * (info.box_y / link), "series/projected_area",
-                  where + ": below the box floor's area");
-        if (config.run.box_moves > 0 && record.staged.windows == 0 && record.series.step[i] == c.step &&
-            c.box.size() == 2 * R)
-          require(area[i * R + r] == c.box[2 * r] * c.box[2 * r + 1], "series/projected_area",
-                  where + ": the sample at the checkpoint step is not the checkpoint's box");
+        const double a = area[i * R + r];
+        const char* fault = config.run.box_moves == 0
+                                ? (a == info.box_x * info.box_y
+                                       ? nullptr
+                                       : "not the box's area, and the stored config has no box moves")
+                            : a < info.box_floor_x() * info.box_floor_y() ? "below the box floor's area"
+                            : record.staged.windows == 0 && record.series.step[i] == c.step &&
+                                    c.box.size() == 2 * R && a != c.box[2 * r] * c.box[2 * r + 1]
+                                ? "the sample at the checkpoint step is not the checkpoint's box"
+                                : nullptr;
+        if (fault)
+          require(false, "series/projected_area",
+                  "row " + std::to_string(i) + ", replica " + std::to_string(r) + ": " + fault);
       }
   }
   require(record.chain.vertex_count == config.membrane.nx * config.membrane.ny, "checkpoint/positions",

@@ -53,8 +53,7 @@ std::string describe_results_file(const RunRecord& r, const std::string& path) {
         << "); statistical inefficiency up to " << g_max << " samples\n";
   // At constant frame tension the point is given by tau (the link length is the start's) and the
   // frame's area is measured: tau and <A_p> take the l column's place.
-  const bool by_tension =
-      std::any_of(r.chain.box_step.begin(), r.chain.box_step.end(), [](double step) { return step > 0; });
+  const bool by_tension = r.chain.moves_box();
   out << (by_tension ? "  point  kappa   c0     eps2   tau     <A_p>      n_p   A/A_p          mu_ex "
                      : "  point  kappa   c0     eps2   l      n_p   A/A_p          mu_ex ")
       << "(pooled over replicas +- their std; ESS < 50: unconverged)\n";

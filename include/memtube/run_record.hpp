@@ -28,6 +28,10 @@ struct ReplicaInfo {
   // Checkerboard of the chain (part of its trajectory, Sampler::decomposition): cells along x and
   // y, protein phase on it (1) or serial (0). cells_x = 0: not recorded (results format < 3).
   int cells_x = 0, cells_y = 0, protein_checkerboard = 0;
+  // The smallest box box moves allow (the sampler's box floor, host/sampler.cpp): the starting
+  // side over the starting link length, where the lattice's links would be 1 long in-plane.
+  Real box_floor_x() const { return box_x / (parameters.link_length > 1 ? parameters.link_length : Real(1)); }
+  Real box_floor_y() const { return box_y / (parameters.link_length > 1 ? parameters.link_length : Real(1)); }
 };
 
 // Samples every output.sample_interval steps; per-replica arrays are (samples, R) row-major.
@@ -59,13 +63,18 @@ struct WidomRecord {
 struct ChainState {
   std::int64_t step = 0;
   int replica_count = 0, vertex_count = 0, max_proteins = 0;
-  std::vector<Real> positions;              // (R, N, 3)
-  std::vector<int> neighbors;               // (R, N, kMaxDegree)
-  std::vector<int> protein_vertex;          // (R, max_proteins), -1 padded
-  std::vector<int> protein_count;           // (R)
-  std::vector<Real> vertex_step;            // (R)
-  std::vector<Real> box;                    // (R, 2) Lx, Ly now (format 4; moves at frame tension)
-  std::vector<Real> box_step;               // (R) largest |d ln A_p| of a box move (0: no box moves)
+  std::vector<Real> positions;      // (R, N, 3)
+  std::vector<int> neighbors;       // (R, N, kMaxDegree)
+  std::vector<int> protein_vertex;  // (R, max_proteins), -1 padded
+  std::vector<int> protein_count;   // (R)
+  std::vector<Real> vertex_step;    // (R)
+  std::vector<Real> box;            // (R, 2) Lx, Ly now (format 4; moves at frame tension)
+  std::vector<Real> box_step;       // (R) largest |d ln A_p| of a box move (0: no box moves)
+  bool moves_box() const {          // a run at constant frame tension
+    for (Real s : box_step)
+      if (s > 0) return true;
+    return false;
+  }
   std::vector<std::int64_t> move_counts;    // (R, move counters) since the start of the run
   std::vector<std::int64_t> window_counts;  // counters at the start of the running tuning window
   std::vector<std::int64_t> sample_counts;  // counters at the last time-series sample
