@@ -108,6 +108,25 @@ add_library(memtube_core STATIC
   host/widom_insertion.cpp
   host/staged_insertion.cpp
   host/window_exchange.cpp
+  host/run/rank_group.cpp
+  host/run/run_log.cpp
+  host/run/run_setup.cpp
+  host/run/continuation.cpp
+  host/run/run_files.cpp
+  host/run/step_context.cpp
+  host/run/checkpoint.cpp
+  host/run/operations.cpp
+  host/run/operations/step_tuner.cpp
+  host/run/operations/series_recorder.cpp
+  host/run/operations/curvature_histogram.cpp
+  host/run/operations/undulation_spectrum.cpp
+  host/run/operations/text_log_writer.cpp
+  host/run/operations/widom_insertions.cpp
+  host/run/operations/window_exchange.cpp
+  host/run/operations/staged_samples.cpp
+  host/run/operations/ladder_pilot.cpp
+  host/run/operations/snapshot_writer.cpp
+  host/run/operations/checkpointer.cpp
   host/run_driver.cpp)
 target_include_directories(memtube_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(memtube_core PUBLIC memtube_io memtube_analysis Kokkos::kokkos)

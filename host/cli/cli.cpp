@@ -13,6 +13,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <exception>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -145,8 +146,11 @@ int run_command(const std::string& config_path, const std::string& output, bool 
     const RunSummary summary = run_simulation(config, options);
     err << "memtube run: " << (summary.completed ? "completed" : "interrupted") << " at step "
         << summary.last_step << " in " << summary.wall_seconds << " s (MC " << summary.sampling_seconds
-        << " s, Widom " << summary.widom_seconds << " s, observables " << summary.observation_seconds
-        << " s, output " << summary.output_seconds << " s); results in " << summary.output_file << "\n";
+        << " s";
+    // Operations under a millisecond in all are left out of the line (the markers, say).
+    for (const auto& [name, seconds] : summary.operation_seconds)
+      if (seconds >= 1e-3) err << ", " << name << " " << std::setprecision(3) << seconds << " s";
+    err << "); results in " << summary.output_file << "\n";
     if (root) {
       try {
         const RunRecord record = read_results_file(summary.output_file);

@@ -7,6 +7,8 @@
 #include <iosfwd>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "memtube/run_config.hpp"
 
@@ -40,10 +42,11 @@ struct RunSummary {
   std::int64_t first_step = 0, last_step = 0;
   bool completed = false, interrupted = false;
   int replicas = 0, vertices = 0;
-  // Wall time and its parts (seconds): MC steps, Widom insertions, observables (series, P(H),
-  // spectrum), file output (checkpoints, snapshots).
-  double wall_seconds = 0, sampling_seconds = 0, widom_seconds = 0, observation_seconds = 0,
-         output_seconds = 0;
+  // Wall time and its parts (seconds): MC steps, and each operation of the run (host/run/
+  // operations.hpp: "series", "widom", "checkpointer", ...; "final_write" for the last checkpoint
+  // and the consolidation), in the order they apply.
+  double wall_seconds = 0, sampling_seconds = 0;
+  std::vector<std::pair<std::string, double>> operation_seconds;
 };
 
 // A run that stopped on a physical or numerical failure (NaN energy, broken mesh, drift); its
