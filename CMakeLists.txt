@@ -79,6 +79,18 @@ target_compile_options(memtube_io PRIVATE ${MEMTUBE_WARNINGS})
 find_package(Eigen3 3.4 CONFIG REQUIRED)
 add_library(memtube_analysis STATIC
   host/analysis/analyze.cpp
+  host/analysis/analysis_point.cpp
+  host/analysis/point_estimates.cpp
+  host/analysis/tube_census.cpp
+  host/analysis/tables/mu_ex_table.cpp
+  host/analysis/tables/staged_tables.cpp
+  host/analysis/tables/observables_table.cpp
+  host/analysis/tables/transition_tables.cpp
+  host/analysis/tables/spectrum_tables.cpp
+  host/analysis/tables/harmonic_table.cpp
+  host/analysis/tables/frame_tension_table.cpp
+  host/analysis/tables/tubes_table.cpp
+  host/analysis/tables/curvature_tables.cpp
   host/analysis/bar.cpp
   host/analysis/harmonic_insertion.cpp
   host/analysis/curvature_modes.cpp
@@ -97,6 +109,7 @@ add_library(memtube_analysis STATIC
   host/analysis/tubule_analysis.cpp)
 target_include_directories(memtube_analysis PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(memtube_analysis PUBLIC memtube_io Eigen3::Eigen PRIVATE PkgConfig::FFTW3)
+target_include_directories(memtube_analysis PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(memtube_analysis PRIVATE ${MEMTUBE_WARNINGS})
 
 # Kokkos library: replica batches, kernels and the host algorithms that launch them.

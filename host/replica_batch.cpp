@@ -17,24 +17,46 @@ auto host_mirror(const View& view) {
 
 }  // namespace
 
-template <class ExecutionSpace>
-ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
-                                                const std::vector<ReplicaSetup>& replicas,
-                                                int cache_decision_fields) {
-  if (replicas.empty()) throw std::invalid_argument("a replica batch needs at least one replica");
-  const int R = static_cast<int>(replicas.size());
-  const int N = replicas.front().mesh.vertex_count();
-  int max_proteins = 0;
-  for (int r = 0; r < R; ++r) {
-    const auto& setup = replicas[r];
-    if (setup.mesh.vertex_count() != N || static_cast<int>(setup.mesh.rings.size()) != N) {
-      throw std::invalid_argument("replica " + std::to_string(r) + " has " +
-                                  std::to_string(setup.mesh.vertex_count()) + " vertices, replica 0 has " +
-                                  std::to_string(N) + ": a batch holds meshes of one size");
-    }
-    max_proteins = std::max<int>(max_proteins, static_cast<int>(setup.protein_vertices.size()));
-  }
+namespace {
 
+// A replica's fields and identity as make_replica_batch needs them (std::invalid_argument with
+// the reason otherwise): one strength in [0, 1] per field, the test field one of its fields, field
+// hosts distinct vertices of the mesh, a 32-bit replica id, a finite frame tension.
+void check_fields(int r, const ReplicaSetup& setup, int N) {
+  const std::string replica = "replica " + std::to_string(r);
+  if (!setup.protein_strengths.empty() && setup.protein_strengths.size() != setup.protein_vertices.size())
+    throw std::invalid_argument(replica + ": " + std::to_string(setup.protein_strengths.size()) +
+                                " field strengths for " + std::to_string(setup.protein_vertices.size()) +
+                                " fields");
+  for (std::size_t p = 0; p < setup.protein_strengths.size(); ++p) {
+    const Real s = setup.protein_strengths[p];
+    if (!(s >= 0 && s <= 1))
+      throw std::invalid_argument(replica + ": field " + std::to_string(p) + " has strength " +
+                                  std::to_string(s) + " outside [0, 1]");
+  }
+  if (setup.test_field < -1 || setup.test_field >= static_cast<int>(setup.protein_vertices.size()))
+    throw std::invalid_argument(replica + ": test field " + std::to_string(setup.test_field) +
+                                " is not one of its " + std::to_string(setup.protein_vertices.size()) +
+                                " fields");
+  std::vector<char> hosted(N, 0);
+  for (std::size_t p = 0; p < setup.protein_vertices.size(); ++p) {
+    const int v = setup.protein_vertices[p];
+    if (v < 0 || v >= N)
+      throw std::invalid_argument(replica + ": protein " + std::to_string(p) + " sits on vertex " +
+                                  std::to_string(v) + " outside [0, " + std::to_string(N) + ")");
+    if (hosted[v]) throw std::invalid_argument(replica + ": two proteins on vertex " + std::to_string(v));
+    hosted[v] = 1;
+  }
+  if (setup.replica_id < -1 || setup.replica_id > 0xffffffffLL)
+    throw std::invalid_argument(replica + ": replica_id out of range");
+  // A NaN tension would reject every box move silently (the Metropolis test fails on NaN).
+  if (!std::isfinite(setup.parameters.frame_tension))
+    throw std::invalid_argument(replica + ": frame_tension is not finite");
+}
+
+// The views of a batch of R replicas of N vertices and up to max_proteins fields.
+template <class ExecutionSpace>
+ReplicaBatch<ExecutionSpace> allocate_batch(int R, int N, int max_proteins, int cache_decision_fields) {
   ReplicaBatch<ExecutionSpace> b;
   b.replica_count = R;
   b.vertex_count = N;
@@ -78,6 +100,14 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   b.vertex_energy = typename B::template View<Real**>("memtube::vertex_energy", R, N);
   b.total_energy = typename B::template View<Real*>("memtube::total_energy", R);
 
+  return b;
+}
+
+// Every replica's mesh, fields and parameters into the batch (one host mirror per view).
+template <class ExecutionSpace>
+void upload_replicas(const ExecutionSpace& exec, const std::vector<ReplicaSetup>& replicas,
+                     ReplicaBatch<ExecutionSpace>& b) {
+  const int R = b.replica_count, N = b.vertex_count;
   auto positions = host_mirror(b.positions);
   auto neighbors = host_mirror(b.neighbors);
   auto degree = host_mirror(b.degree);
@@ -100,6 +130,7 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
 
   for (int r = 0; r < R; ++r) {
     const auto& setup = replicas[r];
+
     for (int v = 0; v < N; ++v) {
       for (int axis = 0; axis < 3; ++axis) positions(r, v, axis) = setup.mesh.positions[v][axis];
       const auto& ring = setup.mesh.rings[v];
@@ -119,38 +150,14 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
       protein_vertex(r, p) = -1;
       protein_strength(r, p) = 1;
     }
-    if (!setup.protein_strengths.empty() && setup.protein_strengths.size() != setup.protein_vertices.size())
-      throw std::invalid_argument("replica " + std::to_string(r) + ": " +
-                                  std::to_string(setup.protein_strengths.size()) + " field strengths for " +
-                                  std::to_string(setup.protein_vertices.size()) + " fields");
-    for (std::size_t p = 0; p < setup.protein_strengths.size(); ++p) {
-      const Real s = setup.protein_strengths[p];
-      if (!(s >= 0 && s <= 1))
-        throw std::invalid_argument("replica " + std::to_string(r) + ": field " + std::to_string(p) +
-                                    " has strength " + std::to_string(s) + " outside [0, 1]");
-      protein_strength(r, p) = s;
-    }
-    if (setup.test_field < -1 || setup.test_field >= static_cast<int>(setup.protein_vertices.size()))
-      throw std::invalid_argument("replica " + std::to_string(r) + ": test field " +
-                                  std::to_string(setup.test_field) + " is not one of its " +
-                                  std::to_string(setup.protein_vertices.size()) + " fields");
+    check_fields(r, setup, N);
+    for (std::size_t p = 0; p < setup.protein_strengths.size(); ++p)
+      protein_strength(r, p) = setup.protein_strengths[p];
     test_field(r) = setup.test_field;
     for (int p = 0; p < protein_count(r); ++p) {
       const int v = setup.protein_vertices[p];
-      if (v < 0 || v >= N) {
-        throw std::invalid_argument("replica " + std::to_string(r) + ": protein " + std::to_string(p) +
-                                    " sits on vertex " + std::to_string(v) + " outside [0, " +
-                                    std::to_string(N) + ")");
-      }
-      if (vertex_protein(r, v) != -1) {
-        throw std::invalid_argument("replica " + std::to_string(r) + ": two proteins on vertex " +
-                                    std::to_string(v));
-      }
       vertex_protein(r, v) = p;
       protein_vertex(r, p) = v;
-    }
-    if (setup.replica_id < -1 || setup.replica_id > 0xffffffffLL) {
-      throw std::invalid_argument("replica " + std::to_string(r) + ": replica_id out of range");
     }
     replica_id(r) = static_cast<std::uint32_t>(setup.replica_id >= 0 ? setup.replica_id : r);
     const auto& params = setup.parameters;
@@ -160,9 +167,6 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
     epsilon2(r) = params.epsilon2;
     field_cutoff(r) = params.field_cutoff;
     link_length(r) = params.link_length;
-    // A NaN tension would reject every box move silently (the Metropolis test fails on NaN).
-    if (!std::isfinite(params.frame_tension))
-      throw std::invalid_argument("replica " + std::to_string(r) + ": frame_tension is not finite");
     frame_tension(r) = params.frame_tension;
     for (int axis = 0; axis < 2; ++axis) {
       box_length(r, axis) = setup.mesh.box.length[axis];
@@ -192,6 +196,30 @@ ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
   Kokkos::deep_copy(exec, b.reference_box, reference_box);
   Kokkos::deep_copy(exec, b.box_periodic, box_periodic);
   exec.fence("memtube::make_replica_batch");  // the host mirrors go out of scope here
+}
+
+}  // namespace
+
+template <class ExecutionSpace>
+ReplicaBatch<ExecutionSpace> make_replica_batch(const ExecutionSpace& exec,
+                                                const std::vector<ReplicaSetup>& replicas,
+                                                int cache_decision_fields) {
+  if (replicas.empty()) throw std::invalid_argument("a replica batch needs at least one replica");
+  const int R = static_cast<int>(replicas.size());
+  const int N = replicas.front().mesh.vertex_count();
+  int max_proteins = 0;
+  for (int r = 0; r < R; ++r) {
+    const auto& setup = replicas[r];
+    if (setup.mesh.vertex_count() != N || static_cast<int>(setup.mesh.rings.size()) != N) {
+      throw std::invalid_argument("replica " + std::to_string(r) + " has " +
+                                  std::to_string(setup.mesh.vertex_count()) + " vertices, replica 0 has " +
+                                  std::to_string(N) + ": a batch holds meshes of one size");
+    }
+    max_proteins = std::max<int>(max_proteins, static_cast<int>(setup.protein_vertices.size()));
+  }
+
+  ReplicaBatch<ExecutionSpace> b = allocate_batch<ExecutionSpace>(R, N, max_proteins, cache_decision_fields);
+  upload_replicas(exec, replicas, b);
   return b;
 }
 

@@ -71,6 +71,53 @@ std::string mesh_problems(const ExecutionSpace& exec, const ReplicaBatch<Executi
 
 }  // namespace
 
+// The views the moves work in, sized by the decomposition (state_.max_cells, max_buckets,
+// max_field_columns, visited_lists).
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::allocate_work_views() {
+  const int R = batch_.replica_count, N = batch_.vertex_count;
+  using S = SamplerState<ExecutionSpace>;
+  state_.vertex_step = typename S::template View<Real*>("memtube::vertex_step", R);
+  Kokkos::deep_copy(exec_, state_.vertex_step, settings_.vertex_step);
+  state_.grid_shift = typename S::template View<Real* [2]>("memtube::grid_shift", R);
+  state_.colour_order = typename S::template View<int* [4]>("memtube::colour_order", R);
+  state_.vertex_cell = typename S::template View<int**>("memtube::vertex_cell", R, N);
+  state_.cell_offsets = typename S::template View<int**>("memtube::cell_offsets", R, state_.max_cells + 1);
+  state_.cell_members = typename S::template View<int**>("memtube::cell_members", R, N);
+  state_.next_cell = typename S::template View<int*>("memtube::next_cell", R);
+  state_.bucket_size = typename S::template View<int**>("memtube::bucket_size", R, state_.max_buckets);
+  state_.bucket_members =
+      typename S::template View<int***>("memtube::bucket_members", R, state_.max_buckets, S::bucket_capacity);
+  state_.vertex_bucket = typename S::template View<int**>("memtube::vertex_bucket", R, N);
+  state_.grid_error = typename S::template View<int*>("memtube::grid_error", R);
+  state_.bucket_limit = settings_.bead_bucket_capacity;
+  state_.column_offsets =
+      typename S::template View<int**>("memtube::column_offsets", R, state_.max_field_columns + 1);
+  state_.column_members = typename S::template View<int**>("memtube::column_members", R, N);
+  state_.host_offsets =
+      typename S::template View<int**>("memtube::host_offsets", R, state_.max_field_columns + 1);
+  state_.host_members =
+      typename S::template View<int**>("memtube::host_members", R, std::max(batch_.max_proteins, 1));
+  state_.colour_slack = typename S::template View<Real*>("memtube::colour_slack", R);
+  state_.host_drift =
+      typename S::template View<Real**>("memtube::host_drift", R, std::max(batch_.max_proteins, 1));
+  state_.trial_contribution = typename S::template View<Real**>("memtube::trial_contribution", R,
+                                                                batch_.cached_field_contributions ? N : 0);
+  state_.visited_vertices =
+      typename S::template View<int**>("memtube::visited_vertices", R * state_.visited_lists, N);
+  state_.trial_field = typename S::template View<Real**>("memtube::trial_field", R, N);
+  state_.trial_energy = typename S::template View<Real**>("memtube::trial_energy", R, N);
+  state_.move_counts =
+      typename S::template View<std::int64_t**>("memtube::move_counts", R, move_counter_count);
+  state_.cached_energy_sum = typename S::template View<Real*>("memtube::cached_energy_sum", R);
+  state_.undulation_height = typename S::template View<Real**>("memtube::undulation_height", R,
+                                                               settings_.undulation_moves > 0 ? N : 0);
+  state_.undulation_outcome = typename S::template View<Real* [2]>("memtube::undulation_outcome", R);
+  state_.box_step = typename S::template View<Real*>("memtube::box_step", R);
+  Kokkos::deep_copy(exec_, state_.box_step, settings_.box_log_area_step);
+  state_.box_outcome = typename S::template View<Real* [2]>("memtube::box_outcome", R);
+}
+
 template <class ExecutionSpace>
 Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<ExecutionSpace> batch,
                                  const SamplerSettings& settings)
@@ -154,45 +201,7 @@ Sampler<ExecutionSpace>::Sampler(const ExecutionSpace& exec, ReplicaBatch<Execut
   Kokkos::deep_copy(exec_, state_.buckets_per_axis, buckets);
   Kokkos::deep_copy(exec_, state_.field_columns_per_axis, columns);
 
-  state_.vertex_step = typename S::template View<Real*>("memtube::vertex_step", R);
-  Kokkos::deep_copy(exec_, state_.vertex_step, settings_.vertex_step);
-  state_.grid_shift = typename S::template View<Real* [2]>("memtube::grid_shift", R);
-  state_.colour_order = typename S::template View<int* [4]>("memtube::colour_order", R);
-  state_.vertex_cell = typename S::template View<int**>("memtube::vertex_cell", R, N);
-  state_.cell_offsets = typename S::template View<int**>("memtube::cell_offsets", R, state_.max_cells + 1);
-  state_.cell_members = typename S::template View<int**>("memtube::cell_members", R, N);
-  state_.next_cell = typename S::template View<int*>("memtube::next_cell", R);
-  state_.bucket_size = typename S::template View<int**>("memtube::bucket_size", R, state_.max_buckets);
-  state_.bucket_members =
-      typename S::template View<int***>("memtube::bucket_members", R, state_.max_buckets, S::bucket_capacity);
-  state_.vertex_bucket = typename S::template View<int**>("memtube::vertex_bucket", R, N);
-  state_.grid_error = typename S::template View<int*>("memtube::grid_error", R);
-  state_.bucket_limit = settings_.bead_bucket_capacity;
-  state_.column_offsets =
-      typename S::template View<int**>("memtube::column_offsets", R, state_.max_field_columns + 1);
-  state_.column_members = typename S::template View<int**>("memtube::column_members", R, N);
-  state_.host_offsets =
-      typename S::template View<int**>("memtube::host_offsets", R, state_.max_field_columns + 1);
-  state_.host_members =
-      typename S::template View<int**>("memtube::host_members", R, std::max(batch_.max_proteins, 1));
-  state_.colour_slack = typename S::template View<Real*>("memtube::colour_slack", R);
-  state_.host_drift =
-      typename S::template View<Real**>("memtube::host_drift", R, std::max(batch_.max_proteins, 1));
-  state_.trial_contribution = typename S::template View<Real**>("memtube::trial_contribution", R,
-                                                                batch_.cached_field_contributions ? N : 0);
-  state_.visited_vertices =
-      typename S::template View<int**>("memtube::visited_vertices", R * state_.visited_lists, N);
-  state_.trial_field = typename S::template View<Real**>("memtube::trial_field", R, N);
-  state_.trial_energy = typename S::template View<Real**>("memtube::trial_energy", R, N);
-  state_.move_counts =
-      typename S::template View<std::int64_t**>("memtube::move_counts", R, move_counter_count);
-  state_.cached_energy_sum = typename S::template View<Real*>("memtube::cached_energy_sum", R);
-  state_.undulation_height = typename S::template View<Real**>("memtube::undulation_height", R,
-                                                               settings_.undulation_moves > 0 ? N : 0);
-  state_.undulation_outcome = typename S::template View<Real* [2]>("memtube::undulation_outcome", R);
-  state_.box_step = typename S::template View<Real*>("memtube::box_step", R);
-  Kokkos::deep_copy(exec_, state_.box_step, settings_.box_log_area_step);
-  state_.box_outcome = typename S::template View<Real* [2]>("memtube::box_outcome", R);
+  allocate_work_views();
   compute_geometry(exec_, batch_);
   exec_.fence("memtube::Sampler");
 }

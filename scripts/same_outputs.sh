@@ -49,9 +49,11 @@ for config in demo staged pilot box; do
     (cd "$build" && "$binary" run "../$config.toml" -o "$config.h5" --threads 1 > "$config.run.txt" 2>&1 &&
       "$binary" analyze "$config.h5" --out "${config}_tables" > "$config.analyze.txt" 2>&1)
   done
+  compared=0
   for file in $(cd old && find . -name "$config.h5" -o -name "$config.xdmf" -o -path "./$config.snapshots/*" \
       -o -path "./${config}_tables/*" -o -name "$config.log" -o -name "$config.analyze.txt" | sort); do
     [ -f "old/$file" ] || continue
+    compared=$((compared + 1))
     if [ "${file##*.}" = log ]; then
       # The text log's last column is a rate (wall time): compare the rest.
       if ! diff <(awk '{ $NF = ""; print }' "old/$file") <(awk '{ $NF = ""; print }' "new/$file") > /dev/null; then
@@ -61,7 +63,7 @@ for config in demo staged pilot box; do
       echo "differs: $file"; status=1
     fi
   done
-  echo "$config: $(cd old && find . -name "$config.*" -o -path "./${config}_tables/*" -o -path "./$config.snapshots/*" | wc -l) files compared"
+  echo "$config: $compared files compared"
 done
 [ $status = 0 ] && echo "same outputs"
 exit $status

@@ -97,6 +97,13 @@ set_tests_properties(validate.membrane PROPERTIES LABELS validate TIMEOUT 7200 E
 add_test(NAME cli.commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:memtube> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.commands PROPERTIES LABELS unit TIMEOUT 600 ENVIRONMENT "OMP_PROC_BIND=false")
 
+# Layout (issue 26): no function in host/ over 120 lines; the checker first on a sample with a
+# known answer (a long function with a lambda and blocks inside, short ones around it).
+add_test(NAME style.function_length_checker COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/style/function_length.py --self-test)
+add_test(NAME style.function_length
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/style/function_length.py --limit 120 ${PROJECT_SOURCE_DIR}/host)
+set_tests_properties(style.function_length_checker style.function_length PROPERTIES LABELS unit TIMEOUT 60)
+
 # The stored references (tests/data: MBAR free energies, statistical inefficiency and equilibration
 # detection, checked by test_mbar.cpp and test_autocorrelation.cpp) are what pymbar (Debian
 # python3-pymbar, a test dependency only) computes from the stored data.

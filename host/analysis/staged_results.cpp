@@ -104,6 +104,82 @@ void neighbour_bar(const std::vector<std::vector<StagedSample>>& series, const s
   error = std::sqrt(variance);
 }
 
+// Exchange acceptance per window pair (mean over the point's ladders) and round trips.
+void ladder_statistics(const StagedRecord& s, int K, StagedPoint& p) {
+  p.exchange_acceptance.assign(K - 1, 0.0);
+  for (int l : p.ladders) {
+    for (int k = 0; k + 1 < K; ++k) {
+      const auto tried = s.attempts[l * (K - 1) + k];
+      p.exchange_acceptance[k] +=
+          (tried > 0 ? double(s.accepts[l * (K - 1) + k]) / tried : 0.0) / p.ladders.size();
+    }
+    for (int k = 0; k < K; ++k) p.round_trips += s.round_trips[l * K + k];
+  }
+}
+
+// What the full analysis adds to a point's estimate: the halves, each ladder alone, the forward
+// and backward convergence, <du/dlambda> per window, BAR over neighbours, the Gaussian estimate;
+// ladders or halves that disagree leave the point unconverged.
+void check_estimate(const std::vector<std::vector<StagedSample>>& series, int vertices,
+                    const StagedSettings& settings, StagedPoint& p) {
+  const int K = static_cast<int>(p.lambdas.size()), n_p = p.protein_count;
+  StagedSettings point_only = settings;
+  point_only.bootstrap_samples = 0;
+  std::size_t shortest = series.empty() ? 0 : series.front().size();
+  for (const auto& one : series) shortest = std::min(shortest, one.size());
+  for (int half = 0; half < 2 && shortest >= 4; ++half) {
+    std::vector<std::vector<StagedSample>> part;
+    for (const auto& one : series) {
+      const std::size_t middle = one.size() / 2;
+      part.emplace_back(half == 0 ? one.begin() : one.begin() + middle,
+                        half == 0 ? one.begin() + middle : one.end());
+    }
+    const double mu = staged_insertion_estimate(part, p.lambdas, vertices, n_p, point_only).mu_ex;
+    (half == 0 ? p.mu_ex_first_half : p.mu_ex_second_half) = mu;
+  }
+  // Independent ladders, and the halves, must agree within the pooled error: the block bootstrap
+  // cannot see ladders stuck in different shapes, each stationary on its own.
+  for (std::size_t l = 0; l < p.ladders.size(); ++l) {
+    const std::vector<std::vector<StagedSample>> one(series.begin() + l * K, series.begin() + (l + 1) * K);
+    p.ladder_mu_ex.push_back(staged_insertion_estimate(one, p.lambdas, vertices, n_p, point_only).mu_ex);
+  }
+  p.ladder_agreement = agreement_of_parts(p.ladder_mu_ex, p.estimate.mu_ex_err);
+  // Fraction 1 in both directions is the pooled estimate itself: no solve for it.
+  for (int tenth = 1; tenth <= 10 && shortest >= 10; ++tenth)
+    for (int backward = 0; backward < 2; ++backward) {
+      if (tenth == 10) {
+        (backward ? p.backward_mu_ex : p.forward_mu_ex).push_back(p.estimate.mu_ex);
+        continue;
+      }
+      std::vector<std::vector<StagedSample>> part;
+      for (const auto& one : series) {
+        const std::size_t length = one.size() * tenth / 10;
+        part.emplace_back(backward ? one.end() - length : one.begin(),
+                          backward ? one.end() : one.begin() + length);
+      }
+      const double mu = staged_insertion_estimate(part, p.lambdas, vertices, n_p, point_only).mu_ex;
+      (backward ? p.backward_mu_ex : p.forward_mu_ex).push_back(mu);
+    }
+  window_derivatives(series, p.lambdas, p.estimate.block_length, p.du_dlambda_mean, p.du_dlambda_err);
+  neighbour_bar(series, p.lambdas, p.estimate.block_length, p.bar_mu_ex, p.bar_mu_ex_err);
+  p.bar_mu_ex += p.estimate.exclusion;
+  {
+    // The Gaussian (second-cumulant) estimate from the couplings sampled at lambda = 0.
+    std::vector<double> a, b;
+    for (const auto& one : series)
+      for (const StagedSample& x : one)
+        if (x.window == 0) {
+          a.push_back(x.a);
+          b.push_back(x.b);
+        }
+    p.gaussian = gaussian_insertion(a, b, p.estimate.exclusion);
+  }
+  if (shortest >= 4)
+    p.halves_agreement = agreement_of_parts({p.mu_ex_first_half, p.mu_ex_second_half}, p.estimate.mu_ex_err);
+  if (!p.ladder_agreement.agree || !p.halves_agreement.agree)
+    p.estimate.converged = p.estimate.converged_p = p.estimate.converged_t = false;
+}
+
 // quick: thinned to about sample_limit samples per point, no bootstrap, no ladder or halves checks.
 std::vector<StagedPoint> points_of(const RunRecord& record, std::int64_t first_step, bool quick,
                                    std::size_t sample_limit) {
@@ -133,15 +209,7 @@ std::vector<StagedPoint> points_of(const RunRecord& record, std::int64_t first_s
       if (!std::equal(s.lambdas.begin() + l * K, s.lambdas.begin() + (l + 1) * K, p.lambdas.begin()))
         throw std::runtime_error("staged/lambdas: the ladders of point " + std::to_string(p.point) +
                                  " differ");
-    p.exchange_acceptance.assign(K - 1, 0.0);
-    for (int l : p.ladders) {
-      for (int k = 0; k + 1 < K; ++k) {
-        const auto tried = s.attempts[l * (K - 1) + k];
-        p.exchange_acceptance[k] +=
-            (tried > 0 ? double(s.accepts[l * (K - 1) + k]) / tried : 0.0) / p.ladders.size();
-      }
-      for (int k = 0; k < K; ++k) p.round_trips += s.round_trips[l * K + k];
-    }
+    ladder_statistics(s, K, p);
     auto series = staged_series(record, p.ladders, first_step);
     std::vector<std::vector<int>> windows;
     for (const auto& one : series) {
@@ -178,65 +246,7 @@ std::vector<StagedPoint> points_of(const RunRecord& record, std::int64_t first_s
     }
     if (!p.ladders_crossed) p.estimate.converged = p.estimate.converged_p = p.estimate.converged_t = false;
     if (quick) continue;
-    StagedSettings point_only = settings;
-    point_only.bootstrap_samples = 0;
-    std::size_t shortest = series.empty() ? 0 : series.front().size();
-    for (const auto& one : series) shortest = std::min(shortest, one.size());
-    for (int half = 0; half < 2 && shortest >= 4; ++half) {
-      std::vector<std::vector<StagedSample>> part;
-      for (const auto& one : series) {
-        const std::size_t middle = one.size() / 2;
-        part.emplace_back(half == 0 ? one.begin() : one.begin() + middle,
-                          half == 0 ? one.begin() + middle : one.end());
-      }
-      const double mu =
-          staged_insertion_estimate(part, p.lambdas, record.chain.vertex_count, n_p, point_only).mu_ex;
-      (half == 0 ? p.mu_ex_first_half : p.mu_ex_second_half) = mu;
-    }
-    // Independent ladders, and the halves, must agree within the pooled error: the block bootstrap
-    // cannot see ladders stuck in different shapes, each stationary on its own.
-    for (std::size_t l = 0; l < p.ladders.size(); ++l) {
-      const std::vector<std::vector<StagedSample>> one(series.begin() + l * K, series.begin() + (l + 1) * K);
-      p.ladder_mu_ex.push_back(
-          staged_insertion_estimate(one, p.lambdas, record.chain.vertex_count, n_p, point_only).mu_ex);
-    }
-    p.ladder_agreement = agreement_of_parts(p.ladder_mu_ex, p.estimate.mu_ex_err);
-    // Fraction 1 in both directions is the pooled estimate itself: no solve for it.
-    for (int tenth = 1; tenth <= 10 && shortest >= 10; ++tenth)
-      for (int backward = 0; backward < 2; ++backward) {
-        if (tenth == 10) {
-          (backward ? p.backward_mu_ex : p.forward_mu_ex).push_back(p.estimate.mu_ex);
-          continue;
-        }
-        std::vector<std::vector<StagedSample>> part;
-        for (const auto& one : series) {
-          const std::size_t length = one.size() * tenth / 10;
-          part.emplace_back(backward ? one.end() - length : one.begin(),
-                            backward ? one.end() : one.begin() + length);
-        }
-        const double mu =
-            staged_insertion_estimate(part, p.lambdas, record.chain.vertex_count, n_p, point_only).mu_ex;
-        (backward ? p.backward_mu_ex : p.forward_mu_ex).push_back(mu);
-      }
-    window_derivatives(series, p.lambdas, p.estimate.block_length, p.du_dlambda_mean, p.du_dlambda_err);
-    neighbour_bar(series, p.lambdas, p.estimate.block_length, p.bar_mu_ex, p.bar_mu_ex_err);
-    p.bar_mu_ex += p.estimate.exclusion;
-    {
-      // The Gaussian (second-cumulant) estimate from the couplings sampled at lambda = 0.
-      std::vector<double> a, b;
-      for (const auto& one : series)
-        for (const StagedSample& x : one)
-          if (x.window == 0) {
-            a.push_back(x.a);
-            b.push_back(x.b);
-          }
-      p.gaussian = gaussian_insertion(a, b, p.estimate.exclusion);
-    }
-    if (shortest >= 4)
-      p.halves_agreement =
-          agreement_of_parts({p.mu_ex_first_half, p.mu_ex_second_half}, p.estimate.mu_ex_err);
-    if (!p.ladder_agreement.agree || !p.halves_agreement.agree)
-      p.estimate.converged = p.estimate.converged_p = p.estimate.converged_t = false;
+    check_estimate(series, record.chain.vertex_count, settings, p);
   }
   return points;
 }

@@ -13,6 +13,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <exception>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -191,8 +192,16 @@ void install_signal_handlers() {
   sigprocmask(SIG_UNBLOCK, &stop_signals, nullptr);
 }
 
-int cli_main(int argc, char** argv, MpiSession& mpi) {
-  // Range validators that refuse NaN too (CLI11's PositiveNumber lets "nan" through).
+namespace {
+
+// Option validators that refuse NaN too (CLI11's PositiveNumber lets "nan" through), and
+// integers in decimal only (CLI11 would read "0x10" as 16 and "010" as 8).
+struct Validators {
+  CLI::Validator finite_positive, finite_number, decimal_integer;
+  std::function<CLI::Validator(double, double)> finite_range;
+};
+
+Validators option_validators() {
   // The whole text must be the number: "" and "1x" are refused, not read as 0 and 1.
   const auto number_of = [](const std::string& text, double& v) {
     char* end = nullptr;
@@ -237,75 +246,157 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
         },
         "NUMBER");
   };
-  const bool root = mpi.rank() == 0;
-  CLI::App app{"memtube: Monte Carlo sampler for membranes remodelled by curvature-inducing proteins"};
-  app.require_subcommand(0, 1);
-  bool show_version = false;
-  app.add_flag("--version", show_version, "Print the version and the Kokkos backends, then exit");
+  return {finite_positive, finite_number, decimal_integer, finite_range};
+}
 
-  auto* run = app.add_subcommand("run", "Run the sweep a TOML config describes (docs/config.md)");
+struct RunArguments {
   std::string config_path, output;
   bool resume = false, force = false;
-  int run_threads = 0;
-  run->add_option("CONFIG", config_path, "TOML run config")->required();
-  run->add_option("--output,-o", output, "Results file (default: the config's output.file)");
-  auto* resume_flag =
-      run->add_flag("--resume", resume, "Continue the run from the checkpoint in the results file");
-  auto* force_flag =
-      run->add_flag("--force", force, "Replace an existing results file (a fresh run; refused without it)");
-  force_flag->excludes(resume_flag);
+  int threads = 0;
   std::int64_t extend = 0;
-  run->add_option("--extend", extend,
+};
+
+CLI::App* add_run_command(CLI::App& app, const Validators& v, RunArguments& a) {
+  auto* run = app.add_subcommand("run", "Run the sweep a TOML config describes (docs/config.md)");
+  run->add_option("CONFIG", a.config_path, "TOML run config")->required();
+  run->add_option("--output,-o", a.output, "Results file (default: the config's output.file)");
+  auto* resume_flag =
+      run->add_flag("--resume", a.resume, "Continue the run from the checkpoint in the results file");
+  auto* force_flag =
+      run->add_flag("--force", a.force, "Replace an existing results file (a fresh run; refused without it)");
+  force_flag->excludes(resume_flag);
+  run->add_option("--extend", a.extend,
                   "Continue a completed or interrupted run by this many more steps (implies --resume)")
-      ->check(decimal_integer)
+      ->check(v.decimal_integer)
       ->check(CLI::Range(std::int64_t(1), kMaxRunSteps))
       ->excludes(force_flag);
-  run->add_option("--threads", run_threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
-      ->check(decimal_integer)
+  run->add_option("--threads", a.threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
+      ->check(v.decimal_integer)
       ->check(CLI::Range(0, 1 << 16));
 
+  return run;
+}
+
+CLI::App* add_analyze_command(CLI::App& app, const Validators& v, std::string& path,
+                              AnalyzeOptions& options) {
   auto* analyze =
       app.add_subcommand("analyze", "The paper's tables from a results file, as CSV (docs/analysis.md)");
-  std::string analyze_path;
-  AnalyzeOptions analyze_options;
-  analyze->add_option("RESULTS", analyze_path, "memtube results file (.h5)")->required();
-  analyze->add_option("--out", analyze_options.out_dir, "Folder for the CSV tables (default: .)");
-  analyze->add_option("--q-max", analyze_options.fit_q_max, "Largest |q| of the kappa, sigma fits (1/a0)")
-      ->check(finite_positive);
-  analyze
-      ->add_option("--bin-width", analyze_options.spectrum_bin_width, "|q| bin width of the spectrum (1/a0)")
-      ->check(finite_positive);
-  analyze->add_option("--tube-cut", analyze_options.tube_cut, "H threshold of tubule vertices (1/a0)")
-      ->check(finite_number);
-  analyze->add_option("--tube-min-size", analyze_options.tube_min_size, "Vertices of the smallest tubule")
-      ->check(decimal_integer)
+  analyze->add_option("RESULTS", path, "memtube results file (.h5)")->required();
+  analyze->add_option("--out", options.out_dir, "Folder for the CSV tables (default: .)");
+  analyze->add_option("--q-max", options.fit_q_max, "Largest |q| of the kappa, sigma fits (1/a0)")
+      ->check(v.finite_positive);
+  analyze->add_option("--bin-width", options.spectrum_bin_width, "|q| bin width of the spectrum (1/a0)")
+      ->check(v.finite_positive);
+  analyze->add_option("--tube-cut", options.tube_cut, "H threshold of tubule vertices (1/a0)")
+      ->check(v.finite_number);
+  analyze->add_option("--tube-min-size", options.tube_min_size, "Vertices of the smallest tubule")
+      ->check(v.decimal_integer)
       ->check(CLI::Range(1, 1 << 30));
   analyze
-      ->add_option("--staged-from", analyze_options.staged_from,
+      ->add_option("--staged-from", options.staged_from,
                    "Staged estimates from the samples after this step (default: the production start)")
-      ->check(decimal_integer)
+      ->check(v.decimal_integer)
       ->check(CLI::Range(std::int64_t(0), kMaxRunSteps));
 
-  auto* info =
-      app.add_subcommand("info", "What a results file holds, or (without FILE) the build and a self-check");
+  return analyze;
+}
+
+struct InfoArguments {
   std::string results_path;
   int threads = 0;
   int nx = 30, ny = 30;
   double link_length = 1.3;
-  auto* info_file = info->add_option("FILE", results_path, "memtube results file (.h5)");
-  info->add_option("--threads", threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
-      ->check(decimal_integer)
+  CLI::Option* file = nullptr;
+};
+
+CLI::App* add_info_command(CLI::App& app, const Validators& v, InfoArguments& a) {
+  auto* info =
+      app.add_subcommand("info", "What a results file holds, or (without FILE) the build and a self-check");
+  a.file = info->add_option("FILE", a.results_path, "memtube results file (.h5)");
+  info->add_option("--threads", a.threads, "Host threads for the OpenMP backend (default: Kokkos' choice)")
+      ->check(v.decimal_integer)
       ->check(CLI::Range(0, 1 << 16));
   // At most 1000 x 1000 (about 0.5 GB): the self-check builds and measures every vertex at once.
-  info->add_option("--nx", nx, "Self-check lattice vertices per row")
-      ->check(decimal_integer)
+  info->add_option("--nx", a.nx, "Self-check lattice vertices per row")
+      ->check(v.decimal_integer)
       ->check(CLI::Range(3, 1000));
-  info->add_option("--ny", ny, "Self-check lattice rows (even)")
-      ->check(decimal_integer)
+  info->add_option("--ny", a.ny, "Self-check lattice rows (even)")
+      ->check(v.decimal_integer)
       ->check(CLI::Range(4, 1000));
-  info->add_option("--link-length", link_length, "Self-check link length l in a0, in (1, sqrt 3)")
-      ->check(finite_range(1.0000001, 1.7320508));
+  info->add_option("--link-length", a.link_length, "Self-check link length l in a0, in (1, sqrt 3)")
+      ->check(v.finite_range(1.0000001, 1.7320508));
 
+  return info;
+}
+
+int analyze_command(const std::string& path, const AnalyzeOptions& options) {
+  try {
+    const AnalyzeReport report = analyze_results(path, options);
+    std::cout << report.summary;
+    for (const auto& file : report.files) std::cout << "  wrote " << file << "\n";
+    return kExitSuccess;
+  } catch (const FileWriteError& error) {
+    std::cerr << "memtube analyze: " << printable(error.what()) << "\n";
+    return kExitFailure;
+  } catch (const std::exception& error) {
+    std::cerr << "memtube analyze: " << printable(error.what()) << "\n";
+    return kExitBadInput;
+  }
+}
+
+int info_command(const InfoArguments& a) {
+  if (!thread_refusal(a.threads).empty()) {
+    std::cerr << "memtube info: " << thread_refusal(a.threads) << "\n";
+    return kExitBadInput;
+  }
+  if (a.file->count() > 0 && a.results_path.empty()) {
+    std::cerr << "memtube info: an empty FILE name (give a results file, or no FILE for the self-check)\n";
+    return kExitBadInput;
+  }
+  if (!a.results_path.empty()) {
+    try {
+      const RunRecord record = read_results_file(a.results_path);
+      std::cout << describe_results_file(record, a.results_path) << describe_staged(record);
+      return kExitSuccess;
+    } catch (const std::exception& error) {
+      std::cerr << "memtube info: " << printable(error.what()) << "\n";
+      return kExitBadInput;
+    }
+  }
+  if (a.ny % 2 != 0) {
+    std::cerr << "memtube info: --ny must be even (got " << a.ny << ")\n";
+    return kExitBadInput;
+  }
+  try {
+    KokkosRuntime runtime(a.threads);
+    std::cout << version_string() << "\ndefault backend: " << default_backend_name() << " (concurrency "
+              << default_backend_concurrency() << ")\n";
+    std::string report;
+    const bool ok = run_self_check(a.nx, a.ny, a.link_length, report);
+    std::cout << report << (ok ? "self-check passed\n" : "self-check FAILED\n");
+    return ok ? kExitSuccess : kExitFailure;
+  } catch (const std::exception& error) {
+    std::cerr << "memtube info: " << printable(error.what()) << "\n";
+    return kExitFailure;
+  }
+}
+
+}  // namespace
+
+int cli_main(int argc, char** argv, MpiSession& mpi) {
+  const bool root = mpi.rank() == 0;
+  const Validators validators = option_validators();
+  CLI::App app{"memtube: Monte Carlo sampler for membranes remodelled by curvature-inducing proteins"};
+  app.require_subcommand(0, 1);
+  bool show_version = false;
+  app.add_flag("--version", show_version, "Print the version and the Kokkos backends, then exit");
+  RunArguments run_arguments;
+  CLI::App* run = add_run_command(app, validators, run_arguments);
+  std::string analyze_path;
+  AnalyzeOptions analyze_options;
+  CLI::App* analyze = add_analyze_command(app, validators, analyze_path, analyze_options);
+  InfoArguments info_arguments;
+  CLI::App* info = add_info_command(app, validators, info_arguments);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -316,7 +407,7 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
     if (root) std::cerr << "memtube: " << printable(error.what()) << " (memtube --help lists the options)\n";
     return kExitBadInput;
   }
-  if (*run && run->count("--output") > 0 && output.empty()) {
+  if (*run && run->count("--output") > 0 && run_arguments.output.empty()) {
     if (root)
       std::cerr << "memtube run: --output '': give a file name (or leave --output out for output.file)\n";
     return kExitBadInput;
@@ -326,59 +417,14 @@ int cli_main(int argc, char** argv, MpiSession& mpi) {
     return kExitSuccess;
   }
   serve_signals_for(*run ? 1 : 2);
-  if (*run) return run_command(config_path, output, resume, force, extend, run_threads, mpi);
+  if (*run) {
+    const RunArguments& a = run_arguments;
+    return run_command(a.config_path, a.output, a.resume, a.force, a.extend, a.threads, mpi);
+  }
   // Everything but `run` is one process's work: under an MPI launcher rank 0 does it.
   if (!root) return kExitSuccess;
-  if (*analyze) {
-    try {
-      const AnalyzeReport report = analyze_results(analyze_path, analyze_options);
-      std::cout << report.summary;
-      for (const auto& file : report.files) std::cout << "  wrote " << file << "\n";
-      return kExitSuccess;
-    } catch (const FileWriteError& error) {
-      std::cerr << "memtube analyze: " << printable(error.what()) << "\n";
-      return kExitFailure;
-    } catch (const std::exception& error) {
-      std::cerr << "memtube analyze: " << printable(error.what()) << "\n";
-      return kExitBadInput;
-    }
-  }
-  if (*info) {
-    if (!thread_refusal(threads).empty()) {
-      std::cerr << "memtube info: " << thread_refusal(threads) << "\n";
-      return kExitBadInput;
-    }
-    if (info_file->count() > 0 && results_path.empty()) {
-      std::cerr << "memtube info: an empty FILE name (give a results file, or no FILE for the self-check)\n";
-      return kExitBadInput;
-    }
-    if (!results_path.empty()) {
-      try {
-        const RunRecord record = read_results_file(results_path);
-        std::cout << describe_results_file(record, results_path) << describe_staged(record);
-        return kExitSuccess;
-      } catch (const std::exception& error) {
-        std::cerr << "memtube info: " << printable(error.what()) << "\n";
-        return kExitBadInput;
-      }
-    }
-    if (ny % 2 != 0) {
-      std::cerr << "memtube info: --ny must be even (got " << ny << ")\n";
-      return kExitBadInput;
-    }
-    try {
-      KokkosRuntime runtime(threads);
-      std::cout << version_string() << "\ndefault backend: " << default_backend_name() << " (concurrency "
-                << default_backend_concurrency() << ")\n";
-      std::string report;
-      const bool ok = run_self_check(nx, ny, link_length, report);
-      std::cout << report << (ok ? "self-check passed\n" : "self-check FAILED\n");
-      return ok ? kExitSuccess : kExitFailure;
-    } catch (const std::exception& error) {
-      std::cerr << "memtube info: " << printable(error.what()) << "\n";
-      return kExitFailure;
-    }
-  }
+  if (*analyze) return analyze_command(analyze_path, analyze_options);
+  if (*info) return info_command(info_arguments);
   std::cout << app.help();
   return kExitSuccess;
 }

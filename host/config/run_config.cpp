@@ -233,34 +233,22 @@ Real ProteinConfig::cutoff_for(Real epsilon2) const {
   return cutoff_auto ? 4.3 * std::sqrt(epsilon2) : cutoff;
 }
 
-RunConfig parse_run_config(const std::string& toml_text, const std::string& source_name) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source_name);
-  } catch (const toml::parse_error& error) {
-    std::ostringstream message;
-    message << source_name << ":" << error.source().begin.line << ":" << error.source().begin.column
-            << ": TOML syntax error: " << error.description();
-    throw ConfigError(message.str());
-  }
-  static const std::set<std::string> sections{"membrane", "proteins", "run", "widom", "insertion", "output"};
-  for (auto&& [k, node] : root) {
-    const std::string name(k.str());
-    if (!sections.count(name))
-      throw ConfigError("unknown section [" + name +
-                        "] (sections: membrane, proteins, run, widom, insertion, output)");
-    if (!node.is_table()) throw ConfigError(name + " must be a [section]");
-  }
-  auto table = [&](const char* name) { return root.get_as<toml::table>(name); };
+namespace {
 
-  RunConfig c;
-  c.source_text = toml_text;
-  c.source_name = source_name;
+// What the checks need to know about the keys themselves (not only their values).
+struct GivenKeys {
+  bool has_link = false, has_box_keys = false, has_windows = false, has_lambdas = false,
+       has_staged_keys = false;
+  std::int64_t seed = 0;  // range-checked before it becomes unsigned
+};
 
-  Section membrane(table("membrane"), "membrane");
+// Each section's keys into the config (unknown keys refused); the ranges are checked afterwards,
+// in section order, by the check_* functions.
+void read_membrane(const toml::table* table, RunConfig& c, GivenKeys& given) {
+  Section membrane(table, "membrane");
   c.membrane.nx = membrane.small_integer("nx", c.membrane.nx);
   c.membrane.ny = membrane.small_integer("ny", c.membrane.ny);
-  const bool has_link = membrane.find("link_length") != nullptr;
+  given.has_link = membrane.find("link_length") != nullptr;
   c.membrane.link_length = membrane.reals("link_length", c.membrane.link_length);
   c.membrane.excess_area = membrane.reals("excess_area", {});
   c.membrane.frame_tension = membrane.reals("frame_tension", {});
@@ -268,8 +256,10 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.membrane.sigma_bare = membrane.reals("sigma_bare", c.membrane.sigma_bare);
   c.membrane.initial_noise = membrane.real("initial_noise", c.membrane.initial_noise);
   membrane.reject_unknown_keys();
+}
 
-  Section proteins(table("proteins"), "proteins");
+void read_proteins(const toml::table* table, RunConfig& c) {
+  Section proteins(table, "proteins");
   c.proteins.c0 = proteins.reals("c0", c.proteins.c0);
   c.proteins.epsilon2 = proteins.reals("epsilon2", c.proteins.epsilon2);
   c.proteins.count = proteins.integers("count", c.proteins.count);
@@ -281,11 +271,13 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
     c.proteins.cutoff = proteins.real("cutoff", c.proteins.cutoff);
   }
   proteins.reject_unknown_keys();
+}
 
-  Section run(table("run"), "run");
+void read_run(const toml::table* table, RunConfig& c, GivenKeys& given) {
+  Section run(table, "run");
   c.run.steps = run.integer("steps", c.run.steps);
   c.run.equilibration_fraction = run.real("equilibration_fraction", c.run.equilibration_fraction);
-  const std::int64_t seed = run.integer("seed", static_cast<std::int64_t>(c.run.seed));
+  given.seed = run.integer("seed", static_cast<std::int64_t>(c.run.seed));
   c.run.replicas = run.small_integer("replicas", c.run.replicas);
   c.run.tune_vertex_step = run.boolean("tune_vertex_step", c.run.tune_vertex_step);
   c.run.vertex_step = run.real("vertex_step", c.run.vertex_step);
@@ -298,7 +290,7 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.run.undulation_max_mode = static_cast<int>(undulation_max_mode);
   c.run.undulation_amplitude = run.real("undulation_amplitude", c.run.undulation_amplitude);
   c.run.energy_check_interval = run.small_integer("energy_check_interval", c.run.energy_check_interval);
-  const bool has_box_keys = run.find("box_moves") || run.find("box_step") || run.find("tune_box_step");
+  given.has_box_keys = run.find("box_moves") || run.find("box_step") || run.find("tune_box_step");
   const std::int64_t box_moves = run.integer("box_moves", c.membrane.by_frame_tension() ? 10 : 0);
   check_range<std::int64_t>(
       "run.box_moves", box_moves, c.membrane.by_frame_tension() ? 1 : 0, 1000,
@@ -319,8 +311,10 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
     }
   }
   run.reject_unknown_keys();
+}
 
-  Section widom(table("widom"), "widom");
+void read_widom(const toml::table* table, RunConfig& c) {
+  Section widom(table, "widom");
   c.widom.interval = widom.small_integer("interval", c.widom.interval);
   c.widom.insertions = widom.small_integer("insertions", c.widom.insertions);
   c.widom.curvature_cut = widom.real("curvature_cut", c.widom.curvature_cut);
@@ -329,21 +323,25 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.widom.histogram_max = widom.real("histogram_max", c.widom.histogram_max);
   c.widom.block_samples = widom.small_integer("block_samples", c.widom.block_samples);
   widom.reject_unknown_keys();
+}
 
-  Section insertion(table("insertion"), "insertion");
+void read_insertion(const toml::table* table, RunConfig& c, GivenKeys& given) {
+  Section insertion(table, "insertion");
   c.insertion.method = insertion.string("method", c.insertion.method);
-  const bool has_windows = insertion.find("windows") != nullptr, has_lambdas = insertion.find("lambdas");
+  given.has_windows = insertion.find("windows") != nullptr;
+  given.has_lambdas = insertion.find("lambdas") != nullptr;
   c.insertion.windows = insertion.small_integer("windows", c.insertion.windows);
   c.insertion.lambdas = insertion.reals("lambdas", {});
   c.insertion.interval = insertion.small_integer("interval", c.insertion.interval);
   c.insertion.exchange_interval = insertion.small_integer("exchange_interval", c.insertion.exchange_interval);
   c.insertion.teleports = insertion.real("teleports", c.insertion.teleports);
   c.insertion.pilot_steps = insertion.integer("pilot_steps", c.insertion.pilot_steps);
-  const bool has_staged_keys =
-      table("insertion") && table("insertion")->size() > (insertion.find("method") ? 1u : 0u);
+  given.has_staged_keys = table && table->size() > (insertion.find("method") ? 1u : 0u);
   insertion.reject_unknown_keys();
+}
 
-  Section output(table("output"), "output");
+void read_output(const toml::table* table, RunConfig& c) {
+  Section output(table, "output");
   c.output.file = output.string("file", c.output.file);
   c.output.sample_interval = output.small_integer("sample_interval", c.output.sample_interval);
   c.output.snapshot_interval = output.small_integer("snapshot_interval", c.output.snapshot_interval);
@@ -354,17 +352,18 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   c.output.curvature_min = output.real("curvature_min", c.output.curvature_min);
   c.output.curvature_max = output.real("curvature_max", c.output.curvature_max);
   output.reject_unknown_keys();
+}
 
-  // Ranges.
+void check_membrane(const RunConfig& c, const GivenKeys& given) {
   check_range("membrane.nx", c.membrane.nx, 3, 4096, "[3, 4096]");
   check_range("membrane.ny", c.membrane.ny, 4, 4096, "[4, 4096]");
   if (c.membrane.ny % 2 != 0) fail("membrane.ny", std::to_string(c.membrane.ny), "must be even");
-  if (int(has_link) + int(!c.membrane.excess_area.empty()) + int(c.membrane.by_frame_tension()) > 1)
+  if (int(given.has_link) + int(!c.membrane.excess_area.empty()) + int(c.membrane.by_frame_tension()) > 1)
     throw ConfigError("membrane: give one of link_length, excess_area and frame_tension");
   // |tau| of 100 kT/a0^2 stretches every tether to its bound long before; the limit keeps
   // tau dA_p finite and says the value was meant.
   check_each("membrane.frame_tension", c.membrane.frame_tension, -100.0, 100.0, "[-100, 100] kT/a0^2");
-  if (has_box_keys && !c.membrane.by_frame_tension())
+  if (given.has_box_keys && !c.membrane.by_frame_tension())
     throw ConfigError("run.box_moves, run.box_step and run.tune_box_step need membrane.frame_tension");
   check_range("run.box_step", c.run.box_step, static_cast<double>(kMinBoxLogAreaStep),
               static_cast<double>(kMaxBoxLogAreaStep),
@@ -391,6 +390,9 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
                  " >= 3 (the tether limit); lower the link length or the noise");
     }
   }
+}
+
+void check_proteins(const RunConfig& c) {
   check_each("proteins.c0", c.proteins.c0, -10.0, 10.0, "[-10, 10] 1/a0");
   check_each("proteins.epsilon2", c.proteins.epsilon2, 1e-3, 1e3, "(0, 1000] a0^2");
   const int vertices = c.membrane.nx * c.membrane.ny;
@@ -403,10 +405,13 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   }
   if (c.proteins.cutoff != 0)
     check_range("proteins.cutoff", c.proteins.cutoff, 1.0, 1e3, "0 (exact) or [1, 1000] a0");
+}
+
+void check_run(RunConfig& c, const GivenKeys& given) {
   check_range<std::int64_t>("run.steps", c.run.steps, 1, kMaxRunSteps, "[1, 2^50]");
   check_range("run.equilibration_fraction", c.run.equilibration_fraction, 0.0, 0.99, "[0, 0.99]");
-  if (seed < 0) fail("run.seed", std::to_string(seed), "allowed range [0, 2^63)");
-  c.run.seed = static_cast<std::uint64_t>(seed);
+  if (given.seed < 0) fail("run.seed", std::to_string(given.seed), "allowed range [0, 2^63)");
+  c.run.seed = static_cast<std::uint64_t>(given.seed);
   check_range("run.replicas", c.run.replicas, 1, 1 << 20, "[1, 2^20]");
   check_range("run.vertex_step", c.run.vertex_step, 1e-4, 0.5, "[1e-4, 0.5] a0");
   check_range("run.undulation_amplitude", c.run.undulation_amplitude, 0.01, 10.0, "[0.01, 10]");
@@ -414,6 +419,10 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   if (c.run.max_cells_per_axis != kAutoCells &&
       (c.run.max_cells_per_axis < 0 || c.run.max_cells_per_axis % 2 != 0))
     fail("run.max_cells_per_axis", std::to_string(c.run.max_cells_per_axis), "\"auto\", 0 or an even number");
+}
+
+void check_widom(const RunConfig& c) {
+  const int vertices = c.membrane.nx * c.membrane.ny;
   check_range("widom.interval", c.widom.interval, 1, 1 << 30, "[1, 2^30] steps");
   check_range("widom.insertions", c.widom.insertions, 0, vertices,
               "[0, nx * ny = " + std::to_string(vertices) + "] (0: no Widom)");
@@ -426,7 +435,9 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   if (!(c.widom.histogram_max > c.widom.histogram_min))
     fail("widom.histogram_max", std::to_string(c.widom.histogram_max), "must exceed widom.histogram_min");
   check_range("widom.block_samples", c.widom.block_samples, 1, 1 << 30, "[1, 2^30] samples");
-  validate_insertion(c, has_windows, has_lambdas, has_staged_keys);
+}
+
+void check_output(const RunConfig& c) {
   if (c.output.file.empty()) fail("output.file", "\"\"", "a file name");
   check_range("output.sample_interval", c.output.sample_interval, 1, 1 << 30, "[1, 2^30] steps");
   check_range("output.snapshot_interval", c.output.snapshot_interval, 0, 1 << 30,
@@ -441,6 +452,46 @@ RunConfig parse_run_config(const std::string& toml_text, const std::string& sour
   check_range("output.curvature_max", c.output.curvature_max, -100.0, 100.0, "[-100, 100] 1/a0");
   if (!(c.output.curvature_max > c.output.curvature_min))
     fail("output.curvature_max", std::to_string(c.output.curvature_max), "must exceed output.curvature_min");
+}
+
+}  // namespace
+
+RunConfig parse_run_config(const std::string& toml_text, const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& error) {
+    std::ostringstream message;
+    message << source_name << ":" << error.source().begin.line << ":" << error.source().begin.column
+            << ": TOML syntax error: " << error.description();
+    throw ConfigError(message.str());
+  }
+  static const std::set<std::string> sections{"membrane", "proteins", "run", "widom", "insertion", "output"};
+  for (auto&& [k, node] : root) {
+    const std::string name(k.str());
+    if (!sections.count(name))
+      throw ConfigError("unknown section [" + name +
+                        "] (sections: membrane, proteins, run, widom, insertion, output)");
+    if (!node.is_table()) throw ConfigError(name + " must be a [section]");
+  }
+  auto table = [&](const char* name) { return root.get_as<toml::table>(name); };
+
+  RunConfig c;
+  c.source_text = toml_text;
+  c.source_name = source_name;
+  GivenKeys given;
+  read_membrane(table("membrane"), c, given);
+  read_proteins(table("proteins"), c);
+  read_run(table("run"), c, given);
+  read_widom(table("widom"), c);
+  read_insertion(table("insertion"), c, given);
+  read_output(table("output"), c);
+  check_membrane(c, given);
+  check_proteins(c);
+  check_run(c, given);
+  check_widom(c);
+  validate_insertion(c, given.has_windows, given.has_lambdas, given.has_staged_keys);
+  check_output(c);
   return c;
 }
 

@@ -286,10 +286,12 @@ void check_record_against_config(const RunRecord& record) {
               std::to_string(config.membrane.nx * config.membrane.ny));
 }
 
-void check_record_counts(const RunRecord& record) {
+namespace {
+
+// P(H): each production sample bins every vertex once; the spectrum has a frame per sample.
+void check_histogram_counts(const RunRecord& record) {
   const std::size_t R = record.replicas.size();
-  const ChainState& c = record.chain;
-  const std::int64_t samples = production_samples(record.series), N = c.vertex_count;
+  const std::int64_t samples = production_samples(record.series), N = record.chain.vertex_count;
   // Each production sample bins every vertex once (below, inside or above the edges).
   for (std::size_t r = 0; r < R; ++r) {
     // Each part at most the whole before any sum (a sum of stored counts must not overflow).
@@ -313,6 +315,9 @@ void check_record_counts(const RunRecord& record) {
     require(record.spectrum[r].frames == samples, "spectrum/frames",
             "replica " + std::to_string(r) + " has " + std::to_string(record.spectrum[r].frames) +
                 " frames, " + std::to_string(samples) + " production samples");
+}
+
+void check_widom_counts(const RunRecord& record) {
   // Widom: every sample inserts K test fields into each replica that samples (with staged
   // insertion, the rows of window 0); the classes split the overall count.
   const WidomSettings& w = record.widom_settings;
@@ -366,6 +371,12 @@ void check_record_counts(const RunRecord& record) {
     require(in_blocks == wr.total.overall.insertions, "widom/blocks",
             replica + ": the blocks hold other insertions than the accumulators");
   }
+}
+
+void check_move_counts(const RunRecord& record) {
+  const std::size_t R = record.replicas.size();
+  const ChainState& c = record.chain;
+  const std::int64_t N = c.vertex_count;
   // Cumulative move counters: acceptances never exceed attempts, and the counts kept at the start
   // of the tuning window and at the last sample never exceed the current ones.
   const std::size_t C = record.move_counter_names.size();
@@ -391,6 +402,11 @@ void check_record_counts(const RunRecord& record) {
               "replica " + std::to_string(r) + ": " + name + " above the current count");
     }
   }
+}
+
+// Exchange attempts, accepts and round trips against the exchange events.
+void check_exchange_counts(const RunRecord& record) {
+  const ChainState& c = record.chain;
   const StagedRecord& s = record.staged;
   // At most one exchange attempt per neighbour pair and exchange event; a round trip takes two.
   const std::int64_t events = s.exchange_interval > 0 ? c.step / s.exchange_interval + 1 : 0;
@@ -414,6 +430,15 @@ void check_record_counts(const RunRecord& record) {
             "ladder " + std::to_string(l) + ": " + std::to_string(trips) + " round trips from " +
                 std::to_string(swaps) + " accepted swaps");
   }
+}
+
+// The staged samples against the ladders: shares of N vertices, one window per member, the
+// crossings of each window boundary, the ladder state at the checkpoint step.
+void check_staged_samples(const RunRecord& record) {
+  const std::size_t R = record.replicas.size();
+  const ChainState& c = record.chain;
+  const std::int64_t N = c.vertex_count;
+  const StagedRecord& s = record.staged;
   // The tubular share of a staged sample counts vertices: a multiple of 1/N.
   for (std::size_t j = 0; j < s.tubular_fraction.size(); ++j) {
     const double count = s.tubular_fraction[j] * static_cast<double>(N);
@@ -466,6 +491,16 @@ void check_record_counts(const RunRecord& record) {
                     std::to_string(s.window[i * R + r]));
       }
   }
+}
+
+}  // namespace
+
+void check_record_counts(const RunRecord& record) {
+  check_histogram_counts(record);
+  check_widom_counts(record);
+  check_move_counts(record);
+  check_exchange_counts(record);
+  check_staged_samples(record);
 }
 
 void check_checkpoint_state(const RunRecord& record) {

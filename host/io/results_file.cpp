@@ -676,132 +676,145 @@ PooledWidom pool_widom(const std::vector<const WidomRecord*>& replicas, WidomKin
 
 namespace {
 
-void write_record(const Location& file, const RunRecord& record) {
-  {
-    file.set_attribute("format", record.format);
-    file.set_attribute("format_version", std::int64_t(record.format_version));
-    file.set_attribute("code_version", record.code_version);
-    file.set_attribute("config_name", record.config_name);
-    file.set_attribute("seed", static_cast<std::int64_t>(record.seed));
-    file.set_attribute("mpi_ranks", std::int64_t(record.mpi_ranks));
-    file.set_attribute("total_steps", record.total_steps);
-    file.set_attribute("equilibration_steps", record.equilibration_steps);
-    if (record.format_version >= 3) file.set_attribute("first_run_steps", record.first_run_steps);
-    file.set_attribute("status", record.status);
-    file.set_attribute("message", record.message);
-    file.set_attribute("point_count", std::int64_t(record.point_count));
-    file.write_string("config", record.config_text);
+// Provenance: format, versions, seed, lengths, status and the config text.
+void write_attributes(const Location& file, const RunRecord& record) {
+  file.set_attribute("format", record.format);
+  file.set_attribute("format_version", std::int64_t(record.format_version));
+  file.set_attribute("code_version", record.code_version);
+  file.set_attribute("config_name", record.config_name);
+  file.set_attribute("seed", static_cast<std::int64_t>(record.seed));
+  file.set_attribute("mpi_ranks", std::int64_t(record.mpi_ranks));
+  file.set_attribute("total_steps", record.total_steps);
+  file.set_attribute("equilibration_steps", record.equilibration_steps);
+  if (record.format_version >= 3) file.set_attribute("first_run_steps", record.first_run_steps);
+  file.set_attribute("status", record.status);
+  file.set_attribute("message", record.message);
+  file.set_attribute("point_count", std::int64_t(record.point_count));
+  file.write_string("config", record.config_text);
+}
 
-    {
-      const Location g = file.create_group("replicas");
-      const auto& rs = record.replicas;
-      g.write("point", column<int>(rs, [](auto& r) { return r.point; }));
-      g.write("replica_in_point", column<int>(rs, [](auto& r) { return r.replica_in_point; }));
-      g.write("replica_id", column<std::uint32_t>(rs, [](auto& r) { return r.replica_id; }));
-      g.write("kappa", column<double>(rs, [](auto& r) { return r.parameters.kappa; }));
-      g.write("sigma_bare", column<double>(rs, [](auto& r) { return r.parameters.sigma_bare; }));
-      g.write("c0", column<double>(rs, [](auto& r) { return r.parameters.c0; }));
-      g.write("epsilon2", column<double>(rs, [](auto& r) { return r.parameters.epsilon2; }));
-      g.write("field_cutoff", column<double>(rs, [](auto& r) { return r.parameters.field_cutoff; }));
-      g.write("link_length", column<double>(rs, [](auto& r) { return r.parameters.link_length; }));
-      g.write("n_p", column<int>(rs, [](auto& r) { return r.protein_count; }));
-      g.write("excess_area_target", column<double>(rs, [](auto& r) { return r.excess_area_target; }));
-      if (record.format_version >= 4)
-        g.write("frame_tension", column<double>(rs, [](auto& r) { return r.parameters.frame_tension; }));
-      g.write("box_x", column<double>(rs, [](auto& r) { return r.box_x; }));
-      g.write("box_y", column<double>(rs, [](auto& r) { return r.box_y; }));
-      g.write("projected_area", column<double>(rs, [](auto& r) { return r.box_x * r.box_y; }));
-      if (std::all_of(rs.begin(), rs.end(), [](const ReplicaInfo& r) { return r.cells_x > 0; })) {
-        g.write("checkerboard_cells_x", column<int>(rs, [](auto& r) { return r.cells_x; }));
-        g.write("checkerboard_cells_y", column<int>(rs, [](auto& r) { return r.cells_y; }));
-        g.write("protein_checkerboard", column<int>(rs, [](auto& r) { return r.protein_checkerboard; }));
-      }
-      if (record.staged.windows > 0) {
-        g.write("ladder", column<int>(rs, [](auto& r) { return r.ladder; }));
-        g.write("window", column<int>(rs, [](auto& r) { return r.window; }));
-      }
-    }
-    write_series(file, record.series, record.replicas.size(), record.test_area_epsilon,
-                 record.format_version);
-    {
-      const Location g = file.create_group("curvature_histogram");
-      std::vector<double> edges, density;
-      for (int b = 0; b <= record.curvature_bins; ++b)
-        edges.push_back(record.curvature_min +
-                        (record.curvature_max - record.curvature_min) * b / record.curvature_bins);
-      const double width = (record.curvature_max - record.curvature_min) / record.curvature_bins;
-      for (std::size_t r = 0; r < record.replicas.size(); ++r) {
-        const auto first = record.curvature_counts.begin() + r * record.curvature_bins;
-        const std::vector<double> counts(first, first + record.curvature_bins);
-        const double outside =
-            static_cast<double>(record.curvature_outside[2 * r] + record.curvature_outside[2 * r + 1]);
-        for (double d : curvature_density(counts, outside, width)) density.push_back(d);
-      }
-      const std::vector<hsize_t> dims{record.replicas.size(), hsize_t(record.curvature_bins)};
-      g.write("edges", edges);
-      g.write("counts", record.curvature_counts, dims);
-      g.write("outside", record.curvature_outside, {record.replicas.size(), 2});
-      g.write("density", density, dims);
-    }
-    write_widom(file, record);
-    write_spectrum(file, record);
-    write_staged(file, record);
-    {
-      const Location g = file.create_group("snapshots");
-      g.write("step", record.snapshot_steps);
-      g.write_string("files", join_lines(record.snapshot_files));
-      if (record.format_version >= 3) {
-        std::vector<std::int64_t> hashes(record.snapshot_hashes.begin(), record.snapshot_hashes.end());
-        g.write("content_fnv1a64", hashes);
-      }
-    }
-    if (!record.history.empty()) {
-      const Location g = file.create_group("history");
-      std::vector<std::string> files;
-      std::vector<std::int64_t> series_rows, staged_rows, after_step, up_to_step, content_hash;
-      for (const HistorySegment& h : record.history) {
-        files.push_back(h.file);
-        content_hash.push_back(static_cast<std::int64_t>(h.content_hash));
-        series_rows.push_back(h.series_rows);
-        staged_rows.push_back(h.staged_rows);
-        after_step.push_back(h.after_step);
-        up_to_step.push_back(h.up_to_step);
-      }
-      g.write_string("files", join_lines(files));
-      g.write("series_rows", series_rows);
-      g.write("staged_rows", staged_rows);
-      g.write("after_step", after_step);
-      g.write("up_to_step", up_to_step);
-      g.write("content_fnv1a64", content_hash);
-    }
-    {
-      const Location g = file.create_group("checkpoint");
-      const ChainState& c = record.chain;
-      const hsize_t R = c.replica_count, N = c.vertex_count;
-      g.set_attribute("step", c.step);
-      // Every row of the run, in segments and inline: a lost /history is noticed.
-      std::int64_t series_rows = static_cast<std::int64_t>(record.series.samples()),
-                   staged_rows = static_cast<std::int64_t>(record.staged.samples());
-      for (const HistorySegment& h : record.history)
-        series_rows += h.series_rows, staged_rows += h.staged_rows;
-      g.set_attribute("series_rows", series_rows);
-      g.set_attribute("staged_rows", staged_rows);
-      g.write_string("move_counter_names", join_lines(record.move_counter_names));
-      const hsize_t counters = record.move_counter_names.size();
-      g.write("positions", c.positions, {R, N, 3});
-      g.write("neighbors", c.neighbors, {R, N, hsize_t(kMaxDegree)});
-      g.write("protein_vertex", c.protein_vertex, {R, hsize_t(c.max_proteins)});
-      g.write("protein_count", c.protein_count);
-      g.write("vertex_step", c.vertex_step);
-      if (record.format_version >= 4) {
-        g.write("box", c.box, {R, 2});
-        g.write("box_step", c.box_step);
-      }
-      g.write("move_counts", c.move_counts, {R, counters});
-      g.write("window_counts", c.window_counts, {R, counters});
-      g.write("sample_counts", c.sample_counts, {R, counters});
-    }
+void write_replica_table(const Location& file, const RunRecord& record) {
+  const Location g = file.create_group("replicas");
+  const auto& rs = record.replicas;
+  g.write("point", column<int>(rs, [](auto& r) { return r.point; }));
+  g.write("replica_in_point", column<int>(rs, [](auto& r) { return r.replica_in_point; }));
+  g.write("replica_id", column<std::uint32_t>(rs, [](auto& r) { return r.replica_id; }));
+  g.write("kappa", column<double>(rs, [](auto& r) { return r.parameters.kappa; }));
+  g.write("sigma_bare", column<double>(rs, [](auto& r) { return r.parameters.sigma_bare; }));
+  g.write("c0", column<double>(rs, [](auto& r) { return r.parameters.c0; }));
+  g.write("epsilon2", column<double>(rs, [](auto& r) { return r.parameters.epsilon2; }));
+  g.write("field_cutoff", column<double>(rs, [](auto& r) { return r.parameters.field_cutoff; }));
+  g.write("link_length", column<double>(rs, [](auto& r) { return r.parameters.link_length; }));
+  g.write("n_p", column<int>(rs, [](auto& r) { return r.protein_count; }));
+  g.write("excess_area_target", column<double>(rs, [](auto& r) { return r.excess_area_target; }));
+  if (record.format_version >= 4)
+    g.write("frame_tension", column<double>(rs, [](auto& r) { return r.parameters.frame_tension; }));
+  g.write("box_x", column<double>(rs, [](auto& r) { return r.box_x; }));
+  g.write("box_y", column<double>(rs, [](auto& r) { return r.box_y; }));
+  g.write("projected_area", column<double>(rs, [](auto& r) { return r.box_x * r.box_y; }));
+  if (std::all_of(rs.begin(), rs.end(), [](const ReplicaInfo& r) { return r.cells_x > 0; })) {
+    g.write("checkerboard_cells_x", column<int>(rs, [](auto& r) { return r.cells_x; }));
+    g.write("checkerboard_cells_y", column<int>(rs, [](auto& r) { return r.cells_y; }));
+    g.write("protein_checkerboard", column<int>(rs, [](auto& r) { return r.protein_checkerboard; }));
   }
+  if (record.staged.windows > 0) {
+    g.write("ladder", column<int>(rs, [](auto& r) { return r.ladder; }));
+    g.write("window", column<int>(rs, [](auto& r) { return r.window; }));
+  }
+}
+
+void write_histogram(const Location& file, const RunRecord& record) {
+  const Location g = file.create_group("curvature_histogram");
+  std::vector<double> edges, density;
+  for (int b = 0; b <= record.curvature_bins; ++b)
+    edges.push_back(record.curvature_min +
+                    (record.curvature_max - record.curvature_min) * b / record.curvature_bins);
+  const double width = (record.curvature_max - record.curvature_min) / record.curvature_bins;
+  for (std::size_t r = 0; r < record.replicas.size(); ++r) {
+    const auto first = record.curvature_counts.begin() + r * record.curvature_bins;
+    const std::vector<double> counts(first, first + record.curvature_bins);
+    const double outside =
+        static_cast<double>(record.curvature_outside[2 * r] + record.curvature_outside[2 * r + 1]);
+    for (double d : curvature_density(counts, outside, width)) density.push_back(d);
+  }
+  const std::vector<hsize_t> dims{record.replicas.size(), hsize_t(record.curvature_bins)};
+  g.write("edges", edges);
+  g.write("counts", record.curvature_counts, dims);
+  g.write("outside", record.curvature_outside, {record.replicas.size(), 2});
+  g.write("density", density, dims);
+}
+
+void write_snapshot_list(const Location& file, const RunRecord& record) {
+  const Location g = file.create_group("snapshots");
+  g.write("step", record.snapshot_steps);
+  g.write_string("files", join_lines(record.snapshot_files));
+  if (record.format_version >= 3) {
+    std::vector<std::int64_t> hashes(record.snapshot_hashes.begin(), record.snapshot_hashes.end());
+    g.write("content_fnv1a64", hashes);
+  }
+}
+
+// The history segments the file lists (docs/output.md).
+void write_history_list(const Location& file, const RunRecord& record) {
+  if (record.history.empty()) return;
+  const Location g = file.create_group("history");
+  std::vector<std::string> files;
+  std::vector<std::int64_t> series_rows, staged_rows, after_step, up_to_step, content_hash;
+  for (const HistorySegment& h : record.history) {
+    files.push_back(h.file);
+    content_hash.push_back(static_cast<std::int64_t>(h.content_hash));
+    series_rows.push_back(h.series_rows);
+    staged_rows.push_back(h.staged_rows);
+    after_step.push_back(h.after_step);
+    up_to_step.push_back(h.up_to_step);
+  }
+  g.write_string("files", join_lines(files));
+  g.write("series_rows", series_rows);
+  g.write("staged_rows", staged_rows);
+  g.write("after_step", after_step);
+  g.write("up_to_step", up_to_step);
+  g.write("content_fnv1a64", content_hash);
+}
+
+void write_checkpoint_state(const Location& file, const RunRecord& record) {
+  const Location g = file.create_group("checkpoint");
+  const ChainState& c = record.chain;
+  const hsize_t R = c.replica_count, N = c.vertex_count;
+  g.set_attribute("step", c.step);
+  // Every row of the run, in segments and inline: a lost /history is noticed.
+  std::int64_t series_rows = static_cast<std::int64_t>(record.series.samples()),
+               staged_rows = static_cast<std::int64_t>(record.staged.samples());
+  for (const HistorySegment& h : record.history) series_rows += h.series_rows, staged_rows += h.staged_rows;
+  g.set_attribute("series_rows", series_rows);
+  g.set_attribute("staged_rows", staged_rows);
+  g.write_string("move_counter_names", join_lines(record.move_counter_names));
+  const hsize_t counters = record.move_counter_names.size();
+  g.write("positions", c.positions, {R, N, 3});
+  g.write("neighbors", c.neighbors, {R, N, hsize_t(kMaxDegree)});
+  g.write("protein_vertex", c.protein_vertex, {R, hsize_t(c.max_proteins)});
+  g.write("protein_count", c.protein_count);
+  g.write("vertex_step", c.vertex_step);
+  if (record.format_version >= 4) {
+    g.write("box", c.box, {R, 2});
+    g.write("box_step", c.box_step);
+  }
+  g.write("move_counts", c.move_counts, {R, counters});
+  g.write("window_counts", c.window_counts, {R, counters});
+  g.write("sample_counts", c.sample_counts, {R, counters});
+}
+
+// The groups in this order (the file's bytes depend on it).
+void write_record(const Location& file, const RunRecord& record) {
+  write_attributes(file, record);
+  write_replica_table(file, record);
+  write_series(file, record.series, record.replicas.size(), record.test_area_epsilon, record.format_version);
+  write_histogram(file, record);
+  write_widom(file, record);
+  write_spectrum(file, record);
+  write_staged(file, record);
+  write_snapshot_list(file, record);
+  write_history_list(file, record);
+  write_checkpoint_state(file, record);
 }
 
 }  // namespace

@@ -172,6 +172,7 @@ class Sampler {
   void build_cell_and_bucket_lists();
   // Throws if a replica's bead grid overflowed or a move met a full bucket (GridError).
   void check_bead_grid() const;
+  void allocate_work_views();
   void vertex_phase();
   void flip_phase();
   void protein_phase();

@@ -1,0 +1,157 @@
+#pragma once
+// What `memtube analyze` knows about each sweep point (analyze.cpp builds it, the table files
+// write it) and the CSV writer every table uses. Internal to host/analysis.
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "memtube/analyze.hpp"
+#include "memtube/atomic_file.hpp"
+#include "memtube/replica_estimate.hpp"
+#include "memtube/results_file.hpp"
+#include "memtube/spectrum_fit.hpp"
+#include "memtube/staged_results.hpp"
+#include "memtube/test_area_tension.hpp"
+#include "memtube/transition_analysis.hpp"
+#include "memtube/tubule_analysis.hpp"
+
+namespace memtube {
+
+namespace fs = std::filesystem;
+
+// Standard error of the mean of a correlated series from 5 blocks.
+double block_error(const std::vector<double>& series);
+
+// A CSV table built in memory and written at once by commit() (atomic_file.hpp): a table is
+// either complete on disk or not there, and a failed write (full disk, file-size limit) throws.
+class Csv {
+ public:
+  Csv(const fs::path& path, const std::vector<std::string>& columns) : path_(path) {
+    for (std::size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
+    out_ << "\n";
+    columns_ = columns.size();
+  }
+  Csv& operator<<(double v) {
+    char text[32];
+    if (std::isnan(v)) return put("");  // not defined here (docs/analysis.md)
+    if (std::isinf(v)) {
+      std::snprintf(text, sizeof text, v > 0 ? "inf" : "-inf");
+    } else {
+      std::snprintf(text, sizeof text, "%.10g", v);
+    }
+    return put(text);
+  }
+  Csv& operator<<(int v) { return put(std::to_string(v)); }
+  Csv& operator<<(const std::string& v) { return put(v); }
+  // Writes the table and lists it in the report.
+  void commit(AnalyzeReport& report) const {
+    write_file_atomically(path_.string(), out_.str());
+    report.files.push_back(path_.string());
+  }
+
+ private:
+  Csv& put(const std::string& text) {
+    out_ << (field_ ? "," : "") << text;
+    if (++field_ == columns_) {
+      out_ << "\n";
+      field_ = 0;
+    }
+    return *this;
+  }
+  fs::path path_;
+  std::ostringstream out_;
+  std::size_t columns_ = 0, field_ = 0;
+};
+
+struct Point {
+  std::vector<int> replicas;
+  const ReplicaInfo* info = nullptr;
+  Estimate excess_area;
+  // A_p: the box's, or at constant frame tension the mean over the production samples.
+  double projected_area = std::nan("");
+  PooledWidom mu[3];                  // overall, planar, tubular: pooled over the replicas
+  std::vector<double> replica_mu[3];  // per replica, in the order of `replicas`
+  std::vector<SpectrumBin> spectrum, planar_spectrum;
+  std::vector<TensionFit> fits, planar_fits;  // fits_against_q_max of the whole and planar spectra
+  TestAreaTension test_area;                  // frame tension by the test-area method
+  Estimate tubes, vertices_per_tube, proteins_per_tube, free_fields;
+  double free_fields_g = std::nan(""), free_fields_ess = std::nan("");  // n_1 over the snapshot frames
+  int frames = 0;
+  // Staged insertion (docs/analysis.md): MBAR over the windows, pooled over the point's ladders.
+  std::vector<int> ladders;
+  StagedEstimate staged;
+  std::vector<double> lambdas, exchange_acceptance;  // (K), (K - 1) mean over ladders
+  std::int64_t round_trips = 0;
+  ReplicaFlow flow;
+  std::int64_t analysed_round_trips = 0;
+  bool ladders_crossed = false;
+  double mu_ex_first_half = std::nan(""), mu_ex_second_half = std::nan("");
+  std::vector<double> ladder_mu_ex;
+  std::vector<double> forward_mu_ex, backward_mu_ex, du_dlambda_mean, du_dlambda_err;
+  double bar_mu_ex = std::nan(""), bar_mu_ex_err = std::nan("");
+  EstimateAgreement ladder_agreement, halves_agreement;
+  // Staged points only; NaN (an empty cell) for the others, not a zero coupling.
+  GaussianInsertion gaussian{std::nan(""), std::nan(""), std::nan(""), std::nan(""), std::nan(""), 0};
+  std::string unconverged;  // the reasons, ';'-separated ("" when converged)
+  bool has_staged() const { return !ladders.empty(); }
+  // The chemical potentials the transition rests on: staged where the run has them.
+  ChemicalPotentialPoint chemical_potentials() const {
+    if (has_staged())
+      return {info->protein_count, staged.mu_ex, staged.mu_ex_err, staged.mu_p,
+              staged.mu_p_err,     staged.mu_t,  staged.mu_t_err};
+    return {info->protein_count, mu[0].mu, mu[0].error(), mu[1].mu, mu[1].error(), mu[2].mu, mu[2].error()};
+  }
+  bool chemical_potentials_converged() const {
+    if (has_staged())
+      return staged.converged && (!std::isfinite(staged.mu_p) || staged.converged_p) &&
+             (!std::isfinite(staged.mu_t) || staged.converged_t);
+    for (const PooledWidom& m : mu)
+      if (std::isfinite(m.mu) && !m.converged) return false;
+    return true;
+  }
+};
+
+const TensionFit* find_fit(const std::vector<TensionFit>& fits, const std::string& method, double q_max);
+// The tension of the planar membrane: the exact relation on the spectrum with the tubules
+// removed, or on the whole spectrum where no frame had a tubule.
+const TensionFit* planar_tension(const Point& p, double q_max);
+
+// The points of a record with every estimate the tables need: per point its replicas (the
+// lambda = 0 windows), the staged MBAR results, excess area, pooled Widom, the test-area
+// tension, the spectra and fits, and the tube census of the production snapshots next to
+// `results_file`.
+std::vector<Point> analysis_points(const RunRecord& record, const std::string& results_file,
+                                   const AnalyzeOptions& options);
+
+// Points that differ only in n_P form one transition curve.
+using GroupKey = std::tuple<double, double, double, double, double, double>;
+struct TransitionGroup {
+  std::vector<int> members;  // point indices
+  Transition transition;
+  bool converged = false;  // every chemical potential it rests on has converged
+};
+std::map<GroupKey, TransitionGroup> transition_groups(const std::vector<Point>& points);
+
+// The tables, one function each (docs/analysis.md lists their columns).
+void write_mu_ex_table(const std::vector<Point>& points, const fs::path& out, AnalyzeReport& report);
+void write_staged_tables(const std::vector<Point>& points, const fs::path& out, AnalyzeReport& report);
+void write_observables_table(const RunRecord& record, const std::vector<Point>& points, const fs::path& out,
+                             AnalyzeReport& report);
+void write_transition_tables(const std::vector<Point>& points,
+                             const std::map<GroupKey, TransitionGroup>& groups, double fit_q_max,
+                             const fs::path& out, AnalyzeReport& report);
+void write_spectrum_tables(const std::vector<Point>& points, double fit_q_max, const fs::path& out,
+                           AnalyzeReport& report);
+void write_harmonic_anchor(const std::vector<Point>& points, double fit_q_max, const fs::path& out,
+                           AnalyzeReport& report);
+void write_frame_tension_table(const RunRecord& record, const std::vector<Point>& points, const fs::path& out,
+                               AnalyzeReport& report);
+void write_tubes_table(const std::vector<Point>& points, const fs::path& out, AnalyzeReport& report);
+void write_curvature_tables(const RunRecord& record, const std::vector<Point>& points, const fs::path& out,
+                            AnalyzeReport& report);
+
+}  // namespace memtube
