@@ -77,20 +77,14 @@ target_compile_options(memtube_io PRIVATE ${MEMTUBE_WARNINGS})
 
 # Pure C++ analysis of results files (Eigen, FFTW): memtube analyze.
 find_package(Eigen3 3.4 CONFIG REQUIRED)
+# One file per table of `memtube analyze` (docs/architecture.md, "Adding a measurement").
+file(GLOB MEMTUBE_ANALYSIS_TABLES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host/analysis/tables/*.cpp)
 add_library(memtube_analysis STATIC
   host/analysis/analyze.cpp
   host/analysis/analysis_point.cpp
   host/analysis/point_estimates.cpp
   host/analysis/tube_census.cpp
-  host/analysis/tables/mu_ex_table.cpp
-  host/analysis/tables/staged_tables.cpp
-  host/analysis/tables/observables_table.cpp
-  host/analysis/tables/transition_tables.cpp
-  host/analysis/tables/spectrum_tables.cpp
-  host/analysis/tables/harmonic_table.cpp
-  host/analysis/tables/frame_tension_table.cpp
-  host/analysis/tables/tubes_table.cpp
-  host/analysis/tables/curvature_tables.cpp
+  ${MEMTUBE_ANALYSIS_TABLES}
   host/analysis/bar.cpp
   host/analysis/harmonic_insertion.cpp
   host/analysis/curvature_modes.cpp

@@ -22,6 +22,8 @@ add_executable(memtube_host_tests
   test_bar.cpp
   test_record_partition.cpp)
 target_link_libraries(memtube_host_tests PRIVATE memtube_analysis GTest::gtest_main)
+# The analysis tables' internal header (host/analysis/analysis_point.hpp) for their tests.
+target_include_directories(memtube_host_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(memtube_host_tests PRIVATE MEMTUBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(memtube_host_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "host."
                      PROPERTIES LABELS unit)
