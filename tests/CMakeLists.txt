@@ -20,7 +20,8 @@ add_executable(memtube_host_tests
   test_thermodynamic_integration.cpp
   test_convergence_advice.cpp
   test_bar.cpp
-  test_record_partition.cpp)
+  test_record_partition.cpp
+  test_coupling_distribution.cpp)
 target_link_libraries(memtube_host_tests PRIVATE memtube_analysis GTest::gtest_main)
 # The analysis tables' internal header (host/analysis/analysis_point.hpp) for their tests.
 target_include_directories(memtube_host_tests PRIVATE ${PROJECT_SOURCE_DIR})

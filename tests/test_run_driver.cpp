@@ -824,11 +824,24 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   EXPECT_NEAR(std::abs(std::stod(ladders[1][2]) - std::stod(ladders[2][2])) / 2, std::stod(staged[1][37]),
               1e-6 * mu);
   EXPECT_LE(std::stod(staged[1][32]), std::stod(staged[1][21]));  // seen in the samples: at most the record
+  // The distribution of b per window: 40 bins each, every analysed sample once in the window its
+  // replica held (30 samples x 6 replicas), from --staged-from on as well.
+  const auto window_samples = [&](const std::string& file) {
+    const auto table = read_csv(dir.file(file));
+    EXPECT_EQ(table[0].size(), 10u);
+    EXPECT_EQ(table[0][6], "window_samples");
+    EXPECT_EQ(table.size(), 1u + 3 * 40);
+    double total = 0;
+    for (std::size_t row = 1; row < table.size(); row += 40) total += std::stod(table[row][6]);
+    return total;
+  };
+  EXPECT_EQ(window_samples("tables/staged_b.csv"), 180.0);
   AnalyzeOptions later = options;
   later.out_dir = dir.file("later");
   later.staged_from = 450;
   analyze_results(dir.file("whole.h5"), later);
   EXPECT_EQ(read_csv(dir.file("later/staged.csv"))[1][20], "90");  // steps 460 ... 600
+  EXPECT_EQ(window_samples("later/staged_b.csv"), 90.0);
   // The whole overlap matrix, rows summing to 1; the half-run estimates next to the whole.
   const auto overlap = read_csv(dir.file("tables/staged_overlap.csv"));
   ASSERT_EQ(overlap.size(), 10u);

@@ -11,6 +11,7 @@
 
 #include "memtube/analyze.hpp"
 #include "memtube/atomic_file.hpp"
+#include "memtube/curvature_modes.hpp"
 #include "memtube/replica_estimate.hpp"
 #include "memtube/results_file.hpp"
 #include "memtube/spectrum_fit.hpp"
@@ -151,6 +152,22 @@ void write_harmonic_anchor(const std::vector<Point>& points, double fit_q_max, c
 void write_frame_tension_table(const RunRecord& record, const std::vector<Point>& points, const fs::path& out,
                                AnalyzeReport& report);
 void write_tubes_table(const std::vector<Point>& points, const fs::path& out, AnalyzeReport& report);
+// The distribution of b (the test field's coupling to the curvature under it) in each window of a
+// staged point: production samples after max(equilibration, first_step), pooled over the point's
+// ladders by the window each replica held at the sample; `bins` bins over the range of every
+// window's samples, density normalised per window; modes by find_curvature_modes.
+struct CouplingDistribution {
+  int window = 0;
+  double lambda = 0;
+  std::vector<double> edges, density;  // (bins + 1), (bins)
+  std::int64_t samples = 0;
+  double mean = 0, sd = 0;
+  CurvatureModes modes;
+};
+std::vector<CouplingDistribution> coupling_distributions(const RunRecord& record, int point,
+                                                         std::int64_t first_step, int bins);
+void write_coupling_table(const RunRecord& record, const std::vector<Point>& points, std::int64_t first_step,
+                          const fs::path& out, AnalyzeReport& report);
 void write_curvature_tables(const RunRecord& record, const std::vector<Point>& points, const fs::path& out,
                             AnalyzeReport& report);
 

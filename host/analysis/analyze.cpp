@@ -18,7 +18,10 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   const std::vector<Point> points = analysis_points(record, results_file, options);
   const std::map<GroupKey, TransitionGroup> groups = transition_groups(points);
   write_mu_ex_table(points, out, report);
-  if (record.staged.windows > 0) write_staged_tables(points, out, report);
+  if (record.staged.windows > 0) {
+    write_staged_tables(points, out, report);
+    write_coupling_table(record, points, options.staged_from, out, report);
+  }
   write_observables_table(record, points, out, report);
   write_transition_tables(points, groups, options.fit_q_max, out, report);
   write_spectrum_tables(points, options.fit_q_max, out, report);

@@ -1,0 +1,96 @@
+// staged_b.csv's distributions of b per window (host/analysis/tables/coupling_distribution_table.cpp)
+// on a synthetic record with a known answer: window 0 samples one Gaussian, window 1 two far
+// apart, and the two replicas of the ladder swap windows at every sample.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "host/analysis/analysis_point.hpp"
+
+namespace memtube {
+namespace {
+
+RunRecord swapping_ladder(int samples, std::uint64_t seed) {
+  RunRecord record;
+  record.point_count = 1;
+  record.equilibration_steps = 10;
+  for (int k = 0; k < 2; ++k) {
+    ReplicaInfo info;
+    info.point = 0;
+    info.ladder = 0;
+    info.window = k;
+    record.replicas.push_back(info);
+  }
+  StagedRecord& s = record.staged;
+  s.windows = 2;
+  s.lambdas = {0.0, 1.0};
+  s.members = {0, 1};
+  std::mt19937_64 engine(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  // Equilibration samples (steps <= 10) sit far away: they must be left out.
+  for (int i = 0; i < samples + 5; ++i) {
+    s.step.push_back(i < 5 ? 2 * i : 10 + i);
+    const int first = i % 2;  // the window replica 0 holds
+    for (int r = 0; r < 2; ++r) {
+      const int w = r == 0 ? first : 1 - first;
+      const double b = i < 5 ? 100.0 : (w == 0 ? normal(engine) : (i % 4 < 2 ? -6 : 6) + normal(engine));
+      s.window.push_back(w);
+      s.b.push_back(b);
+      s.a.push_back(0);
+      s.host_curvature.push_back(0);
+      s.tubular_fraction.push_back(0);
+    }
+  }
+  return record;
+}
+
+TEST(CouplingDistribution, EachWindowGetsTheSamplesItHeldAndTwoShapesShowTwoPeaks) {
+  const int samples = 4000;
+  const RunRecord record = swapping_ladder(samples, 3);
+  const std::vector<CouplingDistribution> d = coupling_distributions(record, 0, 0, 40);
+  ASSERT_EQ(d.size(), 2u);
+  for (const CouplingDistribution& w : d) {
+    EXPECT_EQ(w.samples, samples);  // the 5 equilibration samples are out
+    double integral = 0;
+    for (std::size_t b = 0; b < w.density.size(); ++b)
+      integral += w.density[b] * (w.edges[b + 1] - w.edges[b]);
+    EXPECT_NEAR(integral, 1.0, 1e-12);
+    EXPECT_LT(w.edges.back(), 20.0);  // the range of production samples only
+  }
+  EXPECT_EQ(d[1].lambda, 1.0);
+  // Window 0: N(0, 1); its mean within 4 standard errors, its sd within 4 of its own errors.
+  const double se = 1.0 / std::sqrt(samples);
+  EXPECT_NEAR(d[0].mean, 0.0, 4 * se);
+  EXPECT_NEAR(d[0].sd, 1.0, 4 * se / std::sqrt(2.0));
+  EXPECT_FALSE(d[0].modes.bimodal);
+  // Window 1: N(-6, 1) and N(6, 1) in equal parts: sd sqrt(37), peaks at -6 and 6 within a bin.
+  EXPECT_NEAR(d[1].mean, 0.0, 4 * std::sqrt(37.0) * se);
+  EXPECT_NEAR(d[1].sd, std::sqrt(37.0), 0.2);
+  ASSERT_TRUE(d[1].modes.bimodal);
+  const double bin = d[1].edges[1] - d[1].edges[0];
+  EXPECT_NEAR(std::min(d[1].modes.main_mode, d[1].modes.second_mode), -6.0, bin);
+  EXPECT_NEAR(std::max(d[1].modes.main_mode, d[1].modes.second_mode), 6.0, bin);
+}
+
+// The naive grouping, by the replica's row (its starting window), would mix the two windows here:
+// both would be bimodal. Shown by the record itself, so the test above can fail.
+TEST(CouplingDistribution, GroupingByRowWouldMixTheWindows) {
+  RunRecord record = swapping_ladder(4000, 3);
+  // The same samples with every replica labelled by its row: what a by-row histogram sees.
+  for (std::size_t i = 0; i < record.staged.samples(); ++i)
+    for (int r = 0; r < 2; ++r) record.staged.window[i * 2 + r] = r;
+  const std::vector<CouplingDistribution> mixed = coupling_distributions(record, 0, 0, 40);
+  ASSERT_EQ(mixed.size(), 2u);
+  EXPECT_TRUE(mixed[0].modes.bimodal);
+  EXPECT_TRUE(mixed[1].modes.bimodal);
+}
+
+TEST(CouplingDistribution, APointWithoutSamplesHasNoDistribution) {
+  RunRecord record = swapping_ladder(10, 3);
+  EXPECT_TRUE(coupling_distributions(record, 0, 1000000, 40).empty());
+  EXPECT_TRUE(coupling_distributions(record, 1, 0, 40).empty());
+}
+
+}  // namespace
+}  // namespace memtube
