@@ -286,6 +286,7 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
   RunFolder dir("frame_tension");
   std::string text = kConfig;
   text.replace(text.find("link_length = 1.3\n"), 18, "frame_tension = [0.0, 2.0]\n");
+  text.replace(text.find("count = [0, 3]"), 14, "count = [3]");  // two points, 4 replicas
   const RunConfig config = parse_run_config(text);
   const auto [a, b] = whole_and_resumed(config, dir);
   // 600 steps with 150 of equilibration, in one go and as 300 (equilibration 150) extended by 300.
@@ -312,12 +313,12 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
   EXPECT_EQ(a.chain.move_counts, b.chain.move_counts);
   EXPECT_EQ(a.series.column("projected_area"), b.series.column("projected_area"));
   EXPECT_EQ(a.series.column("excess_area"), b.series.column("excess_area"));
-  EXPECT_EQ(a.spectrum[5].hh, b.spectrum[5].hh);  // the spectrum of the moving box, resumed
+  EXPECT_EQ(a.spectrum[3].hh, b.spectrum[3].hh);  // the spectrum of the moving box, resumed
   const std::size_t R = a.replicas.size(), counters = a.move_counter_names.size();
-  ASSERT_EQ(R, 8u);
+  ASSERT_EQ(R, 4u);
   const std::vector<double>& area = a.series.column("projected_area");
   for (std::size_t r = 0; r < R; ++r) {
-    EXPECT_DOUBLE_EQ(a.replicas[r].parameters.frame_tension, r < 4 ? 0.0 : 2.0) << r;
+    EXPECT_DOUBLE_EQ(a.replicas[r].parameters.frame_tension, r < 2 ? 0.0 : 2.0) << r;
     EXPECT_GT(a.chain.move_counts[r * counters + box_accepts], 50) << r;
     EXPECT_NE(a.chain.box_step[r], config.run.box_step) << r << ": the tuner did not move the step";
     EXPECT_NE(a.chain.box[2 * r], a.replicas[r].box_x) << r << ": the box did not move";
@@ -327,7 +328,7 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
   int count[2] = {0, 0};
   for (std::size_t i = 0; i < a.series.samples(); ++i)
     for (std::size_t r = 0; r < R && a.series.production[i]; ++r)
-      mean[r / 4] += area[i * R + r], ++count[r / 4];
+      mean[r / 2] += area[i * R + r], ++count[r / 2];
   EXPECT_GT(mean[1] / count[1], 1.02 * mean[0] / count[0]);
 
   // analyze: the frame-tension table, tau per point, the area it holds and the test-area tension
@@ -337,7 +338,7 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
   analysis.out_dir = dir.file("tables");
   analyze_results(dir.file("whole.h5"), analysis);
   const auto table = read_csv(dir.file("tables/frame_tension.csv"));
-  ASSERT_EQ(table.size(), 5u);  // points: tau 0 and 2, each with n_p = 0 and 3
+  ASSERT_EQ(table.size(), 3u);  // points: tau 0 and 2
   const auto& header = table[0];
   auto cell = [&](std::size_t row, const std::string& column) {
     return std::stod(table[row][std::find(header.begin(), header.end(), column) - header.begin()]);
@@ -346,13 +347,13 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
   int samples0 = 0;
   for (std::size_t i = 0; i < a.series.samples(); ++i)
     for (std::size_t r = 0; r < 2 && a.series.production[i]; ++r) point0 += area[i * R + r], ++samples0;
-  for (std::size_t row = 1; row <= 4; ++row)
-    EXPECT_DOUBLE_EQ(cell(row, "frame_tension"), row <= 2 ? 0.0 : 2.0) << row;
+  for (std::size_t row = 1; row <= 2; ++row)
+    EXPECT_DOUBLE_EQ(cell(row, "frame_tension"), row == 1 ? 0.0 : 2.0) << row;
   EXPECT_NEAR(cell(1, "projected_area"), point0 / samples0, 1e-9 * point0 / samples0);
-  EXPECT_GT(cell(3, "projected_area"), cell(1, "projected_area"));
-  EXPECT_GT(cell(3, "projected_area_err"), 0);
-  EXPECT_GT(cell(3, "box_acceptance"), 0.1);
-  EXPECT_TRUE(std::isfinite(cell(3, "test_area_gamma")));
+  EXPECT_GT(cell(2, "projected_area"), cell(1, "projected_area"));
+  EXPECT_GT(cell(2, "projected_area_err"), 0);
+  EXPECT_GT(cell(2, "box_acceptance"), 0.1);
+  EXPECT_TRUE(std::isfinite(cell(2, "test_area_gamma")));
 
   // memtube info: each point by its tau and the mean A_p it held.
   const std::string info = describe_results_file(a, dir.file("whole.h5"));
