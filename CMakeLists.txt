@@ -67,6 +67,13 @@ add_library(memtube_io STATIC
   host/io/atomic_file.cpp
   host/io/record_partition.cpp
   host/io/results_file.cpp
+  host/io/results_widom.cpp
+  host/io/results_spectrum.cpp
+  host/io/results_series.cpp
+  host/io/results_staged.cpp
+  host/io/results_history.cpp
+  host/io/results_replicas.cpp
+  host/io/results_chain.cpp
   host/io/results_summary.cpp
   host/io/series_observables.cpp
   host/io/snapshot_file.cpp)
