@@ -19,6 +19,18 @@ double block_error(const std::vector<double>& series) {
   return std::sqrt(q / (blocks - 1) / blocks);
 }
 
+std::vector<std::string> point_columns(std::vector<std::string> rest) {
+  std::vector<std::string> columns{"point", "kappa", "c0", "epsilon2", "link_length", "excess_area", "n_p"};
+  columns.insert(columns.end(), rest.begin(), rest.end());
+  return columns;
+}
+
+Csv& put_point(Csv& csv, std::size_t i, const Point& p) {
+  const MembraneParameters& m = p.info->parameters;
+  return csv << int(i) << m.kappa << m.c0 << m.epsilon2 << m.link_length << p.excess_area.mean
+             << p.info->protein_count;
+}
+
 const TensionFit* find_fit(const std::vector<TensionFit>& fits, const std::string& method, double q_max) {
   for (const TensionFit& f : fits)
     if (f.method == method && std::abs(f.q_max - q_max) < 1e-9) return &f;

@@ -116,6 +116,11 @@ struct Point {
   }
 };
 
+// The columns that name a point in mu_ex.csv and staged.csv (point, kappa, c0, epsilon2,
+// link_length, excess_area, n_p) followed by `rest`, and the cells of point i.
+std::vector<std::string> point_columns(std::vector<std::string> rest);
+Csv& put_point(Csv& csv, std::size_t i, const Point& p);
+
 const TensionFit* find_fit(const std::vector<TensionFit>& fits, const std::string& method, double q_max);
 // The tension of the planar membrane: the exact relation on the spectrum with the tubules
 // removed, or on the whole spectrum where no frame had a tubule.

@@ -7,51 +7,44 @@
 namespace memtube {
 
 void write_staged_tables(const std::vector<Point>& points, const fs::path& out, AnalyzeReport& report) {
-  Csv csv(out / "staged.csv", {"point",
-                               "kappa",
-                               "c0",
-                               "epsilon2",
-                               "link_length",
-                               "excess_area",
-                               "n_p",
-                               "windows",
-                               "ladders",
-                               "mu_ex",
-                               "mu_ex_err",
-                               "mu_p",
-                               "mu_p_err",
-                               "mu_t",
-                               "mu_t_err",
-                               "exclusion",
-                               "smallest_overlap",
-                               "converged",
-                               "block_length",
-                               "blocks_per_replica",
-                               "samples",
-                               "round_trips",
-                               "min_exchange_acceptance",
-                               "widom_mu_ex",
-                               "widom_mu_ex_err",
-                               "widom_ess",
-                               "mu_ex_first_half",
-                               "mu_ex_second_half",
-                               "support_p",
-                               "support_t",
-                               "converged_p",
-                               "converged_t",
-                               "analysed_round_trips",
-                               "ladders_crossed",
-                               "flow_step_from",
-                               "flow_step_to",
-                               "flow_largest_fall",
-                               "ladder_mu_ex_sem",
-                               "ladders_agree",
-                               "halves_agree",
-                               "unconverged_reasons",
-                               "ti_mu_ex",
-                               "ti_mu_ex_err",
-                               "bar_mu_ex",
-                               "bar_mu_ex_err"});
+  Csv csv(out / "staged.csv", point_columns({"windows",
+                                             "ladders",
+                                             "mu_ex",
+                                             "mu_ex_err",
+                                             "mu_p",
+                                             "mu_p_err",
+                                             "mu_t",
+                                             "mu_t_err",
+                                             "exclusion",
+                                             "smallest_overlap",
+                                             "converged",
+                                             "block_length",
+                                             "blocks_per_replica",
+                                             "samples",
+                                             "round_trips",
+                                             "min_exchange_acceptance",
+                                             "widom_mu_ex",
+                                             "widom_mu_ex_err",
+                                             "widom_ess",
+                                             "mu_ex_first_half",
+                                             "mu_ex_second_half",
+                                             "support_p",
+                                             "support_t",
+                                             "converged_p",
+                                             "converged_t",
+                                             "analysed_round_trips",
+                                             "ladders_crossed",
+                                             "flow_step_from",
+                                             "flow_step_to",
+                                             "flow_largest_fall",
+                                             "ladder_mu_ex_sem",
+                                             "ladders_agree",
+                                             "halves_agree",
+                                             "unconverged_reasons",
+                                             "ti_mu_ex",
+                                             "ti_mu_ex_err",
+                                             "bar_mu_ex",
+                                             "bar_mu_ex_err"}));
   Csv ladder_values(out / "staged_ladders.csv", {"point", "ladder", "mu_ex"});
   Csv windows(out / "staged_windows.csv",
               {"point", "window", "lambda", "free_energy", "overlap_next", "exchange_acceptance_next",
@@ -64,19 +57,18 @@ void write_staged_tables(const std::vector<Point>& points, const fs::path& out, 
     const StagedEstimate& e = p.staged;
     const double min_acceptance =
         *std::min_element(p.exchange_acceptance.begin(), p.exchange_acceptance.end());
-    csv << int(i) << p.info->parameters.kappa << p.info->parameters.c0 << p.info->parameters.epsilon2
-        << p.info->parameters.link_length << p.excess_area.mean << p.info->protein_count
-        << int(p.lambdas.size()) << int(p.ladders.size()) << e.mu_ex << e.mu_ex_err << e.mu_p << e.mu_p_err
-        << e.mu_t << e.mu_t_err << e.exclusion << e.smallest_overlap << int(e.converged) << e.block_length
-        << e.blocks_per_replica << e.samples << static_cast<double>(p.round_trips) << min_acceptance
-        << (p.mu[0].insertions > 0 ? p.mu[0].mu : std::nan("")) << p.mu[0].error()
-        << p.mu[0].effective_sample_size << p.mu_ex_first_half << p.mu_ex_second_half << e.support_p
-        << e.support_t << int(e.converged_p) << int(e.converged_t)
-        << static_cast<double>(p.analysed_round_trips) << int(p.ladders_crossed)
-        << (p.flow.step_from >= 0 ? double(p.flow.step_from) : std::nan(""))
-        << (p.flow.step_to >= 0 ? double(p.flow.step_to) : std::nan("")) << p.flow.largest_fall
-        << p.ladder_agreement.standard_error << int(p.ladder_agreement.agree) << int(p.halves_agreement.agree)
-        << p.unconverged;
+    put_point(csv, i, p) << int(p.lambdas.size()) << int(p.ladders.size()) << e.mu_ex << e.mu_ex_err << e.mu_p
+                         << e.mu_p_err << e.mu_t << e.mu_t_err << e.exclusion << e.smallest_overlap
+                         << int(e.converged) << e.block_length << e.blocks_per_replica << e.samples
+                         << static_cast<double>(p.round_trips) << min_acceptance
+                         << (p.mu[0].insertions > 0 ? p.mu[0].mu : std::nan("")) << p.mu[0].error()
+                         << p.mu[0].effective_sample_size << p.mu_ex_first_half << p.mu_ex_second_half
+                         << e.support_p << e.support_t << int(e.converged_p) << int(e.converged_t)
+                         << static_cast<double>(p.analysed_round_trips) << int(p.ladders_crossed)
+                         << (p.flow.step_from >= 0 ? double(p.flow.step_from) : std::nan(""))
+                         << (p.flow.step_to >= 0 ? double(p.flow.step_to) : std::nan(""))
+                         << p.flow.largest_fall << p.ladder_agreement.standard_error
+                         << int(p.ladder_agreement.agree) << int(p.halves_agreement.agree) << p.unconverged;
     // No sample after --staged-from: no window mean, no integral.
     const TrapezoidIntegral ti = p.du_dlambda_mean.size() == p.lambdas.size()
                                      ? trapezoid_integral(p.lambdas, p.du_dlambda_mean, p.du_dlambda_err)
