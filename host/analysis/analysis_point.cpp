@@ -19,6 +19,16 @@ double block_error(const std::vector<double>& series) {
   return std::sqrt(q / (blocks - 1) / blocks);
 }
 
+Estimate production_mean(const RunRecord& record, const std::string& name, const std::vector<int>& replicas) {
+  std::vector<double> means, single;
+  for (int r : replicas) {
+    const std::vector<double> values = record.series.production_values(name, record.replicas.size(), r);
+    means.push_back(mean_or_nan(values));
+    if (replicas.size() == 1) single = values;
+  }
+  return over_replicas(means, block_error(single));
+}
+
 std::vector<std::string> point_columns(std::vector<std::string> rest) {
   std::vector<std::string> columns{"point", "kappa", "c0", "epsilon2", "link_length", "excess_area", "n_p"};
   columns.insert(columns.end(), rest.begin(), rest.end());

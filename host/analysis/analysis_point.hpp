@@ -116,6 +116,10 @@ struct Point {
   }
 };
 
+// The production mean of series observable `name` over `replicas`: each replica's mean, then
+// their mean and standard error (over_replicas); one replica gets the error of 5 blocks.
+Estimate production_mean(const RunRecord& record, const std::string& name, const std::vector<int>& replicas);
+
 // The columns that name a point in mu_ex.csv and staged.csv (point, kappa, c0, epsilon2,
 // link_length, excess_area, n_p) followed by `rest`, and the cells of point i.
 std::vector<std::string> point_columns(std::vector<std::string> rest);

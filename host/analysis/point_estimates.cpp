@@ -59,14 +59,7 @@ std::vector<Point> collect_points(const RunRecord& record, const AnalyzeOptions&
 void estimate_means(const RunRecord& record, Point& p) {
   const std::size_t R = record.replicas.size();
   const int vertices = record.chain.vertex_count;
-  std::vector<double> areas;
-  std::vector<double> single_series;
-  for (int r : p.replicas) {
-    const std::vector<double> series = record.series.production_values("excess_area", R, r);
-    areas.push_back(mean_or_nan(series));
-    if (p.replicas.size() == 1) single_series = series;
-  }
-  p.excess_area = over_replicas(areas, block_error(single_series));
+  p.excess_area = production_mean(record, "excess_area", p.replicas);
   p.projected_area = p.info->box_x * p.info->box_y;
   if (record.chain.moves_box()) {
     double sum = 0, n = 0;

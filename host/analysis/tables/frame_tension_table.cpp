@@ -18,19 +18,16 @@ void write_frame_tension_table(const RunRecord& record, const std::vector<Point>
            "test_area_zero_weight_minus", "box_acceptance", "box_floor_rejects", "replicas"});
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Point& p = points[i];
-    std::vector<double> means, single;
     double g = 0, attempts = 0, accepts = 0, floor_rejects = 0;
     for (int r : p.replicas) {
-      const std::vector<double> areas = record.series.production_values("projected_area", R, r);
-      means.push_back(mean_or_nan(areas));
-      g += statistical_inefficiency(areas) / p.replicas.size();
-      if (p.replicas.size() == 1) single = areas;
+      g += statistical_inefficiency(record.series.production_values("projected_area", R, r)) /
+           p.replicas.size();
       const std::int64_t* counts = record.chain.move_counts.data() + r * C;
       attempts += box_attempts < C ? counts[box_attempts] : 0;
       accepts += box_accepts < C ? counts[box_accepts] : 0;
       floor_rejects += box_floor_rejects < C ? counts[box_floor_rejects] : 0;
     }
-    const Estimate area = over_replicas(means, block_error(single));
+    const Estimate area = production_mean(record, "projected_area", p.replicas);
     csv << int(i) << p.info->protein_count << p.info->parameters.frame_tension << area.mean << area.error << g
         << p.excess_area.mean << p.test_area.gamma << p.test_area.gamma_err << p.test_area.zero_weight_plus
         << p.test_area.zero_weight_minus << (attempts > 0 ? accepts / attempts : std::nan(""))

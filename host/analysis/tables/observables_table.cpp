@@ -33,13 +33,7 @@ void write_observables_table(const RunRecord& record, const std::vector<Point>& 
     const Point& p = points[i];
     csv << int(i) << p.info->protein_count;
     for (const SeriesObservable* o : tabulated) {
-      std::vector<double> means, single;
-      for (int r : p.replicas) {
-        const std::vector<double> values = record.series.production_values(o->name, R, r);
-        means.push_back(mean_or_nan(values));
-        if (p.replicas.size() == 1) single = values;
-      }
-      const Estimate e = over_replicas(means, block_error(single));
+      const Estimate e = production_mean(record, o->name, p.replicas);
       csv << e.mean;
       if (o->tabulated == Tabulated::mean_and_error) csv << e.error;
     }
