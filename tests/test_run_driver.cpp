@@ -354,6 +354,18 @@ TEST(RunDriver, FrameTensionRunsMoveTheBoxAndResumeAndExtendBitwise) {
   EXPECT_GT(cell(2, "projected_area_err"), 0);
   EXPECT_GT(cell(2, "box_acceptance"), 0.1);
   EXPECT_TRUE(std::isfinite(cell(2, "test_area_gamma")));
+  // 450 production steps of a relaxing box: few independent areas, so every spectrum fit is
+  // flagged (and none of a fixed frame is, Analyze.EveryTableFromAShortRun...).
+  EXPECT_GT(cell(1, "projected_area_ess"), 0);
+  EXPECT_LT(cell(1, "projected_area_ess"), 50);
+  const auto fits = read_csv(dir.file("tables/tension.csv"));
+  const std::size_t flag_column = std::find(fits[0].begin(), fits[0].end(), "flag") - fits[0].begin(),
+                    ok_column = std::find(fits[0].begin(), fits[0].end(), "ok") - fits[0].begin();
+  ASSERT_GT(fits.size(), 1u);
+  for (std::size_t row = 1; row < fits.size(); ++row) {
+    EXPECT_NE(fits[row][flag_column].find("A_p ESS < 50"), std::string::npos) << row;
+    EXPECT_EQ(fits[row][ok_column], "0") << row;
+  }
 
   // memtube info: each point by its tau and the mean A_p it held.
   const std::string info = describe_results_file(a, dir.file("whole.h5"));
@@ -673,6 +685,9 @@ TEST(Analyze, EveryTableFromAShortRunWithDocumentedColumnsAndNoNaN) {
       for (const auto& f : rows[r]) EXPECT_EQ(f.find("nan"), std::string::npos) << name << " row " << r;
     }
   }
+  // A fixed frame has no box-area flag on its fits (runs with box moves do, FrameTension...).
+  for (const auto& row : read_csv(dir.file("tables/tension.csv")))
+    for (const auto& cell : row) EXPECT_EQ(cell.find("A_p ESS"), std::string::npos);
   // Two points: mu_ex rows carry the replica means of the results file.
   const auto mu = read_csv(dir.file("tables/mu_ex.csv"));
   ASSERT_EQ(mu.size(), 3u);

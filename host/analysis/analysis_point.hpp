@@ -74,6 +74,9 @@ struct Point {
   Estimate excess_area;
   // A_p: the box's, or at constant frame tension the mean over the production samples.
   double projected_area = std::nan("");
+  // Box runs: independent A_p samples in production (samples / statistical inefficiency, summed
+  // over the replicas); the spectrum's fits are flagged below kMinBoxAreaSamples.
+  double projected_area_ess = std::nan("");
   PooledWidom mu[3];                  // overall, planar, tubular: pooled over the replicas
   std::vector<double> replica_mu[3];  // per replica, in the order of `replicas`
   std::vector<SpectrumBin> spectrum, planar_spectrum;
@@ -124,6 +127,12 @@ Estimate production_mean(const RunRecord& record, const std::string& name, const
 // link_length, excess_area, n_p) followed by `rest`, and the cells of point i.
 std::vector<std::string> point_columns(std::vector<std::string> rest);
 Csv& put_point(Csv& csv, std::size_t i, const Point& p);
+
+// A box that relaxes slowly leaves the spectrum of a constant-tension run with fewer independent
+// frames than its bins' errors assume: below this many independent A_p samples its fits are
+// flagged (30 x 30 at tau = 3 had 16 of them after 1.3e5 production steps; docs/validation.md
+// section 8, part 7).
+constexpr double kMinBoxAreaSamples = 50;
 
 const TensionFit* find_fit(const std::vector<TensionFit>& fits, const std::string& method, double q_max);
 // The tension of the planar membrane: the exact relation on the spectrum with the tubules

@@ -63,9 +63,14 @@ void estimate_means(const RunRecord& record, Point& p) {
   p.projected_area = p.info->box_x * p.info->box_y;
   if (record.chain.moves_box()) {
     double sum = 0, n = 0;
-    for (int r : p.replicas)
-      for (double a : record.series.production_values("projected_area", R, r)) sum += a, n += 1;
+    double independent = 0;
+    for (int r : p.replicas) {
+      const std::vector<double> areas = record.series.production_values("projected_area", R, r);
+      for (double a : areas) sum += a, n += 1;
+      if (areas.size() >= 2) independent += areas.size() / statistical_inefficiency(areas);
+    }
     if (n > 0) p.projected_area = sum / n;
+    p.projected_area_ess = independent;
   }
   std::vector<const WidomRecord*> widom;
   for (int r : p.replicas) widom.push_back(&record.widom[r]);
@@ -112,6 +117,11 @@ void fit_spectrum(const RunRecord& record, const AnalyzeOptions& options,
   p.spectrum = bin_spectrum(spectra, options.spectrum_bin_width, record.spectrum_q_max);
   const double area = p.info->box_x * p.info->box_y;
   p.fits = fits_against_q_max(p.spectrum, area, q_max_values);
+  if (record.chain.moves_box() && !(p.projected_area_ess >= kMinBoxAreaSamples))
+    for (TensionFit& f : p.fits) {
+      f.ok = false;
+      f.flag += std::string(f.flag.empty() ? "" : "; ") + "A_p ESS < 50";
+    }
 }
 
 }  // namespace

@@ -15,7 +15,8 @@ void write_frame_tension_table(const RunRecord& record, const std::vector<Point>
   Csv csv(out / "frame_tension.csv",
           {"point", "n_p", "frame_tension", "projected_area", "projected_area_err", "projected_area_g",
            "excess_area", "test_area_gamma", "test_area_gamma_err", "test_area_zero_weight_plus",
-           "test_area_zero_weight_minus", "box_acceptance", "box_floor_rejects", "replicas"});
+           "test_area_zero_weight_minus", "box_acceptance", "box_floor_rejects", "replicas",
+           "projected_area_ess"});
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Point& p = points[i];
     double g = 0, attempts = 0, accepts = 0, floor_rejects = 0;
@@ -31,7 +32,7 @@ void write_frame_tension_table(const RunRecord& record, const std::vector<Point>
     csv << int(i) << p.info->protein_count << p.info->parameters.frame_tension << area.mean << area.error << g
         << p.excess_area.mean << p.test_area.gamma << p.test_area.gamma_err << p.test_area.zero_weight_plus
         << p.test_area.zero_weight_minus << (attempts > 0 ? accepts / attempts : std::nan(""))
-        << static_cast<int>(floor_rejects) << int(p.replicas.size());
+        << static_cast<int>(floor_rejects) << int(p.replicas.size()) << p.projected_area_ess;
   }
   csv.commit(report);
 }
