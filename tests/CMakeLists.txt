@@ -65,6 +65,9 @@ set(memtube_serial_tests "DetailedBalance*:TeamCheckerboard*:StagedInsertion*:Ru
 # The long statistical chains carry the label `long` (ctest -L long; .ci/run runs them after the
 # README's test command): every test still runs in CI, and the unit label stays short.
 set(memtube_long_tests "*.TenThousandStepsKeepEveryInvariant:*.CutoffFieldMovesKeepCachesExact:*.ExchangesOnTheProteinCheckerboardKeepBoltzmannWeights:*.ManyCellsSampleTheSameEquilibriumAsTwoByTwo:*.AFlatMembraneSamplesTheExactDistributionOfItsProjectedArea")
+# A 2-thread test holds both cores (PROCESSORS 2): ctest -j2 runs nothing beside it, so no two
+# OpenMP processes wait out each other's time slices (measured on a fresh clone: the frame-tension
+# run test took 74 s beside another test, 7 s alone).
 foreach(threads 1 2)
   set(memtube_not_again "")
   set(memtube_long_filter "${memtube_long_tests}")
@@ -75,7 +78,7 @@ foreach(threads 1 2)
   gtest_discover_tests(memtube_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "threads${threads}."
                        TEST_FILTER "-${memtube_serial_tests}:${memtube_long_tests}${memtube_not_again}"
                        EXTRA_ARGS --kokkos-num-threads=${threads}
-                       PROPERTIES LABELS unit ENVIRONMENT "OMP_PROC_BIND=false")
+                       PROPERTIES LABELS unit PROCESSORS ${threads} ENVIRONMENT "OMP_PROC_BIND=false")
   gtest_discover_tests(memtube_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "threads${threads}."
                        TEST_FILTER "${memtube_serial_tests}-${memtube_long_tests}${memtube_not_again}"
                        EXTRA_ARGS --kokkos-num-threads=${threads}
