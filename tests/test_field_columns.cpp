@@ -130,5 +130,65 @@ TYPED_TEST(FieldColumnQueries, FieldIndexFindsEveryHostInReachOnce) {
   check_field_index_queries<TypeParam>();
 }
 
+// Hosts that moved after the index was built stay listed in their old columns (what the sampler's
+// host moves leave behind until the next build): a query at the plain radius misses some of them,
+// one widened by their path finds them all. The sampler's slack (a host's own path and the
+// longest path of the hosts moved in earlier colours, kernels/mc_sweeps.hpp) rests on this.
+template <class Space>
+void check_stale_index_queries() {
+  const Space exec;
+  const int fields = 150;
+  const ReplicaSetup setup = testing_support::membrane(24, 24, 1.3, fields, 23, 0.6);
+  const auto batch = make_replica_batch(exec, std::vector<ReplicaSetup>{setup});
+  const Real radius = 1.5, path = 0.6;
+  const Real lx = setup.mesh.box.length[0], ly = setup.mesh.box.length[1];
+  const int cx = field_columns_per_axis(lx, radius), cy = field_columns_per_axis(ly, radius);
+  using Index = Kokkos::View<int**, Kokkos::LayoutRight, typename Space::memory_space>;
+  ColumnViews<Space> views{Index("offsets", 1, cx * cy + 1), Index("members", 1, batch.vertex_count),
+                           Index("host_offsets", 1, cx * cy + 1), Index("host_members", 1, fields)};
+  const PeriodicBox box(lx, ly, true, true);
+  const FieldColumns<ColumnViews<Space>> columns{views, 0, cx, cy, lx / cx, ly / cy, box};
+  Kokkos::parallel_for(
+      "build", Kokkos::RangePolicy<Space>(exec, 0, 1), KOKKOS_LAMBDA(int) { columns.build_hosts(batch); });
+  // Every host walks `path` along x (and back into the box) after the build.
+  Kokkos::parallel_for(
+      "move", Kokkos::RangePolicy<Space>(exec, 0, fields), KOKKOS_LAMBDA(int p) {
+        const int v = batch.protein_vertex(0, p);
+        Real x = batch.positions(0, v, 0) + path;
+        if (x >= lx) x -= lx;
+        batch.positions(0, v, 0) = x;
+      });
+  const int per_axis = 15, queries = per_axis * per_axis;
+  Kokkos::View<int* [2], typename Space::memory_space> misses("misses", queries);
+  Kokkos::parallel_for(
+      "query", Kokkos::RangePolicy<Space>(exec, 0, queries), KOKKOS_LAMBDA(int q) {
+        const Vec3 a{lx * (q % per_axis) / per_axis, ly * (q / per_axis) / per_axis, 0};
+        for (int widened = 0; widened < 2; ++widened) {
+          const Real reach = radius + (widened ? path : Real(0));
+          int found = 0, in_reach = 0;
+          columns.for_each_field_near(a.x, a.y, reach, [&](int p) {
+            Vec3 d = box.minimum_image(vertex_position(batch, 0, batch.protein_vertex(0, p)) - a);
+            d.z = 0;
+            found += norm(d) < radius;
+          });
+          for (int p = 0; p < fields; ++p) {
+            Vec3 d = box.minimum_image(vertex_position(batch, 0, batch.protein_vertex(0, p)) - a);
+            d.z = 0;
+            in_reach += norm(d) < radius;
+          }
+          misses(q, widened) = in_reach - found;
+        }
+      });
+  const auto m = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), misses);
+  int plain = 0, widened = 0;
+  for (int q = 0; q < queries; ++q) plain += m(q, 0), widened += m(q, 1);
+  EXPECT_GT(plain, 0) << "the stale index never missed a host: the test cannot see a missing widening";
+  EXPECT_EQ(widened, 0);
+}
+
+TYPED_TEST(FieldColumnQueries, AHostMovedAfterTheBuildIsFoundOnlyByAQueryWidenedByItsPath) {
+  check_stale_index_queries<TypeParam>();
+}
+
 }  // namespace
 }  // namespace memtube

@@ -54,8 +54,12 @@ TYPED_TEST(TeamCheckerboard, SameBitsForEveryTeamSizeAndExactCaches) {
 
 // Hosts moved in the cells of earlier colours are still listed where the indices were built; the
 // queries of the next colour's cells must widen by their paths. A stress test of the caches with
-// dense fields and big host steps (energy check after every step). The miss it guards against
-// is rare: this test also passed with the widening removed, so it checks exactness, not the fix.
+// dense fields and big host steps (energy check after every step): it checks exactness, not the
+// widening. It also passed with the colour slack removed from the kernel, as did chains of 2 to
+// 160 fields with 2-50 host moves per field and step 0.15-0.5 for up to 20,000 steps: the hosts'
+// own paths and the columns' margin hide the miss there. That a stale index misses hosts and a
+// query widened by their path does not is tested where it can fail:
+// FieldColumnQueries.AHostMovedAfterTheBuildIsFoundOnlyByAQueryWidenedByItsPath.
 TYPED_TEST(TeamCheckerboard, HostsMovedByEarlierColoursAreFoundByTheNext) {
   const TypeParam exec;
   SamplerSettings settings = many_cells(9, 2);
