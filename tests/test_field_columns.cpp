@@ -80,6 +80,22 @@ TYPED_TEST(FieldColumnQueries, VisitEveryVertexInReachOnceAcrossTheBoundaries) {
   check_column_queries<TypeParam>();
 }
 
+// The columns of a box for `radius` and the index of the batch's `fields` fields by their
+// hosts' columns, built once.
+template <class Space, class Batch>
+FieldColumns<ColumnViews<Space>> host_index(const Space& exec, const Batch& batch, const PeriodicBox& box,
+                                            Real radius, int fields) {
+  const Real lx = box.length_x, ly = box.length_y;
+  const int cx = field_columns_per_axis(lx, radius), cy = field_columns_per_axis(ly, radius);
+  using Index = Kokkos::View<int**, Kokkos::LayoutRight, typename Space::memory_space>;
+  ColumnViews<Space> views{Index("offsets", 1, cx * cy + 1), Index("members", 1, batch.vertex_count),
+                           Index("host_offsets", 1, cx * cy + 1), Index("host_members", 1, fields)};
+  const FieldColumns<ColumnViews<Space>> columns{views, 0, cx, cy, lx / cx, ly / cy, box};
+  Kokkos::parallel_for(
+      "build", Kokkos::RangePolicy<Space>(exec, 0, 1), KOKKOS_LAMBDA(int) { columns.build_hosts(batch); });
+  return columns;
+}
+
 template <class Space>
 void check_field_index_queries() {
   const Space exec;
@@ -88,14 +104,8 @@ void check_field_index_queries() {
   const auto batch = make_replica_batch(exec, std::vector<ReplicaSetup>{setup});
   const Real radius = 4.5;
   const Real lx = setup.mesh.box.length[0], ly = setup.mesh.box.length[1];
-  const int cx = field_columns_per_axis(lx, radius), cy = field_columns_per_axis(ly, radius);
-  using Index = Kokkos::View<int**, Kokkos::LayoutRight, typename Space::memory_space>;
-  ColumnViews<Space> views{Index("offsets", 1, cx * cy + 1), Index("members", 1, batch.vertex_count),
-                           Index("host_offsets", 1, cx * cy + 1), Index("host_members", 1, fields)};
   const PeriodicBox box(lx, ly, true, true);
-  const FieldColumns<ColumnViews<Space>> columns{views, 0, cx, cy, lx / cx, ly / cy, box};
-  Kokkos::parallel_for(
-      "build", Kokkos::RangePolicy<Space>(exec, 0, 1), KOKKOS_LAMBDA(int) { columns.build_hosts(batch); });
+  const FieldColumns<ColumnViews<Space>> columns = host_index(exec, batch, box, radius, fields);
   // Query points on a grid over the box, also right at the edges (wrapping both ways).
   const int per_axis = 9, queries = per_axis * per_axis;
   Kokkos::View<int**, typename Space::memory_space> visits("visits", queries, fields);
@@ -142,14 +152,8 @@ void check_stale_index_queries() {
   const auto batch = make_replica_batch(exec, std::vector<ReplicaSetup>{setup});
   const Real radius = 1.5, path = 0.6;
   const Real lx = setup.mesh.box.length[0], ly = setup.mesh.box.length[1];
-  const int cx = field_columns_per_axis(lx, radius), cy = field_columns_per_axis(ly, radius);
-  using Index = Kokkos::View<int**, Kokkos::LayoutRight, typename Space::memory_space>;
-  ColumnViews<Space> views{Index("offsets", 1, cx * cy + 1), Index("members", 1, batch.vertex_count),
-                           Index("host_offsets", 1, cx * cy + 1), Index("host_members", 1, fields)};
   const PeriodicBox box(lx, ly, true, true);
-  const FieldColumns<ColumnViews<Space>> columns{views, 0, cx, cy, lx / cx, ly / cy, box};
-  Kokkos::parallel_for(
-      "build", Kokkos::RangePolicy<Space>(exec, 0, 1), KOKKOS_LAMBDA(int) { columns.build_hosts(batch); });
+  const FieldColumns<ColumnViews<Space>> columns = host_index(exec, batch, box, radius, fields);
   // Every host walks `path` along x (and back into the box) after the build.
   Kokkos::parallel_for(
       "move", Kokkos::RangePolicy<Space>(exec, 0, fields), KOKKOS_LAMBDA(int p) {
