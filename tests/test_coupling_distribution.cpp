@@ -1,4 +1,5 @@
 // staged_b.csv's distributions of b per window (host/analysis/tables/coupling_distribution_table.cpp)
+// and staged_replicas.csv's windows per replica (replica_windows_table.cpp)
 // on a synthetic record with a known answer: window 0 samples one Gaussian, window 1 two far
 // apart, and the two replicas of the ladder swap windows at every sample.
 #include <gtest/gtest.h>
@@ -84,6 +85,44 @@ TEST(CouplingDistribution, GroupingByRowWouldMixTheWindows) {
   ASSERT_EQ(mixed.size(), 2u);
   EXPECT_TRUE(mixed[0].modes.bimodal);
   EXPECT_TRUE(mixed[1].modes.bimodal);
+}
+
+// staged_replicas.csv: a ladder of four replicas, two stuck in windows 0-1 and two in 2-3 (they
+// swap only within their half), against one where the same replicas visit every window in turn.
+TEST(ReplicaWindows, ReplicasStuckInHalvesOfTheLadderShowAsTwoPopulations) {
+  for (const bool mixing : {false, true}) {
+    RunRecord record;
+    record.point_count = 1;
+    record.equilibration_steps = 0;
+    StagedRecord& s = record.staged;
+    s.windows = 4;
+    for (int k = 0; k < 4; ++k) {
+      ReplicaInfo info;
+      info.point = 0;
+      info.ladder = 0;
+      info.window = k;
+      record.replicas.push_back(info);
+    }
+    for (int i = 0; i < 400; ++i) {
+      s.step.push_back(i + 1);
+      for (int r = 0; r < 4; ++r)
+        s.window.push_back(mixing ? (r + i) % 4 : (r < 2 ? (r + i) % 2 : 2 + (r + i) % 2));
+    }
+    const std::vector<ReplicaWindows> w = replica_windows(record, 0);
+    ASSERT_EQ(w.size(), 4u);
+    for (const ReplicaWindows& one : w) {
+      EXPECT_EQ(one.samples, 400);
+      if (mixing) {
+        EXPECT_DOUBLE_EQ(one.mean_window, 1.5);
+        EXPECT_DOUBLE_EQ(one.upper_fraction, 0.5);
+      } else {
+        EXPECT_DOUBLE_EQ(one.mean_window, one.replica < 2 ? 0.5 : 2.5);
+        EXPECT_DOUBLE_EQ(one.upper_fraction, one.replica < 2 ? 0.0 : 1.0);
+      }
+    }
+    // Samples up to max(equilibration, first_step) are left out.
+    EXPECT_EQ(replica_windows(record, 300)[0].samples, 100);
+  }
 }
 
 TEST(CouplingDistribution, APointWithoutSamplesHasNoDistribution) {

@@ -858,6 +858,15 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   analyze_results(dir.file("whole.h5"), later);
   EXPECT_EQ(read_csv(dir.file("later/staged.csv"))[1][20], "90");  // steps 460 ... 600
   EXPECT_EQ(window_samples("later/staged_b.csv"), 90.0);
+  // Where each replica spent production: 6 replicas of 2 ladders, 30 samples each, windows 0-2.
+  const auto replica_table = read_csv(dir.file("tables/staged_replicas.csv"));
+  ASSERT_EQ(replica_table.size(), 7u);
+  EXPECT_EQ(replica_table[0][3], "mean_window");
+  for (std::size_t row = 1; row < replica_table.size(); ++row) {
+    EXPECT_EQ(replica_table[row][5], "30");
+    EXPECT_GE(std::stod(replica_table[row][3]), 0.0);
+    EXPECT_LE(std::stod(replica_table[row][3]), 2.0);
+  }
   // The whole overlap matrix, rows summing to 1; the half-run estimates next to the whole.
   const auto overlap = read_csv(dir.file("tables/staged_overlap.csv"));
   ASSERT_EQ(overlap.size(), 10u);

@@ -186,6 +186,16 @@ std::vector<CouplingDistribution> coupling_distributions(const RunRecord& record
                                                          std::int64_t first_step, int bins);
 void write_coupling_table(const RunRecord& record, const std::vector<Point>& points, std::int64_t first_step,
                           const fs::path& out, AnalyzeReport& report);
+// Where each ladder replica (results row) spent production after max(equilibration, first_step):
+// its mean window and the share of samples in windows k >= K / 2.
+struct ReplicaWindows {
+  int point = 0, ladder = 0, replica = 0;
+  double mean_window = 0, upper_fraction = 0;
+  std::int64_t samples = 0;
+};
+std::vector<ReplicaWindows> replica_windows(const RunRecord& record, std::int64_t first_step);
+void write_replica_windows_table(const RunRecord& record, std::int64_t first_step, const fs::path& out,
+                                 AnalyzeReport& report);
 void write_curvature_tables(const RunRecord& record, const std::vector<Point>& points, const fs::path& out,
                             AnalyzeReport& report);
 

@@ -21,6 +21,7 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   if (record.staged.windows > 0) {
     write_staged_tables(points, out, report);
     write_coupling_table(record, points, options.staged_from, out, report);
+    write_replica_windows_table(record, options.staged_from, out, report);
   }
   write_observables_table(record, points, out, report);
   write_transition_tables(points, groups, options.fit_q_max, out, report);
