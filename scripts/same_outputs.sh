@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Refactoring check: two memtube builds must write byte-identical results files, snapshots, CSV
 # tables and analyze summaries for the demo sweep, a staged-insertion point (with and without a
-# pilot) and a frame-tension point.
+# pilot) and a frame-tension point (with and without Widom insertions).
 # Usage: scripts/same_outputs.sh OLD_MEMTUBE NEW_MEMTUBE [WORK_FOLDER]
 # (each a memtube launcher with its memtube_program beside it). Exit 0 when everything matches.
 set -euo pipefail
@@ -40,8 +40,10 @@ sample_interval = 20
 snapshot_interval = 2000
 checkpoint_interval = 2000
 TOML
+# The frame-tension point without Widom insertions (no widom operation: the loop stops at other steps).
+sed -e 's/^interval = 50/insertions = 0/' -e 's/^file = "box.h5"/file = "nowidom.h5"/' box.toml > nowidom.toml
 status=0
-for config in demo staged pilot box; do
+for config in demo staged pilot box nowidom; do
   for build in old new; do
     mkdir -p "$build"
     binary=$old

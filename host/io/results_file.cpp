@@ -1,18 +1,11 @@
 #include "memtube/results_file.hpp"
 
 #include <sys/stat.h>
-#include "memtube/undulation_spectrum.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <limits>
-#include <memory>
-#include <random>
 #include <sstream>
-#include <utility>
 
 #include "hdf5_io.hpp"
 #include "memtube/autocorrelation.hpp"
@@ -27,12 +20,6 @@
 namespace memtube {
 
 using hdf5::Location;
-
-namespace {
-
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
-
-}  // namespace
 
 namespace {
 
@@ -84,8 +71,6 @@ int results_format_version() {
   for (const SeriesObservable& o : series_observables()) version = std::max(version, o.since_format);
   return version;
 }
-
-namespace {}  // namespace
 
 namespace {
 

@@ -15,7 +15,7 @@ namespace {
 // A results file from before a move counter was added lists a prefix of today's counters: the
 // new ones start at 0 on resume. Anything else is a file this memtube cannot continue.
 void widen_move_counters(RunRecord& record, const std::string& path) {
-  const std::vector<std::string> names(kMoveCounterNames.begin(), kMoveCounterNames.end());
+  const std::vector<std::string>& names = move_counter_names();
   const std::size_t old_count = record.move_counter_names.size(), count = names.size();
   if (record.move_counter_names == names) return;
   if (old_count == 0 || old_count > count ||

@@ -23,12 +23,12 @@ std::uint64_t split_mix(std::uint64_t& state) {
   return z ^ (z >> 31);
 }
 
+}  // namespace
+
 const std::vector<std::string>& move_counter_names() {
   static const std::vector<std::string> names(kMoveCounterNames.begin(), kMoveCounterNames.end());
   return names;
 }
-
-}  // namespace
 
 SamplerSettings sampler_settings(const RunConfig& c) {
   SamplerSettings s;

@@ -16,6 +16,9 @@ namespace memtube {
 
 SamplerSettings sampler_settings(const RunConfig& config);
 
+// kMoveCounterNames as the strings a results file lists (/checkpoint/move_counter_names).
+const std::vector<std::string>& move_counter_names();
+
 // The replica table (`infos`, every row) and the starting configurations of the rows in `rows`.
 std::vector<ReplicaSetup> fresh_replicas(const RunConfig& config, const std::vector<SweepPoint>& points,
                                          std::vector<ReplicaInfo>& infos, RowRange rows);
