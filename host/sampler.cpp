@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "kernels/box_move.hpp"
+#include "kernels/bump_move.hpp"
 #include "kernels/mc_sweeps.hpp"
 #include "kernels/test_area.hpp"
 #include "kernels/undulation_move.hpp"
@@ -47,6 +48,9 @@ void check_settings(const SamplerSettings& s) {
   if (s.undulation_moves < 0) fail("undulation_moves must be >= 0");
   if (s.undulation_max_mode < 1) fail("undulation_max_mode must be >= 1");
   if (!(s.undulation_amplitude > 0)) fail("undulation_amplitude must be > 0");
+  if (s.bump_moves < 0) fail("bump_moves must be >= 0");
+  if (!(s.bump_radius > 0)) fail("bump_radius must be > 0");
+  if (!(s.bump_amplitude > 0)) fail("bump_amplitude must be > 0");
   if (s.box_moves < 0) fail("box_moves must be >= 0");
   if (!(s.box_log_area_step > 0 && s.box_log_area_step <= kMaxBoxLogAreaStep))
     fail("box_log_area_step must be in (0, " + std::to_string(kMaxBoxLogAreaStep) + "]");
@@ -110,9 +114,9 @@ void Sampler<ExecutionSpace>::allocate_work_views() {
   state_.move_counts =
       typename S::template View<std::int64_t**>("memtube::move_counts", R, move_counter_count);
   state_.cached_energy_sum = typename S::template View<Real*>("memtube::cached_energy_sum", R);
-  state_.undulation_height = typename S::template View<Real**>("memtube::undulation_height", R,
-                                                               settings_.undulation_moves > 0 ? N : 0);
-  state_.undulation_outcome = typename S::template View<Real* [2]>("memtube::undulation_outcome", R);
+  state_.height_change = typename S::template View<Real**>(
+      "memtube::height_change", R, settings_.undulation_moves > 0 || settings_.bump_moves > 0 ? N : 0);
+  state_.height_move_outcome = typename S::template View<Real* [2]>("memtube::height_move_outcome", R);
   state_.box_step = typename S::template View<Real*>("memtube::box_step", R);
   Kokkos::deep_copy(exec_, state_.box_step, settings_.box_log_area_step);
   state_.box_outcome = typename S::template View<Real* [2]>("memtube::box_outcome", R);
@@ -250,6 +254,7 @@ void Sampler<ExecutionSpace>::run(std::int64_t steps) {
   for (std::int64_t s = 0; s < steps; ++s) {
     box_phase<true>();
     undulation_phase();
+    bump_phase();
     build_cell_and_bucket_lists();
     vertex_phase();
     flip_phase();
@@ -290,52 +295,111 @@ std::vector<double> Sampler<ExecutionSpace>::test_area_energies(Real epsilon) {
   return out;
 }
 
+// A collective height move's proposal evaluated, not applied, on every replica: the move kernel
+// made by `make(state, given)` with the height scratch sized for this call where the run has no
+// such moves.
 template <class ExecutionSpace>
-std::vector<TrialResult> Sampler<ExecutionSpace>::evaluate_undulation(int m, int n, Real phase,
-                                                                      Real amplitude) {
+template <class Proposal, class MakeMove>
+std::vector<TrialResult> Sampler<ExecutionSpace>::evaluate_height_move(const Proposal& proposal,
+                                                                       const std::string& label,
+                                                                       const MakeMove& make) {
   const int R = batch_.replica_count;
   build_cell_and_bucket_lists();
   using S = SamplerState<ExecutionSpace>;
-  // The move kernel's height scratch, sized for this call when the run has no undulation moves.
   S state = state_;
-  if (state.undulation_height.extent(1) == 0)
-    state.undulation_height =
-        typename S::template View<Real**>("memtube::undulation_height", R, batch_.vertex_count);
-  Kokkos::View<UndulationProposal*, typename S::memory_space> given("memtube::undulation_proposals", R);
+  if (state.height_change.extent(1) == 0)
+    state.height_change = typename S::template View<Real**>("memtube::height_change", R, batch_.vertex_count);
+  Kokkos::View<Proposal*, typename S::memory_space> given("memtube::height_move_proposals", R);
   const auto host_given = Kokkos::create_mirror_view(given);
-  for (int r = 0; r < R; ++r) host_given(r) = UndulationProposal{m, n, phase, amplitude};
+  for (int r = 0; r < R; ++r) host_given(r) = proposal;
   Kokkos::deep_copy(exec_, given, host_given);
-  Kokkos::parallel_for("memtube::undulation_trial", replica_team_policy(exec_, R, settings_.team_size),
-                       UndulationMove<ReplicaBatch<ExecutionSpace>, S>{
-                           batch_, state, MoveConstraints::from(settings_), settings_.seed, step_, 0,
-                           settings_.undulation_max_mode, settings_.undulation_amplitude, false, given,
-                           state.undulation_outcome});
-  const auto outcome = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.undulation_outcome);
+  Kokkos::parallel_for(label, replica_team_policy(exec_, R, settings_.team_size), make(state, given));
+  const auto outcome = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.height_move_outcome);
   std::vector<TrialResult> results(R);
   for (int r = 0; r < R; ++r) results[r] = TrialResult{outcome(r, 0) != 0, outcome(r, 1)};
   return results;
 }
 
 template <class ExecutionSpace>
+std::vector<TrialResult> Sampler<ExecutionSpace>::evaluate_undulation(int m, int n, Real phase,
+                                                                      Real amplitude) {
+  using S = SamplerState<ExecutionSpace>;
+  return evaluate_height_move(
+      UndulationProposal{m, n, phase, amplitude}, "memtube::undulation_trial",
+      [&](const S& state, const auto& given) {
+        return UndulationMove<ReplicaBatch<ExecutionSpace>, S>{
+            batch_, state, MoveConstraints::from(settings_), settings_.seed,
+            step_,  0,     settings_.undulation_max_mode,    settings_.undulation_amplitude,
+            false,  given, state.height_move_outcome};
+      });
+}
+
+template <class ExecutionSpace>
+std::vector<TrialResult> Sampler<ExecutionSpace>::evaluate_bump(int centre, Real amplitude) {
+  using S = SamplerState<ExecutionSpace>;
+  return evaluate_height_move(
+      BumpProposal{centre, amplitude}, "memtube::bump_trial", [&](const S& state, const auto& given) {
+        return BumpMove<ReplicaBatch<ExecutionSpace>, S>{batch_,
+                                                         state,
+                                                         MoveConstraints::from(settings_),
+                                                         settings_.seed,
+                                                         step_,
+                                                         0,
+                                                         settings_.bump_radius,
+                                                         settings_.bump_amplitude,
+                                                         false,
+                                                         given,
+                                                         state.height_move_outcome};
+      });
+}
+
+// `count` collective height moves, the kernel of each made by `make(attempt)`: before each the
+// bead grid of the current heights (a move changes them), after it the caches of the replicas
+// that accepted.
+template <class ExecutionSpace>
+template <class MakeMove>
+void Sampler<ExecutionSpace>::run_height_moves(int count, const std::string& label, const MakeMove& make) {
+  for (int attempt = 0; attempt < count; ++attempt) {
+    build_cell_and_bucket_lists();
+    Kokkos::parallel_for(label, replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
+                         make(attempt));
+    using Refresh =
+        AcceptedReplicaGeometry<ReplicaBatch<ExecutionSpace>, decltype(state_.height_move_outcome)>;
+    Kokkos::parallel_for(
+        label + "_geometry", replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
+        Refresh{GeometrySweep<ReplicaBatch<ExecutionSpace>>{batch_}, state_.height_move_outcome});
+  }
+}
+
+template <class ExecutionSpace>
 void Sampler<ExecutionSpace>::undulation_phase() {
-  if (settings_.undulation_moves <= 0) return;
   using S = SamplerState<ExecutionSpace>;
   const Kokkos::View<UndulationProposal*, typename S::memory_space> none;
-  for (int attempt = 0; attempt < settings_.undulation_moves; ++attempt) {
-    // The bead grid of the current heights (a move changes them), then the caches of the result.
-    build_cell_and_bucket_lists();
-    Kokkos::parallel_for("memtube::undulation_move",
-                         replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
-                         UndulationMove<ReplicaBatch<ExecutionSpace>, S>{
-                             batch_, state_, MoveConstraints::from(settings_), settings_.seed, step_, attempt,
-                             settings_.undulation_max_mode, settings_.undulation_amplitude, true, none,
-                             state_.undulation_outcome});
-    using Refresh =
-        AcceptedReplicaGeometry<ReplicaBatch<ExecutionSpace>, decltype(state_.undulation_outcome)>;
-    Kokkos::parallel_for(
-        "memtube::undulation_geometry", replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
-        Refresh{GeometrySweep<ReplicaBatch<ExecutionSpace>>{batch_}, state_.undulation_outcome});
-  }
+  run_height_moves(settings_.undulation_moves, "memtube::undulation_move", [&](int attempt) {
+    return UndulationMove<ReplicaBatch<ExecutionSpace>, S>{
+        batch_, state_,  MoveConstraints::from(settings_), settings_.seed,
+        step_,  attempt, settings_.undulation_max_mode,    settings_.undulation_amplitude,
+        true,   none,    state_.height_move_outcome};
+  });
+}
+
+template <class ExecutionSpace>
+void Sampler<ExecutionSpace>::bump_phase() {
+  using S = SamplerState<ExecutionSpace>;
+  const Kokkos::View<BumpProposal*, typename S::memory_space> none;
+  run_height_moves(settings_.bump_moves, "memtube::bump_move", [&](int attempt) {
+    return BumpMove<ReplicaBatch<ExecutionSpace>, S>{batch_,
+                                                     state_,
+                                                     MoveConstraints::from(settings_),
+                                                     settings_.seed,
+                                                     step_,
+                                                     attempt,
+                                                     settings_.bump_radius,
+                                                     settings_.bump_amplitude,
+                                                     true,
+                                                     none,
+                                                     state_.height_move_outcome};
+  });
 }
 
 template <class ExecutionSpace>
@@ -463,7 +527,7 @@ std::size_t Sampler<ExecutionSpace>::memory_bytes() const {
       s.grid_error, s.field_columns_per_axis, s.column_offsets, s.column_members, s.host_offsets,
       s.host_members, s.host_drift, s.colour_slack, s.protein_checkerboard, s.protein_cell_offsets,
       s.protein_cell_members, s.trial_field, s.trial_energy, s.trial_contribution, s.visited_vertices,
-      s.move_counts, s.cached_energy_sum, s.undulation_height, s.undulation_outcome, s.box_step, s.box_floor,
+      s.move_counts, s.cached_energy_sum, s.height_change, s.height_move_outcome, s.box_step, s.box_floor,
       s.box_outcome);
   return total;
 }

@@ -23,7 +23,8 @@ enum class RandomPhase : std::uint32_t {
   test_field_teleports = 7,
   window_exchanges = 8,  // host side: replica exchange between staged-insertion windows
   undulation_moves = 9,
-  box_moves = 10,  // frame-tension box moves (kernels/box_move.hpp)
+  box_moves = 10,   // frame-tension box moves (kernels/box_move.hpp)
+  bump_moves = 11,  // collective bumps under a field (kernels/bump_move.hpp)
 };
 
 struct RandomStream {

@@ -9,20 +9,10 @@
 // heights, minus its cached energy); a moved state that breaks a hard constraint (tether, bead
 // overlap, fold) is rejected. One team per replica, vertices in order (the same bits on any
 // thread count).
-#include "bead_grid.hpp"
-#include "field_columns.hpp"
-#include "geometry_sweep.hpp"
-#include "helfrich_energy.hpp"
-#include "local_geometry.hpp"
-#include "metropolis.hpp"
-#include "move_constraints.hpp"
+#include "height_move.hpp"
 #include "random.hpp"
 
 namespace memtube {
-
-// Up to this many fields the moved field at a vertex sums all of them (cheaper than the host
-// index's range query over a disc of radius r_c).
-constexpr int kUndulationDirectFields = 32;
 
 // One proposal: the mode (m, n), its phase and its amplitude.
 struct UndulationProposal {
@@ -56,8 +46,7 @@ KOKKOS_INLINE_FUNCTION Real undulation_amplitude_limit(Real kappa, Real q_square
 
 template <class Batch, class State>
 struct UndulationMove {
-  using HeightView = decltype(State::undulation_height);
-  using OutcomeView = decltype(State::undulation_outcome);
+  using OutcomeView = decltype(State::height_move_outcome);
 
   Batch batch;
   State state;
@@ -87,65 +76,6 @@ struct UndulationMove {
     return p;
   }
 
-  // Energy change of replica r when every height rises by dz: the moved energy of each vertex
-  // minus its cached one (as every local move's dE); false if the moved state breaks a tether or
-  // folds. The fields at each moved vertex: all of them in field order when there are few, else
-  // those the host index puts within r_c in x and y (heights do not change xy distances).
-  KOKKOS_INLINE_FUNCTION bool energy_change(int r, Real& change) const {
-    const PeriodicBox box = replica_box(batch, r);
-    const FieldShape shape = field_shape_of(batch, r);
-    const BendingParameters bending = bending_of(batch, r);
-    const auto columns = field_columns_of(state, r, box);  // host index built with the cell lists
-    const Real cutoff = batch.field_cutoff(r);
-    const bool all_fields = cutoff <= 0 || batch.protein_count(r) <= kUndulationDirectFields;
-    const HeightView dz = state.undulation_height;
-    change = 0;
-    for (int v = 0; v < batch.vertex_count; ++v) {
-      const Vec3 centre = vertex_position(batch, r, v);
-      Vec3 ring_vectors[kMaxDegree];
-      const int degree = batch.degree(r, v);
-      for (int k = 0; k < degree; ++k) {
-        const int neighbour = batch.neighbors(r, v, k);
-        ring_vectors[k] = box.minimum_image(vertex_position(batch, r, neighbour) - centre);
-        ring_vectors[k].z += dz(r, neighbour) - dz(r, v);
-        if (!limits.tether_ok(norm_squared(ring_vectors[k]))) return false;
-      }
-      const VertexGeometry g = shape_operator_geometry(ring_vectors, degree);
-      if (g.min_face_dot < limits.fold_limit) return false;
-      const Vec3 moved_centre{centre.x, centre.y, centre.z + dz(r, v)};
-      Real h0 = 0;
-      auto add_field = [&](int p) {
-        const int host = batch.protein_vertex(r, p);
-        Vec3 host_position = vertex_position(batch, r, host);
-        host_position.z += dz(r, host);
-        h0 += batch.protein_strength(r, p) *
-              field_contribution(shape, norm_squared(box.minimum_image(moved_centre - host_position)));
-      };
-      if (all_fields) {
-        for (int p = 0; p < batch.protein_count(r); ++p) add_field(p);
-      } else {
-        columns.for_each_field_near(centre.x, centre.y, cutoff + 1e-6, add_field);
-      }
-      change += vertex_energy(bending, g.curvature_sum(), h0, g.area) - batch.vertex_energy(r, v);
-    }
-    return true;
-  }
-
-  // True if the moved heights bring two beads into contact. Such pairs lie in the 3 x 3 bucket
-  // columns around each other (x, y stay put), at any z bucket: z buckets are one bead tall.
-  KOKKOS_INLINE_FUNCTION bool beads_overlap(int r) const {
-    const PeriodicBox box = replica_box(batch, r);
-    const auto beads = bead_grid_of(state, r, box);
-    const HeightView dz = state.undulation_height;
-    for (int v = 0; v < batch.vertex_count; ++v)
-      if (beads.any_in_columns(batch.positions, vertex_position(batch, r, v), v, [&](int other, Vec3 d) {
-            d.z += dz(r, other) - dz(r, v);
-            return norm_squared(d) <= limits.bead_diameter_squared;
-          }))
-        return true;
-    return false;
-  }
-
   template <class Member>
   KOKKOS_INLINE_FUNCTION void operator()(const Member& member) const {
     const int r = member.league_rank();
@@ -154,27 +84,12 @@ struct UndulationMove {
       const UndulationProposal p = apply ? draw(r, random) : given(r);
       const Vec3 q = wave_vector(r, p);
       for (int v = 0; v < batch.vertex_count; ++v)
-        state.undulation_height(r, v) = p.amplitude * Kokkos::cos(q.x * batch.positions(r, v, 0) +
-                                                                  q.y * batch.positions(r, v, 1) + p.phase);
-      Real change = 0;
-      bool allowed = energy_change(r, change);
-      out(r, 0) = 0;
-      out(r, 1) = Kokkos::Experimental::infinity_v<Real>;
-      if (!apply) {
-        allowed = allowed && !beads_overlap(r);
-        out(r, 0) = allowed ? 1 : 0;
-        if (allowed) out(r, 1) = change;
-        return;
-      }
+        state.height_change(r, v) = p.amplitude * Kokkos::cos(q.x * batch.positions(r, v, 0) +
+                                                              q.y * batch.positions(r, v, 1) + p.phase);
       const auto bits =
           random.words(RandomPhase::undulation_moves, 0, static_cast<std::uint32_t>(attempt), 1);
-      ++state.move_counts(r, undulation_attempts);
-      // Accepted iff allowed and Metropolis says yes: the costly bead check only for the latter.
-      if (!allowed || !metropolis_accepts(change, uniform_open(bits[0])) || beads_overlap(r)) return;
-      for (int v = 0; v < batch.vertex_count; ++v) batch.positions(r, v, 2) += state.undulation_height(r, v);
-      out(r, 0) = 1;  // accepted: the host recomputes this replica's caches
-      out(r, 1) = change;
-      ++state.move_counts(r, undulation_accepts);
+      CollectiveHeightChange<Batch, State>{batch, state, limits}.finish(
+          r, apply, uniform_open(bits[0]), out, undulation_attempts, undulation_accepts);
     });
   }
 };

@@ -47,6 +47,7 @@ add_executable(memtube_tests
   test_widom.cpp
   test_test_area.cpp
   test_undulation_moves.cpp
+  test_bump_moves.cpp
   test_box_moves.cpp
   test_staged_insertion.cpp
   test_run_driver.cpp)
@@ -59,7 +60,7 @@ memtube_kokkos_target(memtube_tests)
 # (RUN_SERIAL): under ctest -j2 two 2-thread OpenMP processes on 2 cores wait out each other's
 # time slices at every barrier, which took those tests from 0.2 s to minutes (OMP_WAIT_POLICY=
 # PASSIVE does not help: it slows every other OpenMP test tenfold).
-set(memtube_serial_tests "DetailedBalance*:TeamCheckerboard*:StagedInsertion*:RunDriver.StagedInsertion*:RunDriver.Checkpoints*:UndulationMoves*:BoxMoves*")
+set(memtube_serial_tests "DetailedBalance*:TeamCheckerboard*:StagedInsertion*:RunDriver.StagedInsertion*:RunDriver.Checkpoints*:UndulationMoves*:BumpMoves*:BoxMoves*")
 # Kokkos::Serial is the first type of every typed suite (include/memtube/backends.hpp), so its
 # instances are "Suite/0.Test": they run once, at one thread (a thread count cannot change them).
 # The long statistical chains carry the label `long` (ctest -L long; .ci/run runs them after the

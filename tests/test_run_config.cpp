@@ -139,6 +139,11 @@ TEST(RunConfig, BadValuesNameTheKeyTheValueAndTheRange) {
   EXPECT_EQ(error_of("[run]\nundulation_amplitude = 0\n"),
             "run.undulation_amplitude = 0: allowed range [0.01, 10]");
   EXPECT_EQ(parse_run_config("[run]\nundulation_moves = 3\n").run.undulation_moves, 3);
+  EXPECT_EQ(error_of("[run]\nbump_moves = 101\n"), "run.bump_moves = 101: allowed range [0, 100] per step");
+  EXPECT_EQ(error_of("[run]\nbump_radius = 1\n"), "run.bump_radius = 1: allowed range [1.5, 20] a0");
+  EXPECT_EQ(error_of("[run]\nbump_amplitude = nan\n"), "run.bump_amplitude = nan: expected a finite number");
+  EXPECT_EQ(error_of("[run]\nbump_amplitude = \"big\"\n"), "run.bump_amplitude = \"big\": expected a number");
+  EXPECT_EQ(parse_run_config("[run]\nbump_moves = 2\nbump_radius = 5\n").run.bump_radius, 5.0);
   // One batch holds one vertex count: sizes are not swept.
   EXPECT_EQ(error_of("[membrane]\nnx = [12, 30]\n"),
             "membrane.nx = an array: expected one integer (this key takes no list)");
@@ -332,11 +337,9 @@ TEST(RunConfig, IntegerKeysAreNeverCutTo32Bits) {
     }
   // The 64-bit keys: beyond their ranges refused naming the key; beyond 64 bits refused too (the
   // TOML parser's overflow), never wrapped. A sweep list element is checked like a single value.
-  const char* wide_keys[][2] = {{"run", "steps"},
-                                {"run", "undulation_moves"},
-                                {"run", "undulation_max_mode"},
-                                {"run", "max_cells_per_axis"},
-                                {"insertion", "pilot_steps"}};
+  const char* wide_keys[][2] = {
+      {"run", "steps"},      {"run", "undulation_moves"},   {"run", "undulation_max_mode"},
+      {"run", "bump_moves"}, {"run", "max_cells_per_axis"}, {"insertion", "pilot_steps"}};
   for (const auto& [section, key] : wide_keys)
     for (const char* value : {"9223372036854775807", "-9223372036854775808", "9223372036854775808"}) {
       std::string text = std::string("[") + section + "]\n" + key + " = " + value + "\n";

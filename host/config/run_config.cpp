@@ -289,6 +289,11 @@ void read_run(const toml::table* table, RunConfig& c, GivenKeys& given) {
   check_range<std::int64_t>("run.undulation_max_mode", undulation_max_mode, 1, 64, "[1, 64]");
   c.run.undulation_max_mode = static_cast<int>(undulation_max_mode);
   c.run.undulation_amplitude = run.real("undulation_amplitude", c.run.undulation_amplitude);
+  const std::int64_t bump_moves = run.integer("bump_moves", c.run.bump_moves);
+  check_range<std::int64_t>("run.bump_moves", bump_moves, 0, 100, "[0, 100] per step");
+  c.run.bump_moves = static_cast<int>(bump_moves);
+  c.run.bump_radius = run.real("bump_radius", c.run.bump_radius);
+  c.run.bump_amplitude = run.real("bump_amplitude", c.run.bump_amplitude);
   c.run.energy_check_interval = run.small_integer("energy_check_interval", c.run.energy_check_interval);
   given.has_box_keys = run.find("box_moves") || run.find("box_step") || run.find("tune_box_step");
   const std::int64_t box_moves = run.integer("box_moves", c.membrane.by_frame_tension() ? 10 : 0);
@@ -415,6 +420,8 @@ void check_run(RunConfig& c, const GivenKeys& given) {
   check_range("run.replicas", c.run.replicas, 1, 1 << 20, "[1, 2^20]");
   check_range("run.vertex_step", c.run.vertex_step, 1e-4, 0.5, "[1e-4, 0.5] a0");
   check_range("run.undulation_amplitude", c.run.undulation_amplitude, 0.01, 10.0, "[0.01, 10]");
+  check_range("run.bump_radius", c.run.bump_radius, 1.5, 20.0, "[1.5, 20] a0");
+  check_range("run.bump_amplitude", c.run.bump_amplitude, 0.01, 2.0, "[0.01, 2] a0");
   check_range("run.energy_check_interval", c.run.energy_check_interval, 0, 1 << 30, "[0, 2^30] (0: off)");
   if (c.run.max_cells_per_axis != kAutoCells &&
       (c.run.max_cells_per_axis < 0 || c.run.max_cells_per_axis % 2 != 0))

@@ -40,6 +40,9 @@ SamplerSettings sampler_settings(const RunConfig& c) {
   s.undulation_moves = c.run.undulation_moves;
   s.undulation_max_mode = c.run.undulation_max_mode;
   s.undulation_amplitude = c.run.undulation_amplitude;
+  s.bump_moves = c.run.bump_moves;
+  s.bump_radius = c.run.bump_radius;
+  s.bump_amplitude = c.run.bump_amplitude;
   s.box_moves = c.run.box_moves;
   s.box_log_area_step = c.run.box_step;
   return s;

@@ -25,7 +25,9 @@ namespace memtube {
   X(undulation_accepts)                                                                  \
   X(box_attempts) /* frame-tension box moves (kernels/box_move.hpp) */                   \
   X(box_accepts)                                                                         \
-  X(box_floor_rejects) /* box moves rejected below the box floor */
+  X(box_floor_rejects) /* box moves rejected below the box floor */                      \
+  X(bump_attempts)     /* collective bumps under a field (kernels/bump_move.hpp) */      \
+  X(bump_accepts)
 
 #define MEMTUBE_COUNTER_ENUM(name) name,
 enum MoveCounter : int { MEMTUBE_MOVE_COUNTERS(MEMTUBE_COUNTER_ENUM) move_counter_count };

@@ -55,6 +55,9 @@ struct RunLength {
   int undulation_moves = 0;          // collective undulation moves per step (0: none)
   int undulation_max_mode = 2;       // their modes: max(|m|, |n|) <= this
   Real undulation_amplitude = 0.5;   // their amplitude limit, in units of the mode's 1-kT amplitude
+  int bump_moves = 0;                // collective bumps under a field per step (0: none)
+  Real bump_radius = 4.0;            // their radius R, a0
+  Real bump_amplitude = 0.3;         // their largest height change at the centre, a0
   int energy_check_interval = 1000;  // full recomputation and mesh validation
   // Box moves per step (membrane.frame_tension only; default 10 there), their initial largest
   // |d ln A_p|, and whether the first half of equilibration tunes it as it does delta.

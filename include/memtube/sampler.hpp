@@ -3,6 +3,7 @@
 // moves and Kawasaki protein exchanges, for every replica of the batch in each kernel launch.
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "memtube/move_counters.hpp"
@@ -98,10 +99,10 @@ struct SamplerState {
   View<int**> protein_cell_offsets;  // (R, max_cells + 1)
   View<int**> protein_cell_members;  // (R, max_proteins)
   View<std::int64_t**> move_counts;  // (R, move_counter_count)
-  // Undulation moves: each vertex's height change (R, N; (R, 0) without them) and per replica
-  // whether the proposal was allowed and its energy change (R, 2).
-  View<Real**> undulation_height;
-  View<Real* [2]> undulation_outcome;
+  // Collective height moves (undulation, bump): each vertex's height change (R, N; (R, 0) without them) and
+  // per replica whether the proposal was allowed and its energy change (R, 2).
+  View<Real**> height_change;
+  View<Real* [2]> height_move_outcome;
   View<Real*> cached_energy_sum;  // (R) scratch for the drift check
   // Box moves: the ln A_p step (R), the smallest side the decomposition allows (R, 2), and per
   // replica whether the last proposal was accepted and its Metropolis exponent (R, 2).
@@ -140,6 +141,9 @@ class Sampler {
   // Energy change of every replica's state if its heights moved by amplitude cos(q . r + phase),
   // q = 2 pi (m / L_x, n / L_y) (an undulation move, evaluated, not applied).
   std::vector<TrialResult> evaluate_undulation(int m, int n, Real phase, Real amplitude);
+  // The same for a bump move (kernels/bump_move.hpp) centred on vertex `centre` with height
+  // change `amplitude` there (bump_radius from the settings).
+  std::vector<TrialResult> evaluate_bump(int centre, Real amplitude);
 
   // The checkerboard of each replica, part of its trajectory: cells along x and y, and whether
   // the protein phase runs on it (1) or serially (0).
@@ -177,6 +181,12 @@ class Sampler {
   void flip_phase();
   void protein_phase();
   void undulation_phase();
+  void bump_phase();
+  template <class MakeMove>
+  void run_height_moves(int count, const std::string& label, const MakeMove& make);
+  template <class Proposal, class MakeMove>
+  std::vector<TrialResult> evaluate_height_move(const Proposal& proposal, const std::string& label,
+                                                const MakeMove& make);
   template <bool kJacobian>
   void box_phase();
 

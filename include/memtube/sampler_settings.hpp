@@ -44,6 +44,12 @@ struct SamplerSettings {
   int undulation_moves = 0;
   int undulation_max_mode = 2;
   Real undulation_amplitude = 0.5;
+  // Collective bump moves per step (kernels/bump_move.hpp): the heights within bump_radius of a
+  // field's host (drawn uniformly) raised by delta (1 - d^2 / R^2)^2, delta uniform within
+  // +-bump_amplitude (a0). 0: none.
+  int bump_moves = 0;
+  Real bump_radius = 4.0;
+  Real bump_amplitude = 0.3;
   // Box moves per step at each replica's frame tension (kernels/box_move.hpp): x, y and the box
   // scaled together, ln A_p by up to box_log_area_step (<= kMaxBoxLogAreaStep, 0.018). 0: none,
   // the projected area stays fixed. With box moves the checkerboard and bead grid are sized for
