@@ -102,6 +102,7 @@ add_library(memtube_analysis STATIC
   host/analysis/estimate_agreement.cpp
   host/analysis/ladder_spacing.cpp
   host/analysis/replica_flow.cpp
+  host/analysis/window_autocorrelation.cpp
   host/analysis/staged_results.cpp
   host/analysis/convergence_advice.cpp
   host/analysis/test_area_tension.cpp

@@ -16,6 +16,7 @@ add_executable(memtube_host_tests
   test_staged_estimate.cpp
   test_ladder_spacing.cpp
   test_replica_flow.cpp
+  test_window_autocorrelation.cpp
   test_estimate_agreement.cpp
   test_thermodynamic_integration.cpp
   test_convergence_advice.cpp

@@ -803,8 +803,11 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   EXPECT_NEAR(std::stod(windows[3][3]), mu - std::stod(staged[1][15]), 1e-6 * mu);  // f_{K-1} + exclusion
   EXPECT_EQ(staged[1][20], "180");                                                  // 30 samples x 6 replicas
   // The replica flow: window 0 holds only replicas that came from it; the columns it fills.
-  ASSERT_EQ(windows[0].size(), 10u);
+  ASSERT_EQ(windows[0].size(), 12u);
   EXPECT_EQ(windows[0][8], "du_dlambda_mean");
+  EXPECT_EQ(windows[0][10], "b_correlation_steps");
+  for (int k = 1; k < 4; ++k)
+    EXPECT_GE(std::stod(windows[k][10]), 10.0) << k;  // g >= 1 of samples 10 steps apart
   EXPECT_EQ(windows[0][6], "up_fraction");
   EXPECT_EQ(windows[1][6], "1");
   ASSERT_EQ(staged[0].size(), 45u);

@@ -101,6 +101,10 @@ TEST(ThermodynamicIntegration, StagedPointsGiveTheToysDerivativesAndForwardBackw
     // Each window holds 4000 samples of sd 2c = 3: the mean within 4 of its standard errors.
     EXPECT_NEAR(p.du_dlambda_mean[k], 2 * lambdas[k] * (kA - 2 * kC * kC), 4 * 3 / std::sqrt(4000.0));
     EXPECT_NEAR(p.du_dlambda_err[k], 3 / std::sqrt(4000.0), 0.3 * 3 / std::sqrt(4000.0));
+    // White samples in fixed windows: about one sample interval between independent samples (the
+    // estimator of g on 2,000 white samples, summed until C(t) first falls to 0, reaches 1.3).
+    EXPECT_GE(p.b_correlation_steps[k] / record.staged.interval, 1.0) << k;
+    EXPECT_LT(p.b_correlation_steps[k] / record.staged.interval, 1.5) << k;
   }
   const TrapezoidIntegral ti = trapezoid_integral(p.lambdas, p.du_dlambda_mean, p.du_dlambda_err);
   EXPECT_NEAR(ti.value, kExact, 4 * ti.error);

@@ -96,6 +96,7 @@ struct Point {
   double mu_ex_first_half = std::nan(""), mu_ex_second_half = std::nan("");
   std::vector<double> ladder_mu_ex;
   std::vector<double> forward_mu_ex, backward_mu_ex, du_dlambda_mean, du_dlambda_err;
+  std::vector<double> b_correlation_steps, du_dlambda_correlation_steps;
   double bar_mu_ex = std::nan(""), bar_mu_ex_err = std::nan("");
   EstimateAgreement ladder_agreement, halves_agreement;
   // Staged points only; NaN (an empty cell) for the others, not a zero coupling.

@@ -43,6 +43,8 @@ std::vector<Point> collect_points(const RunRecord& record, const AnalyzeOptions&
     p.backward_mu_ex = staged.backward_mu_ex;
     p.du_dlambda_mean = staged.du_dlambda_mean;
     p.du_dlambda_err = staged.du_dlambda_err;
+    p.b_correlation_steps = staged.b_correlation_steps;
+    p.du_dlambda_correlation_steps = staged.du_dlambda_correlation_steps;
     p.bar_mu_ex = staged.bar_mu_ex;
     p.bar_mu_ex_err = staged.bar_mu_ex_err;
     p.ladder_agreement = staged.ladder_agreement;

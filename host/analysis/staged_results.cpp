@@ -2,6 +2,8 @@
 
 #include "memtube/bar.hpp"
 #include "memtube/harmonic_insertion.hpp"
+#include "memtube/window_autocorrelation.hpp"
+#include "memtube/window_energy.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -247,6 +249,15 @@ std::vector<StagedPoint> points_of(const RunRecord& record, std::int64_t first_s
     if (!p.ladders_crossed) p.estimate.converged = p.estimate.converged_p = p.estimate.converged_t = false;
     if (quick) continue;
     check_estimate(series, record.chain.vertex_count, settings, p);
+    // Steps between independent samples of each window's own series (window_autocorrelation.hpp).
+    const double spacing = s.interval;
+    p.b_correlation_steps =
+        window_inefficiencies(series, p.lambdas, [](const StagedSample& x, double) { return x.b; });
+    p.du_dlambda_correlation_steps = window_inefficiencies(
+        series, p.lambdas,
+        [](const StagedSample& x, double lambda) { return window_energy_slope(x.a, x.b, lambda); });
+    for (double& g : p.b_correlation_steps) g *= spacing;
+    for (double& g : p.du_dlambda_correlation_steps) g *= spacing;
   }
   return points;
 }

@@ -43,6 +43,10 @@ struct StagedPoint {
   // <du/dlambda> = <2 lambda_k a - 2 b> over the samples in window k (K), and its standard error
   // from blocks of the point's block length (thermodynamic integration; NaN under two blocks).
   std::vector<double> du_dlambda_mean, du_dlambda_err;
+  // Steps between independent samples of each window's own series (at each sample time the
+  // replica that holds the window; window_autocorrelation.hpp): g of b and of du/dlambda times the
+  // staged sample interval, mean over the ladders (K; empty for a quick estimate).
+  std::vector<double> b_correlation_steps, du_dlambda_correlation_steps;
   // BAR summed over neighbouring windows (bar.hpp), with the exclusion term: each pair's asymptotic
   // error times sqrt(g), g = (block_length - 1) / 2 the point's statistical inefficiency, summed in
   // quadrature (NaN when a window has no sample).

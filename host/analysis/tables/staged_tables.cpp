@@ -48,7 +48,8 @@ void write_staged_tables(const std::vector<Point>& points, const fs::path& out, 
   Csv ladder_values(out / "staged_ladders.csv", {"point", "ladder", "mu_ex"});
   Csv windows(out / "staged_windows.csv",
               {"point", "window", "lambda", "free_energy", "overlap_next", "exchange_acceptance_next",
-               "up_fraction", "labelled_visits", "du_dlambda_mean", "du_dlambda_err"});
+               "up_fraction", "labelled_visits", "du_dlambda_mean", "du_dlambda_err", "b_correlation_steps",
+               "du_dlambda_correlation_steps"});
   Csv convergence(out / "staged_convergence.csv", {"point", "fraction", "forward_mu_ex", "backward_mu_ex"});
   Csv overlaps(out / "staged_overlap.csv", {"point", "i", "j", "overlap"});
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -88,7 +89,10 @@ void write_staged_tables(const std::vector<Point>& points, const fs::path& out, 
               << (k < int(p.flow.up_fraction.size()) ? p.flow.up_fraction[k] : std::nan(""))
               << (k < int(p.flow.labelled.size()) ? static_cast<double>(p.flow.labelled[k]) : std::nan(""))
               << (k < int(p.du_dlambda_mean.size()) ? p.du_dlambda_mean[k] : std::nan(""))
-              << (k < int(p.du_dlambda_err.size()) ? p.du_dlambda_err[k] : std::nan(""));
+              << (k < int(p.du_dlambda_err.size()) ? p.du_dlambda_err[k] : std::nan(""))
+              << (k < int(p.b_correlation_steps.size()) ? p.b_correlation_steps[k] : std::nan(""))
+              << (k < int(p.du_dlambda_correlation_steps.size()) ? p.du_dlambda_correlation_steps[k]
+                                                                 : std::nan(""));
     }
     if (e.overlap.rows() == K)
       for (int a = 0; a < K; ++a)
