@@ -122,6 +122,8 @@ TEST(ReplicaWindows, ReplicasStuckInHalvesOfTheLadderShowAsTwoPopulations) {
     }
     // Samples up to max(equilibration, first_step) are left out.
     EXPECT_EQ(replica_windows(record, 300)[0].samples, 100);
+    // ... and after `until` (steps 1 ... 400 here).
+    EXPECT_EQ(replica_windows(record, {100, 250})[0].samples, 150);
   }
 }
 

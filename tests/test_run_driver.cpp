@@ -861,6 +861,18 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   analyze_results(dir.file("whole.h5"), later);
   EXPECT_EQ(read_csv(dir.file("later/staged.csv"))[1][20], "90");  // steps 460 ... 600
   EXPECT_EQ(window_samples("later/staged_b.csv"), 90.0);
+  // --staged-until: the samples up to a step (310 ... 450), every staged table alike; a span that
+  // ends before it starts is refused.
+  AnalyzeOptions earlier = options;
+  earlier.out_dir = dir.file("earlier");
+  earlier.staged_until = 450;
+  analyze_results(dir.file("whole.h5"), earlier);
+  EXPECT_EQ(read_csv(dir.file("earlier/staged.csv"))[1][20], "90");
+  EXPECT_EQ(window_samples("earlier/staged_b.csv"), 90.0);
+  EXPECT_EQ(read_csv(dir.file("earlier/staged_replicas.csv"))[1][5], "15");
+  EXPECT_NE(read_csv(dir.file("earlier/staged.csv"))[1][9], read_csv(dir.file("tables/staged.csv"))[1][9]);
+  earlier.staged_from = 450;
+  EXPECT_THROW(analyze_results(dir.file("whole.h5"), earlier), std::invalid_argument);
   // Where each replica spent production: 6 replicas of 2 ladders, 30 samples each, windows 0-2.
   const auto replica_table = read_csv(dir.file("tables/staged_replicas.csv"));
   ASSERT_EQ(replica_table.size(), 7u);

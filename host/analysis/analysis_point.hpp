@@ -172,7 +172,7 @@ void write_frame_tension_table(const RunRecord& record, const std::vector<Point>
                                AnalyzeReport& report);
 void write_tubes_table(const std::vector<Point>& points, const fs::path& out, AnalyzeReport& report);
 // The distribution of b (the test field's coupling to the curvature under it) in each window of a
-// staged point: production samples after max(equilibration, first_step), pooled over the point's
+// staged point: production samples in the span (StagedSpan), pooled over the point's
 // ladders by the window each replica held at the sample; `bins` bins over the range of every
 // window's samples, density normalised per window; modes by find_curvature_modes.
 struct CouplingDistribution {
@@ -183,19 +183,19 @@ struct CouplingDistribution {
   double mean = 0, sd = 0;
   CurvatureModes modes;
 };
-std::vector<CouplingDistribution> coupling_distributions(const RunRecord& record, int point,
-                                                         std::int64_t first_step, int bins);
-void write_coupling_table(const RunRecord& record, const std::vector<Point>& points, std::int64_t first_step,
+std::vector<CouplingDistribution> coupling_distributions(const RunRecord& record, int point, StagedSpan span,
+                                                         int bins);
+void write_coupling_table(const RunRecord& record, const std::vector<Point>& points, StagedSpan span,
                           const fs::path& out, AnalyzeReport& report);
-// Where each ladder replica (results row) spent production after max(equilibration, first_step):
+// Where each ladder replica (results row) spent the production samples of the span (StagedSpan):
 // its mean window and the share of samples in windows k >= K / 2.
 struct ReplicaWindows {
   int point = 0, ladder = 0, replica = 0;
   double mean_window = 0, upper_fraction = 0;
   std::int64_t samples = 0;
 };
-std::vector<ReplicaWindows> replica_windows(const RunRecord& record, std::int64_t first_step);
-void write_replica_windows_table(const RunRecord& record, std::int64_t first_step, const fs::path& out,
+std::vector<ReplicaWindows> replica_windows(const RunRecord& record, StagedSpan span);
+void write_replica_windows_table(const RunRecord& record, StagedSpan span, const fs::path& out,
                                  AnalyzeReport& report);
 void write_curvature_tables(const RunRecord& record, const std::vector<Point>& points, const fs::path& out,
                             AnalyzeReport& report);

@@ -2,6 +2,8 @@
 // tube_census.cpp), then one function per table (host/analysis/tables/), then the summary.
 #include <filesystem>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "host/analysis/analysis_point.hpp"
 #include "memtube/analyze.hpp"
@@ -10,6 +12,9 @@
 namespace memtube {
 
 AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOptions& options) {
+  if (options.staged_until > 0 && options.staged_until <= options.staged_from)
+    throw std::invalid_argument("--staged-until " + std::to_string(options.staged_until) +
+                                " is not after --staged-from " + std::to_string(options.staged_from));
   const RunRecord record = read_results_file(results_file);
   fs::create_directories(options.out_dir);
   const fs::path out(options.out_dir);
@@ -20,8 +25,9 @@ AnalyzeReport analyze_results(const std::string& results_file, const AnalyzeOpti
   write_mu_ex_table(points, out, report);
   if (record.staged.windows > 0) {
     write_staged_tables(points, out, report);
-    write_coupling_table(record, points, options.staged_from, out, report);
-    write_replica_windows_table(record, options.staged_from, out, report);
+    const StagedSpan span{options.staged_from, options.staged_until};
+    write_coupling_table(record, points, span, out, report);
+    write_replica_windows_table(record, span, out, report);
   }
   write_observables_table(record, points, out, report);
   write_transition_tables(points, groups, options.fit_q_max, out, report);

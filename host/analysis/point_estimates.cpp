@@ -26,7 +26,7 @@ std::vector<Point> collect_points(const RunRecord& record, const AnalyzeOptions&
     if (info.window <= 0) p.replicas.push_back(static_cast<int>(r));
     if (!p.info) p.info = &record.replicas[r];
   }
-  for (StagedPoint& staged : staged_points(record, options.staged_from)) {
+  for (StagedPoint& staged : staged_points(record, StagedSpan{options.staged_from, options.staged_until})) {
     Point& p = points[staged.point];
     if (staged.ladders.empty()) continue;
     p.ladders = std::move(staged.ladders);

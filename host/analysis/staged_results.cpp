@@ -17,7 +17,7 @@ namespace {
 
 // The production samples of each batch replica of the given ladders, in time order.
 std::vector<std::vector<StagedSample>> staged_series(const RunRecord& record, const std::vector<int>& ladders,
-                                                     std::int64_t first_step) {
+                                                     StagedSpan span) {
   const StagedRecord& s = record.staged;
   const std::size_t R = record.replicas.size(), K = s.windows;
   std::vector<std::vector<StagedSample>> series;
@@ -26,7 +26,7 @@ std::vector<std::vector<StagedSample>> staged_series(const RunRecord& record, co
       const int r = s.members[l * K + k];
       series.emplace_back();
       for (std::size_t i = 0; i < s.samples(); ++i) {
-        if (s.step[i] <= std::max(record.equilibration_steps, first_step)) continue;
+        if (!span.holds(s.step[i], record.equilibration_steps)) continue;
         const std::size_t j = i * R + r;
         series.back().push_back({s.window[j], s.a[j], s.b[j], s.host_curvature[j], s.tubular_fraction[j]});
       }
@@ -183,7 +183,7 @@ void check_estimate(const std::vector<std::vector<StagedSample>>& series, int ve
 }
 
 // quick: thinned to about sample_limit samples per point, no bootstrap, no ladder or halves checks.
-std::vector<StagedPoint> points_of(const RunRecord& record, std::int64_t first_step, bool quick,
+std::vector<StagedPoint> points_of(const RunRecord& record, StagedSpan span, bool quick,
                                    std::size_t sample_limit) {
   const StagedRecord& s = record.staged;
   std::vector<StagedPoint> points;
@@ -212,7 +212,7 @@ std::vector<StagedPoint> points_of(const RunRecord& record, std::int64_t first_s
         throw std::runtime_error("staged/lambdas: the ladders of point " + std::to_string(p.point) +
                                  " differ");
     ladder_statistics(s, K, p);
-    auto series = staged_series(record, p.ladders, first_step);
+    auto series = staged_series(record, p.ladders, span);
     std::vector<std::vector<int>> windows;
     for (const auto& one : series) {
       windows.emplace_back();
@@ -229,7 +229,7 @@ std::vector<StagedPoint> points_of(const RunRecord& record, std::int64_t first_s
       if (p.thinning > 1) series = thinned(series, p.thinning);
     }
     p.mu_ex_first_half = p.mu_ex_second_half = std::nan("");
-    if (pooled == 0) {  // no sample after first_step: no estimate
+    if (pooled == 0) {  // no sample in the span: no estimate
       StagedEstimate& e = p.estimate;
       e.mu_ex = e.mu_ex_err = e.mu_p = e.mu_p_err = e.mu_t = e.mu_t_err = std::nan("");
       continue;
@@ -264,8 +264,8 @@ std::vector<StagedPoint> points_of(const RunRecord& record, std::int64_t first_s
 
 }  // namespace
 
-std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t first_step) {
-  return points_of(record, first_step, false, 0);
+std::vector<StagedPoint> staged_points(const RunRecord& record, StagedSpan span) {
+  return points_of(record, span, false, 0);
 }
 
 std::vector<StagedPoint> staged_points_quick(const RunRecord& record, std::size_t sample_limit) {

@@ -297,6 +297,11 @@ CLI::App* add_analyze_command(CLI::App& app, const Validators& v, std::string& p
                    "Staged estimates from the samples after this step (default: the production start)")
       ->check(v.decimal_integer)
       ->check(CLI::Range(std::int64_t(0), kMaxRunSteps));
+  analyze
+      ->add_option("--staged-until", options.staged_until,
+                   "Staged estimates from the samples up to this step (default: the last)")
+      ->check(v.decimal_integer)
+      ->check(CLI::Range(std::int64_t(1), kMaxRunSteps));
 
   return analyze;
 }

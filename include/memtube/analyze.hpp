@@ -13,6 +13,7 @@ struct AnalyzeOptions {
   double tube_cut = 0.5;             // H threshold of tubule vertices (1/a0)
   int tube_min_size = 3;             // vertices of the smallest tubule
   long long staged_from = 0;         // staged estimates from samples after this step (0: production)
+  long long staged_until = 0;        // ... up to and including this step (0: to the end)
 };
 
 struct AnalyzeReport {

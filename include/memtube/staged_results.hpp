@@ -2,6 +2,7 @@
 // Staged-insertion estimates of every sweep point of a results file: the point's ladders, their
 // production samples pooled, MBAR and the block bootstrap (staged_estimate.hpp), with the exchange
 // statistics. Used by `memtube analyze` and `memtube info`. Pure C++.
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -14,6 +15,18 @@
 #include "memtube/staged_estimate.hpp"
 
 namespace memtube {
+
+// The staged samples an analysis uses: those at steps after max(equilibration steps, from) and at
+// or before `until` (0: to the end). A span ending early gives the estimate a shorter run of the
+// same seeds would have given from its samples (the run's cumulative exchange counters excepted),
+// so runs of different lengths compare at equal length.
+struct StagedSpan {
+  std::int64_t from = 0, until = 0;
+  StagedSpan(std::int64_t first = 0, std::int64_t last = 0) : from(first), until(last) {}
+  bool holds(std::int64_t step, std::int64_t equilibration_steps) const {
+    return step > std::max(equilibration_steps, from) && (until <= 0 || step <= until);
+  }
+};
 
 struct StagedPoint {
   int point = 0;
@@ -62,9 +75,9 @@ struct StagedPoint {
 };
 
 // One entry per sweep point (in point order); empty when the run has no staged insertion.
-// first_step: samples at steps <= max(equilibration steps, first_step) are left out (a later start
-// where the high-lambda windows were still relaxing at the start of production).
-std::vector<StagedPoint> staged_points(const RunRecord& record, std::int64_t first_step = 0);
+// span: the samples analysed (a later start where the high-lambda windows were still relaxing
+// at the start of production, an earlier end to compare runs of different lengths).
+std::vector<StagedPoint> staged_points(const RunRecord& record, StagedSpan span = {});
 
 // The point estimates alone, for `memtube info`: every replica's series thinned to at most about
 // `sample_limit` samples per point in all, MBAR without the bootstrap, and without the ladder and

@@ -8,15 +8,14 @@
 
 namespace memtube {
 
-std::vector<CouplingDistribution> coupling_distributions(const RunRecord& record, int point,
-                                                         std::int64_t first_step, int bins) {
+std::vector<CouplingDistribution> coupling_distributions(const RunRecord& record, int point, StagedSpan span,
+                                                         int bins) {
   const StagedRecord& s = record.staged;
   const std::size_t R = record.replicas.size();
   const int K = s.windows;
   std::vector<std::vector<double>> per_window(std::max(K, 0));
-  const std::int64_t after = std::max(record.equilibration_steps, first_step);
   for (std::size_t i = 0; i < s.samples(); ++i) {
-    if (s.step[i] <= after) continue;
+    if (!span.holds(s.step[i], record.equilibration_steps)) continue;
     for (std::size_t r = 0; r < R; ++r) {
       if (record.replicas[r].point != point) continue;
       // The window the replica held at the sample, not its row's starting window.
@@ -56,13 +55,13 @@ std::vector<CouplingDistribution> coupling_distributions(const RunRecord& record
   return out;
 }
 
-void write_coupling_table(const RunRecord& record, const std::vector<Point>& points, std::int64_t first_step,
+void write_coupling_table(const RunRecord& record, const std::vector<Point>& points, StagedSpan span,
                           const fs::path& out, AnalyzeReport& report) {
   Csv csv(out / "staged_b.csv", {"point", "window", "lambda", "b_low", "b_high", "density", "window_samples",
                                  "window_mean_b", "window_sd_b", "window_bimodal"});
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!points[i].has_staged()) continue;
-    for (const CouplingDistribution& d : coupling_distributions(record, static_cast<int>(i), first_step, 40))
+    for (const CouplingDistribution& d : coupling_distributions(record, static_cast<int>(i), span, 40))
       for (std::size_t bin = 0; bin < d.density.size(); ++bin)
         csv << int(i) << d.window << d.lambda << d.edges[bin] << d.edges[bin + 1] << d.density[bin]
             << static_cast<double>(d.samples) << d.mean << d.sd << int(d.modes.bimodal);

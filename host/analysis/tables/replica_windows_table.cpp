@@ -8,13 +8,12 @@
 
 namespace memtube {
 
-std::vector<ReplicaWindows> replica_windows(const RunRecord& record, std::int64_t first_step) {
+std::vector<ReplicaWindows> replica_windows(const RunRecord& record, StagedSpan span) {
   const StagedRecord& s = record.staged;
   const std::size_t R = record.replicas.size();
   const int K = s.windows;
   std::vector<ReplicaWindows> out;
   if (K < 2) return out;
-  const std::int64_t after = std::max(record.equilibration_steps, first_step);
   for (std::size_t r = 0; r < R; ++r) {
     ReplicaWindows w;
     w.replica = static_cast<int>(r);
@@ -22,7 +21,7 @@ std::vector<ReplicaWindows> replica_windows(const RunRecord& record, std::int64_
     w.ladder = record.replicas[r].ladder;
     double sum = 0, upper = 0;
     for (std::size_t i = 0; i < s.samples(); ++i) {
-      if (s.step[i] <= after) continue;
+      if (!span.holds(s.step[i], record.equilibration_steps)) continue;
       const int window = s.window[i * R + r];
       sum += window;
       upper += 2 * window >= K ? 1 : 0;
@@ -35,11 +34,11 @@ std::vector<ReplicaWindows> replica_windows(const RunRecord& record, std::int64_
   return out;
 }
 
-void write_replica_windows_table(const RunRecord& record, std::int64_t first_step, const fs::path& out,
+void write_replica_windows_table(const RunRecord& record, StagedSpan span, const fs::path& out,
                                  AnalyzeReport& report) {
   Csv csv(out / "staged_replicas.csv",
           {"point", "ladder", "replica", "mean_window", "upper_fraction", "samples"});
-  for (const ReplicaWindows& w : replica_windows(record, first_step))
+  for (const ReplicaWindows& w : replica_windows(record, span))
     csv << w.point << w.ladder << w.replica << w.mean_window << w.upper_fraction
         << static_cast<double>(w.samples);
   csv.commit(report);
