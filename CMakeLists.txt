@@ -213,7 +213,7 @@ if(MEMTUBE_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(memtube_bench bench/bench_main.cpp bench/bench_geometry.cpp bench/bench_sweep.cpp
                              bench/bench_widom.cpp bench/bench_checkpoint.cpp bench/bench_mbar.cpp
-                             bench/bench_box_moves.cpp)
+                             bench/bench_box_moves.cpp bench/bench_bump_moves.cpp)
   target_link_libraries(memtube_bench PRIVATE memtube_core memtube_analysis benchmark::benchmark)
   memtube_kokkos_target(memtube_bench)
 endif()

@@ -6,21 +6,15 @@
 // (the largest, 0.018, breaks some tether of a 30 x 30 membrane nearly every time).
 #include <benchmark/benchmark.h>
 
-#include <chrono>
-
 #include "bench_membranes.hpp"
+#include "bench_timing.hpp"
 #include "memtube/sampler.hpp"
 
 namespace {
 
 using Exec = Kokkos::DefaultExecutionSpace;
 
-double seconds_of(memtube::Sampler<Exec>& sampler, const Exec& exec, int steps) {
-  const auto start = std::chrono::steady_clock::now();
-  sampler.run(steps);
-  exec.fence();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
+using memtube::bench::seconds_of;
 
 void BoxMoveCost(benchmark::State& state) {
   const int replicas = static_cast<int>(state.range(0));

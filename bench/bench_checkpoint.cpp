@@ -187,6 +187,12 @@ void CheckpointMergedRanks(benchmark::State& state) {
   state.counters["image_bytes_per_checkpoint"] = ranks > 1 ? bytes / state.iterations() : 0.0;
 }
 
-BENCHMARK(CheckpointMergedRanks)->Arg(1)->Arg(2)->Arg(8)->Iterations(5)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(CheckpointMergedRanks)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(8)
+    ->Iterations(5)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
