@@ -20,11 +20,12 @@ RunRecord walking_record(int samples, int dwell, unsigned seed) {
   std::mt19937_64 engine(seed);
   std::normal_distribution<double> unit(0, 1);
   const std::vector<double> lambdas{0, 1.0 / 3, 2.0 / 3, 1};
-  std::vector<double> noise(8 * samples);
+  // Four ladders of four windows (the convergence standard's fewest ladders).
+  std::vector<double> noise(16 * samples);
   for (double& x : noise) x = unit(engine);
   auto window = [=](int r, int i) { return ((r % 4) + i / dwell) % 4 == 3 ? 3 : ((r % 4) + i / dwell) % 4; };
-  RunRecord record = synthetic_staged_record(4, 2, samples, lambdas, window, [=](int r, int i) {
-    return 2 * lambdas[window(r, i)] + 0.5 * noise[(i / 5) * 8 + r];
+  RunRecord record = synthetic_staged_record(4, 4, samples, lambdas, window, [=](int r, int i) {
+    return 2 * lambdas[window(r, i)] + 0.5 * noise[(i / 5) * 16 + r];
   });
   record.chain.step = 10 * samples;
   record.equilibration_steps = 0;
@@ -43,10 +44,10 @@ TEST(QuickStagedEstimate, IsTheFullPointEstimateWithoutItsErrorAndThinningKeepsI
   EXPECT_TRUE(std::isfinite(full.estimate.mu_ex_err));
   EXPECT_EQ(quick.analysed_round_trips, full.analysed_round_trips);
   EXPECT_TRUE(quick.forward_mu_ex.empty());  // the full analysis only
-  // A limit of 1600 samples (of 16000) keeps every 10th: close to the full value.
-  const StagedPoint thinned = staged_points_quick(record, 1600).front();
+  // A limit of 3200 samples (of 32000) keeps every 10th: close to the full value.
+  const StagedPoint thinned = staged_points_quick(record, 3200).front();
   EXPECT_EQ(thinned.thinning, 10u);
-  EXPECT_EQ(thinned.estimate.samples, 1600);
+  EXPECT_EQ(thinned.estimate.samples, 3200);
   EXPECT_NEAR(thinned.estimate.mu_ex, full.estimate.mu_ex, 5 * full.estimate.mu_ex_err);
   EXPECT_NE(thinned.estimate.mu_ex, full.estimate.mu_ex);
 }

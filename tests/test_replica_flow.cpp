@@ -123,16 +123,16 @@ TEST(ReplicaFlow, AStepAcrossWindowsNoLabelledReplicaVisitsIsFound) {
 }
 
 // A point whose ladders are not all travelled through is flagged unconverged even when MBAR, the
-// overlap and the blocks pass: 2 ladders of 3 windows, independent samples with good overlap;
+// overlap and the blocks pass: 4 ladders of 3 windows, independent samples with good overlap;
 // the replicas of a ladder either keep their windows or rotate through them (a round trip every
 // 300 samples).
 TEST(ReplicaFlow, APointWithoutARoundTripInEveryLadderIsUnconverged) {
-  const int K = 3, L = 2, S = 2000;
+  const int K = 3, L = 4, S = 2000;  // four ladders: the convergence standard's fewest
   auto point = [&](bool rotate_first, bool rotate_second) {
     std::mt19937_64 random(17);
     std::normal_distribution<double> b(1.0, 0.3);
     auto window_of = [&](int r, int i) {
-      const bool rotate = r < K ? rotate_first : rotate_second;
+      const bool rotate = r < K ? rotate_first : rotate_second;  // ladder 0, and the others
       return rotate ? (r % K + i / 100) % K : r % K;
     };
     return staged_points(

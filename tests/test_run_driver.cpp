@@ -810,7 +810,11 @@ TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
     EXPECT_GE(std::stod(windows[k][10]), 10.0) << k;  // g >= 1 of samples 10 steps apart
   EXPECT_EQ(windows[0][6], "up_fraction");
   EXPECT_EQ(windows[1][6], "1");
-  ASSERT_EQ(staged[0].size(), 45u);
+  ASSERT_EQ(staged[0].size(), 48u);
+  EXPECT_EQ(staged[0][45], "ti_quadrature_error");
+  EXPECT_EQ(staged[0][46], "estimators_agree");
+  EXPECT_EQ(staged[0][47], "forward_backward_settled");
+  EXPECT_NE(staged[1][40].find("fewer than 4 ladders"), std::string::npos);  // 2 ladders
   // BAR over neighbouring windows: the same free energy as MBAR on these samples, within 0.05 kT.
   EXPECT_EQ(staged[0][43], "bar_mu_ex");
   EXPECT_NEAR(std::stod(staged[1][43]), mu, 0.05);

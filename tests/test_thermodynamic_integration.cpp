@@ -77,6 +77,9 @@ TEST(ThermodynamicIntegration, ACoarseLadderOnACurvedIntegrandIsBiasedBeyondItsE
   // Second order: halving h divides the bias by about 4.
   EXPECT_NEAR((coarse.value - exact) / (fine.value - exact), 4, 0.6);
   EXPECT_NEAR((fine.value - exact) / (finer.value - exact), 4, 0.2);
+  // The quadrature error estimate (trapezoid - Simpson) covers the bias where it matters.
+  EXPECT_GT(coarse.quadrature_error, 0.5 * std::abs(coarse.value - exact));
+  EXPECT_GT(fine.quadrature_error, 0.5 * std::abs(fine.value - exact));
   EXPECT_THROW(trapezoid_integral({0, 0}, {1, 1}, {0, 0}), std::invalid_argument);
   EXPECT_THROW(trapezoid_integral({0, 1}, {1}, {0, 0}), std::invalid_argument);
   EXPECT_TRUE(std::isnan(trapezoid_integral({0}, {1}, {0}).value));
@@ -121,6 +124,23 @@ TEST(ThermodynamicIntegration, StagedPointsGiveTheToysDerivativesAndForwardBackw
   // A tenth of the samples is noisier than all of them, but on a stationary chain within 4 errors.
   EXPECT_NEAR(p.forward_mu_ex.front(), p.estimate.mu_ex, 4 * std::sqrt(10.0) * p.estimate.mu_ex_err);
   EXPECT_NE(p.forward_mu_ex.front(), p.backward_mu_ex.front());
+}
+
+// Simpson's rule on irregular spacing is exact for quadratics, with an even and with an odd
+// number of intervals; the trapezoid is not (its quadrature error is the difference).
+TEST(ThermodynamicIntegration, SimpsonOnIrregularPointsIsExactForQuadratics) {
+  auto f = [](double x) { return 3 * x * x + 2 * x + 1; };  // integral over [0, 1]: 3
+  for (const std::vector<double>& x :
+       {std::vector<double>{0, 0.1, 0.45, 0.7, 1}, std::vector<double>{0, 0.2, 0.3, 0.75, 0.9, 1},
+        std::vector<double>{0, 0.4, 1}}) {
+    std::vector<double> y, e(x.size(), 0);
+    for (double v : x) y.push_back(f(v));
+    EXPECT_NEAR(simpson_integral(x, y), 3.0, 1e-12) << x.size() << " points";
+    const TrapezoidIntegral t = trapezoid_integral(x, y, e);
+    EXPECT_GT(std::abs(t.value - 3.0), 1e-3);
+    EXPECT_NEAR(t.quadrature_error, std::abs(t.value - 3.0), 1e-12);
+  }
+  EXPECT_TRUE(std::isnan(simpson_integral({0, 1}, {1, 1})));
 }
 
 }  // namespace

@@ -98,6 +98,8 @@ struct Point {
   std::vector<double> forward_mu_ex, backward_mu_ex, du_dlambda_mean, du_dlambda_err;
   std::vector<double> b_correlation_steps, du_dlambda_correlation_steps;
   double bar_mu_ex = std::nan(""), bar_mu_ex_err = std::nan("");
+  double ti_mu_ex = std::nan(""), ti_mu_ex_err = std::nan(""), ti_quadrature_error = std::nan("");
+  bool estimators_agree = true, forward_backward_settled = true;
   EstimateAgreement ladder_agreement, halves_agreement;
   // Staged points only; NaN (an empty cell) for the others, not a zero coupling.
   GaussianInsertion gaussian{std::nan(""), std::nan(""), std::nan(""), std::nan(""), std::nan(""), 0};

@@ -39,6 +39,8 @@ std::vector<PointAdvice> convergence_advice(const RunRecord& record) {
       if (!a.converged) {
         if (!(p.estimate.smallest_overlap >= kMinConvergedOverlap) && p.estimate.samples > 0)
           a.more_steps = -1;
+        else if (p.ladders.size() < kMinConvergedLadders)
+          a.more_steps = -2;
         else if (p.estimate.samples == 0 || !(p.estimate.blocks_per_replica > 0))
           a.more_steps = round_steps(std::max<std::int64_t>(production, 1000));
         else if (p.estimate.blocks_per_replica < kMinBlocksPerReplica)
@@ -97,7 +99,10 @@ std::string describe_convergence_advice(const std::vector<PointAdvice>& advice,
             ? "converged by overlap, blocks and round trips (analyze adds the ladder and halves checks)"
             : "converged (ESS >= 50)";
     if (a.more_steps > 0) verdict += "; about " + std::to_string(a.more_steps) + " more steps";
-    if (a.more_steps < 0) verdict += "; more windows needed (longer runs do not raise the overlap)";
+    if (a.more_steps == -1) verdict += "; more windows needed (longer runs do not raise the overlap)";
+    if (a.more_steps == -2)
+      verdict += "; at least " + std::to_string(kMinConvergedLadders) +
+                 " ladders needed (run.replicas; longer runs do not add ladders)";
     std::snprintf(line, sizeof line, "  point %d  %-6s mu_ex %-10s %s\n", a.point,
                   a.staged ? "staged" : "Widom", mu.c_str(), verdict.c_str());
     out << line;

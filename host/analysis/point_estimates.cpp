@@ -47,6 +47,11 @@ std::vector<Point> collect_points(const RunRecord& record, const AnalyzeOptions&
     p.du_dlambda_correlation_steps = staged.du_dlambda_correlation_steps;
     p.bar_mu_ex = staged.bar_mu_ex;
     p.bar_mu_ex_err = staged.bar_mu_ex_err;
+    p.ti_mu_ex = staged.ti_mu_ex;
+    p.ti_mu_ex_err = staged.ti_mu_ex_err;
+    p.ti_quadrature_error = staged.ti_quadrature_error;
+    p.estimators_agree = staged.estimators_agree;
+    p.forward_backward_settled = staged.forward_backward_settled;
     p.ladder_agreement = staged.ladder_agreement;
     p.halves_agreement = staged.halves_agreement;
     p.gaussian = staged.gaussian;

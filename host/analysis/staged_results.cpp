@@ -2,12 +2,14 @@
 
 #include "memtube/bar.hpp"
 #include "memtube/harmonic_insertion.hpp"
+#include "memtube/thermodynamic_integration.hpp"
 #include "memtube/window_autocorrelation.hpp"
 #include "memtube/window_energy.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <sstream>
 #include <stdexcept>
 
@@ -119,6 +121,33 @@ void ladder_statistics(const StagedRecord& s, int K, StagedPoint& p) {
   }
 }
 
+// TI beside MBAR and BAR, whether the three agree, and whether the last half of the
+// forward/backward table has settled (StagedPoint::estimators_agree, forward_backward_settled).
+void check_standard(StagedPoint& p) {
+  const double mu = p.estimate.mu_ex, err = p.estimate.mu_ex_err, z = kEstimatorAgreementSigmas;
+  if (p.du_dlambda_mean.size() == p.lambdas.size()) {
+    const TrapezoidIntegral ti = trapezoid_integral(p.lambdas, p.du_dlambda_mean, p.du_dlambda_err);
+    p.ti_mu_ex = ti.value + p.estimate.exclusion;
+    p.ti_mu_ex_err = ti.error;
+    p.ti_quadrature_error = ti.quadrature_error;
+  }
+  // A NaN error term (too few blocks, two windows) drops out; a NaN estimate cannot agree.
+  auto square = [](double x) { return std::isfinite(x) ? x * x : 0.0; };
+  auto agrees = [&](double other, std::initializer_list<double> errors) {
+    double variance = square(err);
+    for (double e : errors) variance += square(e);
+    return std::isfinite(other) && std::abs(other - mu) <= z * std::sqrt(variance);
+  };
+  p.estimators_agree = std::isfinite(mu) && agrees(p.bar_mu_ex, {p.bar_mu_ex_err}) &&
+                       agrees(p.ti_mu_ex, {p.ti_mu_ex_err, p.ti_quadrature_error});
+  p.forward_backward_settled = true;
+  for (std::size_t i = 4; i + 1 < p.forward_mu_ex.size() && std::isfinite(err); ++i) {
+    const double f = double(i + 1) / 10, allowed = z * err * std::sqrt(1 / f - 1);
+    p.forward_backward_settled = p.forward_backward_settled && std::abs(p.forward_mu_ex[i] - mu) <= allowed &&
+                                 std::abs(p.backward_mu_ex[i] - mu) <= allowed;
+  }
+}
+
 // What the full analysis adds to a point's estimate: the halves, each ladder alone, the forward
 // and backward convergence, <du/dlambda> per window, BAR over neighbours, the Gaussian estimate;
 // ladders or halves that disagree leave the point unconverged.
@@ -178,7 +207,9 @@ void check_estimate(const std::vector<std::vector<StagedSample>>& series, int ve
   }
   if (shortest >= 4)
     p.halves_agreement = agreement_of_parts({p.mu_ex_first_half, p.mu_ex_second_half}, p.estimate.mu_ex_err);
-  if (!p.ladder_agreement.agree || !p.halves_agreement.agree)
+  check_standard(p);
+  if (!p.ladder_agreement.agree || !p.halves_agreement.agree || !p.estimators_agree ||
+      !p.forward_backward_settled)
     p.estimate.converged = p.estimate.converged_p = p.estimate.converged_t = false;
 }
 
@@ -246,7 +277,8 @@ std::vector<StagedPoint> points_of(const RunRecord& record, StagedSpan span, boo
       p.analysed_round_trips += trips;
       p.ladders_crossed = p.ladders_crossed && trips > 0;
     }
-    if (!p.ladders_crossed) p.estimate.converged = p.estimate.converged_p = p.estimate.converged_t = false;
+    if (!p.ladders_crossed || p.ladders.size() < kMinConvergedLadders)
+      p.estimate.converged = p.estimate.converged_p = p.estimate.converged_t = false;
     if (quick) continue;
     check_estimate(series, record.chain.vertex_count, settings, p);
     // Steps between independent samples of each window's own series (window_autocorrelation.hpp).
@@ -285,6 +317,9 @@ std::string unconverged_reasons(const StagedPoint& p, const std::string& separat
   add(!p.ladders_crossed, "no round trip");
   add(!p.ladder_agreement.agree, "ladders disagree");
   add(!p.halves_agreement.agree, "halves disagree");
+  add(!p.estimators_agree, "estimators disagree");
+  add(!p.forward_backward_settled, "forward/backward drift");
+  add(p.ladders.size() < kMinConvergedLadders, "fewer than 4 ladders");
   if (reasons.empty() && !e.converged) reasons = "MBAR";
   return reasons;
 }

@@ -11,7 +11,7 @@ TrapezoidIntegral trapezoid_integral(const std::vector<double>& x, const std::ve
     throw std::invalid_argument("trapezoid_integral: x, y and their errors differ in length");
   TrapezoidIntegral out;
   if (x.size() < 2) {
-    out.value = out.error = std::nan("");
+    out.value = out.error = out.quadrature_error = std::nan("");
     return out;
   }
   double variance = 0;
@@ -24,7 +24,26 @@ TrapezoidIntegral trapezoid_integral(const std::vector<double>& x, const std::ve
     variance += weight * weight * y_err[k] * y_err[k];
   }
   out.error = std::sqrt(variance);
+  out.quadrature_error = std::abs(out.value - simpson_integral(x, y));
   return out;
+}
+
+double simpson_integral(const std::vector<double>& x, const std::vector<double>& y) {
+  const std::size_t n = x.size() < 3 ? 0 : x.size() - 1;  // intervals
+  if (n == 0 || y.size() != x.size()) return std::nan("");
+  double sum = 0;
+  // Pairs of intervals (h0, h1): the integral of the parabola through their three points.
+  for (std::size_t i = 0; i + 1 < n; i += 2) {
+    const double h0 = x[i + 1] - x[i], h1 = x[i + 2] - x[i + 1];
+    sum += (h0 + h1) / 6 *
+           ((2 - h1 / h0) * y[i] + (h0 + h1) * (h0 + h1) / (h0 * h1) * y[i + 1] + (2 - h0 / h1) * y[i + 2]);
+  }
+  if (n % 2 == 1) {  // the last interval alone, on the parabola through the last three points
+    const double h0 = x[n - 1] - x[n - 2], h1 = x[n] - x[n - 1];
+    sum += (2 * h1 * h1 + 3 * h1 * h0) / (6 * (h0 + h1)) * y[n] +
+           (h1 * h1 + 3 * h1 * h0) / (6 * h0) * y[n - 1] - h1 * h1 * h1 / (6 * h0 * (h0 + h1)) * y[n - 2];
+  }
+  return sum;
 }
 
 }  // namespace memtube

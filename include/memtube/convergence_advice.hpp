@@ -21,7 +21,8 @@ struct PointAdvice {
   // per replica if the correlation time stays; also used when no ladder made a round trip yet.
   // Widom: production x (50 / ESS - 1), if ESS grew in proportion to the samples (heavy-tailed
   // weights may never converge: then staged insertion is the way). -1: more steps cannot fix it
-  // (overlap too small: more windows are needed).
+  // (overlap too small: more windows are needed); -2: fewer than kMinConvergedLadders ladders
+  // (more replicas are needed).
   std::int64_t more_steps = 0;
 };
 

@@ -65,6 +65,17 @@ struct StagedPoint {
   // quadrature (NaN when a window has no sample).
   double bar_mu_ex = std::numeric_limits<double>::quiet_NaN(),
          bar_mu_ex_err = std::numeric_limits<double>::quiet_NaN();
+  // Thermodynamic integration of du_dlambda_mean (thermodynamic_integration.hpp) with the exclusion
+  // term: its statistical and its quadrature error (trapezoid - Simpson).
+  double ti_mu_ex = std::numeric_limits<double>::quiet_NaN(),
+         ti_mu_ex_err = std::numeric_limits<double>::quiet_NaN(),
+         ti_quadrature_error = std::numeric_limits<double>::quiet_NaN();
+  // The convergence standard beyond MBAR's own checks (docs/analysis.md): BAR and TI within
+  // kEstimatorAgreementSigmas combined errors of MBAR; the last half of the forward/backward table
+  // (fractions 0.5 ... 0.9) within kEstimatorAgreementSigmas sd of its difference to the full
+  // estimate, mu_ex_err sqrt(1/f - 1); at least kMinConvergedLadders ladders. Each one failed
+  // leaves the point unconverged with its reason; a quick estimate checks the ladders only.
+  bool estimators_agree = true, forward_backward_settled = true;
   // A quick estimate (staged_points_quick): no bootstrap error, no ladder or halves checks, and
   // every `thinning`-th sample only.
   bool quick = false;
@@ -73,6 +84,10 @@ struct StagedPoint {
   // with the exclusion term; its var_0(b) is the bare membrane's response to a field.
   GaussianInsertion gaussian;
 };
+
+// The convergence standard's thresholds (StagedPoint).
+constexpr double kEstimatorAgreementSigmas = 3;
+constexpr std::size_t kMinConvergedLadders = 4;
 
 // One entry per sweep point (in point order); empty when the run has no staged insertion.
 // span: the samples analysed (a later start where the high-lambda windows were still relaxing

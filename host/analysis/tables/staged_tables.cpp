@@ -44,7 +44,10 @@ void write_staged_tables(const std::vector<Point>& points, const fs::path& out, 
                                              "ti_mu_ex",
                                              "ti_mu_ex_err",
                                              "bar_mu_ex",
-                                             "bar_mu_ex_err"}));
+                                             "bar_mu_ex_err",
+                                             "ti_quadrature_error",
+                                             "estimators_agree",
+                                             "forward_backward_settled"}));
   Csv ladder_values(out / "staged_ladders.csv", {"point", "ladder", "mu_ex"});
   Csv windows(out / "staged_windows.csv",
               {"point", "window", "lambda", "free_energy", "overlap_next", "exchange_acceptance_next",
@@ -70,11 +73,8 @@ void write_staged_tables(const std::vector<Point>& points, const fs::path& out, 
                          << (p.flow.step_to >= 0 ? double(p.flow.step_to) : std::nan(""))
                          << p.flow.largest_fall << p.ladder_agreement.standard_error
                          << int(p.ladder_agreement.agree) << int(p.halves_agreement.agree) << p.unconverged;
-    // No sample after --staged-from: no window mean, no integral.
-    const TrapezoidIntegral ti = p.du_dlambda_mean.size() == p.lambdas.size()
-                                     ? trapezoid_integral(p.lambdas, p.du_dlambda_mean, p.du_dlambda_err)
-                                     : TrapezoidIntegral{std::nan(""), std::nan("")};
-    csv << ti.value + e.exclusion << ti.error << p.bar_mu_ex << p.bar_mu_ex_err;
+    csv << p.ti_mu_ex << p.ti_mu_ex_err << p.bar_mu_ex << p.bar_mu_ex_err << p.ti_quadrature_error
+        << int(p.estimators_agree) << int(p.forward_backward_settled);
     for (std::size_t f = 0; f < p.forward_mu_ex.size(); ++f)
       convergence << int(i) << double(f + 1) / 10 << p.forward_mu_ex[f] << p.backward_mu_ex[f];
     for (std::size_t l = 0; l < p.ladder_mu_ex.size(); ++l)
