@@ -336,6 +336,8 @@ std::vector<TrialResult> Sampler<ExecutionSpace>::evaluate_undulation(int m, int
 
 template <class ExecutionSpace>
 std::vector<TrialResult> Sampler<ExecutionSpace>::evaluate_bump(int centre, Real amplitude) {
+  if (centre < 0 || centre >= batch_.vertex_count)
+    throw std::invalid_argument("evaluate_bump: centre " + std::to_string(centre) + " is not a vertex");
   using S = SamplerState<ExecutionSpace>;
   return evaluate_height_move(
       BumpProposal{centre, amplitude}, "memtube::bump_trial", [&](const S& state, const auto& given) {

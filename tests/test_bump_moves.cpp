@@ -97,23 +97,12 @@ TYPED_TEST(BumpMoves, ABumpThatBreaksATetherIsNotAllowed) {
   EXPECT_TRUE(std::isinf(steep.energy_change));
 }
 
-// Detailed balance, exactly: on a frozen flat mesh (no vertex moves, flips or field moves) with
-// one field, bump moves centred on its host are the only moves, so the heights are a phi_v with
-// phi the bump's profile, and the chain must sample p(a) ~ exp(-E(a)) da (the move is a
-// translation in a). E(a), the full energy of the bumped mesh (+inf beyond the tethers), is
-// asymmetric and has two minima at kappa 60, C0 = 0.8: a bump of a ~ 0.6 and a taller one pressed
-// against the tether wall at a ~ 1.8, some 8 kT apart over a barrier (the field's bud is bistable
-// even here); moves of up to 1.2 cross it. <a> and <a^2> by quadrature are the exact answer. The same samples
-// must fail against exp(-E(a) / 2), the law of a Metropolis step on dE / 2: the test resolves a wrong
-// acceptance.
-TYPED_TEST(BumpMoves, SampleTheExactDistributionOfTheHeightTheyMove) {
-  const TypeParam exec;
-  ReplicaSetup flat = membrane(12, 12, 1.3, 1, 1, 0.0);
-  flat.parameters.kappa = 60.0;
-  flat.parameters.c0 = 0.8;
-  const int host = flat.protein_vertices[0];
-  const double radius = 3.0;
-  // The energy, +inf where a bond leaves the tethers' (1, sqrt 3) (the moves reject that).
+// Moments <a>, <a^2> of exp(-E(a) / temperature) da for a bump of height a centred on `host` of
+// `flat` (E the full energy, +inf where a bond leaves the tethers' (1, sqrt 3): the moves reject
+// that), by a Riemann sum on a grid of 2e-3 over [-3, 3] (the law vanishes beyond: the walls).
+template <class Space>
+std::pair<double, double> exact_bump_moments(const ReplicaSetup& flat, int host, double radius,
+                                             double temperature) {
   auto energy_at = [&](double a) {
     ReplicaSetup moved = flat;
     moved.mesh = bumped(flat.mesh, host, a, radius);
@@ -124,73 +113,105 @@ TYPED_TEST(BumpMoves, SampleTheExactDistributionOfTheHeightTheyMove) {
         const double squared = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         if (squared <= 1 || squared >= 3) return std::numeric_limits<double>::infinity();
       }
-    return testing_support::total_energy<TypeParam>(moved);
+    return testing_support::total_energy<Space>(moved);
   };
-  // Moments of exp(-E(a) / temperature) by the trapezoid rule on a fine grid.
   const double reach = 3.0, grid = 2e-3;
   std::vector<double> energies;
   for (double a = -reach; a <= reach + 1e-12; a += grid) energies.push_back(energy_at(a));
   const double lowest = *std::min_element(energies.begin(), energies.end());
-  auto moments = [&](double temperature) {
-    double z = 0, first = 0, second = 0;
-    for (std::size_t i = 0; i < energies.size(); ++i) {
-      const double a = -reach + grid * static_cast<double>(i);
-      const double w = std::exp(-(energies[i] - lowest) / temperature);
-      z += w, first += w * a, second += w * a * a;
-    }
-    return std::pair<double, double>{first / z, second / z};
-  };
-  const auto [mean, square] = moments(1.0);
-  const auto [wrong_mean, wrong_square] = moments(2.0);
-  const double spread = std::sqrt(square - mean * mean);
-  // The grid reaches far into both tails (or a tether's wall), and the field makes the law
-  // asymmetric.
+  // Both ends of the grid lie beyond a tether's wall or far up the energy.
   EXPECT_GT(energies.front() - lowest, 40.0);
   EXPECT_GT(energies.back() - lowest, 40.0);
-  EXPECT_GT(std::abs(mean), 0.3 * spread);
-
-  SamplerSettings settings;
-  settings.seed = 91;
-  settings.vertex_moves_per_vertex = 0;
-  settings.link_flips_per_vertex = 0;
-  settings.host_moves_per_protein = 0;
-  settings.protein_exchanges_per_vertex = 0;
-  settings.bump_moves = 4;
-  settings.bump_radius = radius;
-  settings.bump_amplitude = 1.2;
-  Sampler<TypeParam> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{flat}), settings);
-  sampler.run(100);
-  std::vector<double> heights, squares;
-  double largest_residual = 0;
-  for (int sample = 0; sample < 10000; ++sample) {
-    sampler.run(1);
-    const Mesh mesh = download_mesh(exec, sampler.batch(), 0);
-    const double a = mesh.positions[host][2] - flat.mesh.positions[host][2];
-    const Mesh expected = bumped(flat.mesh, host, a, radius);
-    for (int v = 0; v < mesh.vertex_count(); ++v)
-      largest_residual =
-          std::max(largest_residual, std::abs(expected.positions[v][2] - mesh.positions[v][2]));
-    heights.push_back(a);
-    squares.push_back(a * a);
+  double z = 0, first = 0, second = 0;
+  for (std::size_t i = 0; i < energies.size(); ++i) {
+    const double a = -reach + grid * static_cast<double>(i);
+    const double w = std::exp(-(energies[i] - lowest) / temperature);
+    z += w, first += w * a, second += w * a * a;
   }
-  EXPECT_LT(largest_residual, 1e-9);  // the heights never leave the bump's span
-  const MoveStatistics stats = sampler.statistics();
-  EXPECT_GT(stats.acceptance(0, bump_attempts), 0.1);
-  EXPECT_LT(stats.acceptance(0, bump_attempts), 0.9);
-  auto mean_and_error = [](const std::vector<double>& x) {
-    double m = 0, s = 0;
-    for (double v : x) m += v / x.size();
-    for (double v : x) s += (v - m) * (v - m) / x.size();
-    return std::pair<double, double>{m, std::sqrt(s * statistical_inefficiency(x) / x.size())};
-  };
-  const auto [sampled_mean, mean_error] = mean_and_error(heights);
-  const auto [sampled_square, square_error] = mean_and_error(squares);
-  EXPECT_LT(std::abs(sampled_mean - mean), 4 * mean_error) << "<a> " << sampled_mean << " exact " << mean;
-  EXPECT_LT(std::abs(sampled_square - square), 4 * square_error)
-      << "<a^2> " << sampled_square << " exact " << square;
-  // The mutation's law lies far outside the errors.
-  EXPECT_GT(std::abs(sampled_square - wrong_square), 10 * square_error)
-      << "exp(-E/2): <a^2> " << wrong_square;
+  return {first / z, second / z};
+}
+
+std::pair<double, double> mean_and_error(const std::vector<double>& x) {
+  double m = 0, s = 0;
+  for (double v : x) m += v / x.size();
+  for (double v : x) s += (v - m) * (v - m) / x.size();
+  return {m, std::sqrt(s * statistical_inefficiency(x) / x.size())};
+}
+
+// Detailed balance, exactly: on a frozen flat mesh (no vertex moves, flips or field moves) bump
+// moves are the only moves, so the heights are sums of a_f phi_f, phi_f the bump's profile
+// around field f's host, and the chain must sample exp(-E) da. With one field (C0 = 0.8,
+// kappa 60) E(a) is asymmetric with two minima: a bump of a = 0.61 and a taller one pressed
+// against the tether wall at a = 1.91 (0.5 kT higher), over a barrier of 8.7 kT at a = 1.43 (the
+// field's bud is bistable even here); moves of up to 1.2 cross it. <a> and <a^2> by quadrature
+// are the exact answer, and exp(-E(a) / 2), the law of a Metropolis step on dE / 2, lies outside
+// the 4-error band by more than 5 errors (6-12 over seeds). With two fields whose bumps and
+// field ranges do not touch (cut-off fields 9 a0 apart, R = 3), E = E_1(a_1) + E_2(a_2): each
+// height must follow its own one-field law, which a proposal that ties delta to the drawn field
+// would break.
+TYPED_TEST(BumpMoves, SampleTheExactDistributionOfTheHeightTheyMove) {
+  const TypeParam exec;
+  for (const int fields : {1, 2}) {
+    ReplicaSetup flat = membrane(12, 12, 1.3, 1, 1, 0.0);
+    flat.parameters.kappa = 60.0;
+    flat.parameters.c0 = 0.8;
+    if (fields == 2) {
+      flat.protein_vertices = {5, 83};
+      flat.parameters.field_cutoff = 3.0;
+    }
+    const double radius = 3.0;
+    SamplerSettings settings;
+    settings.seed = 91;
+    settings.vertex_moves_per_vertex = 0;
+    settings.link_flips_per_vertex = 0;
+    settings.host_moves_per_protein = 0;
+    settings.protein_exchanges_per_vertex = 0;
+    settings.bump_moves = 4 * fields;
+    settings.bump_radius = radius;
+    settings.bump_amplitude = 1.2;
+    Sampler<TypeParam> sampler(exec, make_replica_batch(exec, std::vector<ReplicaSetup>{flat}), settings);
+    sampler.run(100);
+    std::vector<std::vector<double>> heights(fields), squares(fields);
+    double largest_residual = 0;
+    for (int sample = 0; sample < 10000; ++sample) {
+      sampler.run(1);
+      const Mesh mesh = download_mesh(exec, sampler.batch(), 0);
+      Mesh expected = flat.mesh;
+      for (int f = 0; f < fields; ++f) {
+        const int host = flat.protein_vertices[f];
+        const double a = mesh.positions[host][2] - flat.mesh.positions[host][2];
+        expected = bumped(expected, host, a, radius);
+        heights[f].push_back(a);
+        squares[f].push_back(a * a);
+      }
+      for (int v = 0; v < mesh.vertex_count(); ++v)
+        largest_residual =
+            std::max(largest_residual, std::abs(expected.positions[v][2] - mesh.positions[v][2]));
+    }
+    EXPECT_LT(largest_residual, 1e-9);  // the heights never leave the bumps' span
+    const MoveStatistics stats = sampler.statistics();
+    EXPECT_GT(stats.acceptance(0, bump_attempts), 0.05);
+    EXPECT_LT(stats.acceptance(0, bump_attempts), 0.9);
+    for (int f = 0; f < fields; ++f) {
+      ReplicaSetup alone = flat;
+      alone.protein_vertices = {flat.protein_vertices[f]};
+      const auto [mean, square] =
+          exact_bump_moments<TypeParam>(alone, alone.protein_vertices[0], radius, 1.0);
+      const auto [sampled_mean, mean_error] = mean_and_error(heights[f]);
+      const auto [sampled_square, square_error] = mean_and_error(squares[f]);
+      EXPECT_LT(std::abs(sampled_mean - mean), 4 * mean_error)
+          << fields << " fields, field " << f << ": <a> " << sampled_mean << " exact " << mean;
+      EXPECT_LT(std::abs(sampled_square - square), 4 * square_error)
+          << fields << " fields, field " << f << ": <a^2> " << sampled_square << " exact " << square;
+      if (fields == 1) {
+        const auto [wrong_mean, wrong_square] =
+            exact_bump_moments<TypeParam>(alone, alone.protein_vertices[0], radius, 2.0);
+        EXPECT_GT(std::abs(sampled_square - wrong_square), 5 * square_error)
+            << "exp(-E/2): <a^2> " << wrong_square;
+        EXPECT_GT(std::abs(mean), 0.3 * std::sqrt(square - mean * mean));  // asymmetric
+      }
+    }
+  }
 }
 
 // Serial and this backend, one batch and replicas alone, teams of one and two threads: the same

@@ -212,6 +212,30 @@ TEST(RunDriver, ResumeIsBitwiseIdenticalToAnUninterruptedRun) {
   }
 }
 
+// Bump moves resume bitwise, and their keys reach the sampler: another radius or amplitude is
+// another trajectory.
+TEST(RunDriver, BumpMovesResumeBitwiseAndTheirKeysReachTheSampler) {
+  RunFolder dir("bump");
+  auto config_with = [](const std::string& keys) {
+    std::string text = kConfig;
+    text.replace(text.find("replicas = 2\n"), 13, "replicas = 2\nbump_moves = 2\n" + keys);
+    return parse_run_config(text);
+  };
+  const RunConfig config = config_with("bump_radius = 3.5\nbump_amplitude = 0.2\n");
+  const auto [a, b] = whole_and_resumed(config, dir);
+  EXPECT_EQ(a.chain.positions, b.chain.positions);
+  EXPECT_EQ(a.chain.move_counts, b.chain.move_counts);
+  ASSERT_EQ(a.move_counter_names[bump_accepts], "bump_accepts");
+  EXPECT_GT(a.chain.move_counts[bump_accepts], 0);  // replica 0's
+  EXPECT_GT(a.chain.move_counts[bump_attempts], a.chain.move_counts[bump_accepts]);
+  for (const std::string keys :
+       {"bump_radius = 3.0\nbump_amplitude = 0.2\n", "bump_radius = 3.5\nbump_amplitude = 0.25\n"}) {
+    RunFolder other(keys.substr(12, 3) == "3.0" ? "bump_radius" : "bump_amplitude");
+    run_simulation(config_with(keys), options_for(other.file("x.h5")));
+    EXPECT_NE(read_results_file(other.file("x.h5")).chain.positions, a.chain.positions) << keys;
+  }
+}
+
 // Undulation moves resume bitwise like every other move. A file written before their counters
 // existed (a prefix of today's counter names) resumes too, its new counters starting at 0.
 TEST(RunDriver, UndulationMovesResumeBitwiseAndOlderCounterListsAreWidened) {
