@@ -12,8 +12,6 @@
 namespace {
 
 using Exec = Kokkos::DefaultExecutionSpace;
-using memtube::bench::seconds_of;
-
 void BumpMoveCost(benchmark::State& state) {
   const int replicas = static_cast<int>(state.range(0));
   auto setups = memtube::bench::benchmark_membranes(replicas, 14, 0.05);
@@ -27,29 +25,16 @@ void BumpMoveCost(benchmark::State& state) {
   bumped.bump_amplitude = state.range(2) / 100.0;
   memtube::Sampler<Exec> without(exec, memtube::make_replica_batch(exec, setups), plain);
   memtube::Sampler<Exec> with(exec, memtube::make_replica_batch(exec, setups), bumped);
-  without.run(200);  // leave the perfect lattice behind
-  with.run(200);
-  with.reset_statistics();
-  const int chunk = 10;
-  double without_seconds = 0, with_seconds = 0;
-  std::int64_t steps = 0;
-  for (auto _ : state) {
-    // Interleaved, so both see the same machine load.
-    without_seconds += seconds_of(without, exec, chunk);
-    const double elapsed = seconds_of(with, exec, chunk);
-    with_seconds += elapsed;
-    steps += chunk;
-    state.SetIterationTime(elapsed);
-  }
+  const memtube::bench::PairedSeconds seconds = memtube::bench::time_interleaved(state, without, with, exec);
   const memtube::MoveStatistics stats = with.statistics();
   double attempts = 0, accepts = 0;
   for (int r = 0; r < replicas; ++r) {
     attempts += stats.count(r, memtube::bump_attempts);
     accepts += stats.count(r, memtube::bump_accepts);
   }
-  state.counters["steps_per_s_per_replica"] = steps / with_seconds;
+  state.counters["steps_per_s_per_replica"] = seconds.steps / seconds.with;
   // What two bump moves add to a full MC step, as a fraction of the step without them.
-  state.counters["bump_moves_per_step"] = with_seconds / without_seconds - 1;
+  state.counters["bump_moves_per_step"] = seconds.with / seconds.without - 1;
   state.counters["bump_acceptance"] = attempts > 0 ? accepts / attempts : 0;
 }
 }  // namespace
