@@ -764,6 +764,24 @@ checkpoint_interval = 200
 // A staged run: one ladder of three windows per replica, a pilot that re-spaces the couplings,
 // samples and exchange statistics from production only, Widom on the lambda = 0 windows, and a
 // killed run resumed bitwise; `memtube analyze` turns it into staged.csv.
+// The ladder count of the convergence standard reads the point's ladders: four of them pass it,
+// two fail it (the count once read ladders already moved out of the point: every staged table
+// said "fewer than 4 ladders").
+TEST(RunDriver, TheLadderCountOfTheStandardSeesThePointsLadders) {
+  for (const int replicas : {2, 4}) {
+    RunFolder dir("ladder_count_" + std::to_string(replicas));
+    std::string text = kStagedConfig;
+    text.replace(text.find("replicas = 2\n"), 13, "replicas = " + std::to_string(replicas) + "\n");
+    run_simulation(parse_run_config(text), options_for(dir.file("run.h5")));
+    AnalyzeOptions options;
+    options.out_dir = dir.file("tables");
+    analyze_results(dir.file("run.h5"), options);
+    const auto staged = read_csv(dir.file("tables/staged.csv"));
+    ASSERT_EQ(staged[0][40], "unconverged_reasons");
+    EXPECT_EQ(staged[1][40].find("fewer than 4 ladders") != std::string::npos, replicas < 4) << staged[1][40];
+  }
+}
+
 TEST(RunDriver, StagedInsertionRunsResumesBitwiseAndIsAnalysed) {
   RunFolder dir("staged");
   const RunConfig config = parse_run_config(kStagedConfig);

@@ -29,6 +29,8 @@ std::vector<Point> collect_points(const RunRecord& record, const AnalyzeOptions&
   for (StagedPoint& staged : staged_points(record, StagedSpan{options.staged_from, options.staged_until})) {
     Point& p = points[staged.point];
     if (staged.ladders.empty()) continue;
+    // Before anything is moved out of `staged` (the reasons read its ladders).
+    p.unconverged = unconverged_reasons(staged, ";");  // no commas inside a CSV cell
     p.ladders = std::move(staged.ladders);
     p.lambdas = std::move(staged.lambdas);
     p.exchange_acceptance = std::move(staged.exchange_acceptance);
@@ -55,7 +57,6 @@ std::vector<Point> collect_points(const RunRecord& record, const AnalyzeOptions&
     p.ladder_agreement = staged.ladder_agreement;
     p.halves_agreement = staged.halves_agreement;
     p.gaussian = staged.gaussian;
-    p.unconverged = unconverged_reasons(staged, ";");  // no commas inside a CSV cell
     p.staged = std::move(staged.estimate);
   }
   return points;
