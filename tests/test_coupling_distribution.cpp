@@ -107,6 +107,8 @@ TEST(ReplicaWindows, ReplicasStuckInHalvesOfTheLadderShowAsTwoPopulations) {
       s.step.push_back(i + 1);
       for (int r = 0; r < 4; ++r)
         s.window.push_back(mixing ? (r + i) % 4 : (r < 2 ? (r + i) % 2 : 2 + (r + i) % 2));
+      s.b.push_back(1.0);
+      s.host_curvature.push_back(0.0);
     }
     const std::vector<ReplicaWindows> w = replica_windows(record, 0);
     ASSERT_EQ(w.size(), 4u);
@@ -124,6 +126,41 @@ TEST(ReplicaWindows, ReplicasStuckInHalvesOfTheLadderShowAsTwoPopulations) {
     EXPECT_EQ(replica_windows(record, 300)[0].samples, 100);
     // ... and after `until` (steps 1 ... 400 here).
     EXPECT_EQ(replica_windows(record, {100, 250})[0].samples, 150);
+  }
+}
+
+// What a replica carries: replicas 0 and 1 keep b 3 kT above, 2 and 3 3 kT below their window's
+// level (which rises by 10 kT per window) while all four visit every window in turn. b_offset
+// gives +-3 exactly. A replica's own mean b (15 +- 3 here) sweeps in the levels of the windows it
+// visited: one stuck in windows 2-3 without any offset would read 25, above every replica here.
+TEST(ReplicaWindows, TheOffsetOfBFromTheWindowsMeanIsWhatAReplicaCarries) {
+  RunRecord record;
+  record.point_count = 1;
+  record.equilibration_steps = 0;
+  StagedRecord& s = record.staged;
+  s.windows = 4;
+  for (int k = 0; k < 4; ++k) {
+    ReplicaInfo info;
+    info.point = 0;
+    info.ladder = 0;
+    info.window = k;
+    record.replicas.push_back(info);
+  }
+  for (int i = 0; i < 400; ++i) {
+    s.step.push_back(i + 1);
+    for (int r = 0; r < 4; ++r) {
+      const int window = (r + i) % 4;
+      s.window.push_back(window);
+      s.b.push_back(10.0 * window + (r < 2 ? 3.0 : -3.0));
+      s.host_curvature.push_back(0.1 * window + (r < 2 ? 0.02 : -0.02));
+    }
+  }
+  const std::vector<ReplicaWindows> w = replica_windows(record, 0);
+  ASSERT_EQ(w.size(), 4u);
+  for (const ReplicaWindows& one : w) {
+    EXPECT_NEAR(one.b_offset, one.replica < 2 ? 3.0 : -3.0, 1e-9) << one.replica;
+    EXPECT_NEAR(one.host_curvature_offset, one.replica < 2 ? 0.02 : -0.02, 1e-12) << one.replica;
+    EXPECT_NEAR(one.mean_window, 1.5, 1e-12);
   }
 }
 

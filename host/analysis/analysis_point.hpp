@@ -190,10 +190,11 @@ std::vector<CouplingDistribution> coupling_distributions(const RunRecord& record
 void write_coupling_table(const RunRecord& record, const std::vector<Point>& points, StagedSpan span,
                           const fs::path& out, AnalyzeReport& report);
 // Where each ladder replica (results row) spent the production samples of the span (StagedSpan):
-// its mean window and the share of samples in windows k >= K / 2.
+// its mean window, the share of samples in windows k >= K / 2, and what it carries: the mean of
+// its b and host curvature less the mean of the window it held (kT, 1/a0).
 struct ReplicaWindows {
   int point = 0, ladder = 0, replica = 0;
-  double mean_window = 0, upper_fraction = 0;
+  double mean_window = 0, upper_fraction = 0, b_offset = 0, host_curvature_offset = 0;
   std::int64_t samples = 0;
 };
 std::vector<ReplicaWindows> replica_windows(const RunRecord& record, StagedSpan span);
