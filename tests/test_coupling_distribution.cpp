@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "host/analysis/analysis_point.hpp"
@@ -87,33 +88,47 @@ TEST(CouplingDistribution, GroupingByRowWouldMixTheWindows) {
   EXPECT_TRUE(mixed[1].modes.bimodal);
 }
 
+// One ladder of four replicas over 400 samples (steps 1 ... 400, no equilibration): the window,
+// b and host curvature of replica r at sample i from the caller.
+RunRecord four_replica_ladder(const std::function<int(int r, int i)>& window_of,
+                              const std::function<double(int r, int window)>& b_of,
+                              const std::function<double(int r, int window)>& curvature_of) {
+  RunRecord record;
+  record.point_count = 1;
+  record.equilibration_steps = 0;
+  StagedRecord& s = record.staged;
+  s.windows = 4;
+  for (int k = 0; k < 4; ++k) {
+    ReplicaInfo info;
+    info.point = 0;
+    info.ladder = 0;
+    info.window = k;
+    record.replicas.push_back(info);
+  }
+  for (int i = 0; i < 400; ++i) {
+    s.step.push_back(i + 1);
+    for (int r = 0; r < 4; ++r) {
+      const int window = window_of(r, i);
+      s.window.push_back(window);
+      s.b.push_back(b_of(r, window));
+      s.host_curvature.push_back(curvature_of(r, window));
+    }
+  }
+  return record;
+}
+
 // staged_replicas.csv: a ladder of four replicas, two stuck in windows 0-1 and two in 2-3 (they
 // swap only within their half), against one where the same replicas visit every window in turn.
 TEST(ReplicaWindows, ReplicasStuckInHalvesOfTheLadderShowAsTwoPopulations) {
   for (const bool mixing : {false, true}) {
-    RunRecord record;
-    record.point_count = 1;
-    record.equilibration_steps = 0;
-    StagedRecord& s = record.staged;
-    s.windows = 4;
-    for (int k = 0; k < 4; ++k) {
-      ReplicaInfo info;
-      info.point = 0;
-      info.ladder = 0;
-      info.window = k;
-      record.replicas.push_back(info);
-    }
-    for (int i = 0; i < 400; ++i) {
-      s.step.push_back(i + 1);
-      for (int r = 0; r < 4; ++r)
-        s.window.push_back(mixing ? (r + i) % 4 : (r < 2 ? (r + i) % 2 : 2 + (r + i) % 2));
-      s.b.push_back(1.0);
-      s.host_curvature.push_back(0.0);
-    }
+    const RunRecord record = four_replica_ladder(
+        [&](int r, int i) { return mixing ? (r + i) % 4 : (r < 2 ? (r + i) % 2 : 2 + (r + i) % 2); },
+        [](int, int) { return 1.0; }, [](int, int) { return 0.0; });
     const std::vector<ReplicaWindows> w = replica_windows(record, 0);
     ASSERT_EQ(w.size(), 4u);
     for (const ReplicaWindows& one : w) {
       EXPECT_EQ(one.samples, 400);
+      EXPECT_NEAR(one.b_offset, 0.0, 1e-12);  // every sample at its window's level
       if (mixing) {
         EXPECT_DOUBLE_EQ(one.mean_window, 1.5);
         EXPECT_DOUBLE_EQ(one.upper_fraction, 0.5);
@@ -134,27 +149,10 @@ TEST(ReplicaWindows, ReplicasStuckInHalvesOfTheLadderShowAsTwoPopulations) {
 // gives +-3 exactly. A replica's own mean b (15 +- 3 here) sweeps in the levels of the windows it
 // visited: one stuck in windows 2-3 without any offset would read 25, above every replica here.
 TEST(ReplicaWindows, TheOffsetOfBFromTheWindowsMeanIsWhatAReplicaCarries) {
-  RunRecord record;
-  record.point_count = 1;
-  record.equilibration_steps = 0;
-  StagedRecord& s = record.staged;
-  s.windows = 4;
-  for (int k = 0; k < 4; ++k) {
-    ReplicaInfo info;
-    info.point = 0;
-    info.ladder = 0;
-    info.window = k;
-    record.replicas.push_back(info);
-  }
-  for (int i = 0; i < 400; ++i) {
-    s.step.push_back(i + 1);
-    for (int r = 0; r < 4; ++r) {
-      const int window = (r + i) % 4;
-      s.window.push_back(window);
-      s.b.push_back(10.0 * window + (r < 2 ? 3.0 : -3.0));
-      s.host_curvature.push_back(0.1 * window + (r < 2 ? 0.02 : -0.02));
-    }
-  }
+  const RunRecord record =
+      four_replica_ladder([](int r, int i) { return (r + i) % 4; },
+                          [](int r, int window) { return 10.0 * window + (r < 2 ? 3.0 : -3.0); },
+                          [](int r, int window) { return 0.1 * window + (r < 2 ? 0.02 : -0.02); });
   const std::vector<ReplicaWindows> w = replica_windows(record, 0);
   ASSERT_EQ(w.size(), 4u);
   for (const ReplicaWindows& one : w) {
