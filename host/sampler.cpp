@@ -360,7 +360,8 @@ std::vector<TrialResult> Sampler<ExecutionSpace>::evaluate_bump(int centre, Real
 // that accepted.
 template <class ExecutionSpace>
 template <class MakeMove>
-void Sampler<ExecutionSpace>::run_height_moves(int count, const std::string& label, const MakeMove& make) {
+void Sampler<ExecutionSpace>::run_height_moves(int count, const char* label, const char* geometry_label,
+                                               const MakeMove& make) {
   for (int attempt = 0; attempt < count; ++attempt) {
     build_cell_and_bucket_lists();
     Kokkos::parallel_for(label, replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
@@ -368,7 +369,7 @@ void Sampler<ExecutionSpace>::run_height_moves(int count, const std::string& lab
     using Refresh =
         AcceptedReplicaGeometry<ReplicaBatch<ExecutionSpace>, decltype(state_.height_move_outcome)>;
     Kokkos::parallel_for(
-        label + "_geometry", replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
+        geometry_label, replica_team_policy(exec_, batch_.replica_count, settings_.team_size),
         Refresh{GeometrySweep<ReplicaBatch<ExecutionSpace>>{batch_}, state_.height_move_outcome});
   }
 }
@@ -377,19 +378,20 @@ template <class ExecutionSpace>
 void Sampler<ExecutionSpace>::undulation_phase() {
   using S = SamplerState<ExecutionSpace>;
   const Kokkos::View<UndulationProposal*, typename S::memory_space> none;
-  run_height_moves(settings_.undulation_moves, "memtube::undulation_move", [&](int attempt) {
-    return UndulationMove<ReplicaBatch<ExecutionSpace>, S>{
-        batch_, state_,  MoveConstraints::from(settings_), settings_.seed,
-        step_,  attempt, settings_.undulation_max_mode,    settings_.undulation_amplitude,
-        true,   none,    state_.height_move_outcome};
-  });
+  run_height_moves(settings_.undulation_moves, "memtube::undulation_move", "memtube::undulation_geometry",
+                   [&](int attempt) {
+                     return UndulationMove<ReplicaBatch<ExecutionSpace>, S>{
+                         batch_, state_,  MoveConstraints::from(settings_), settings_.seed,
+                         step_,  attempt, settings_.undulation_max_mode,    settings_.undulation_amplitude,
+                         true,   none,    state_.height_move_outcome};
+                   });
 }
 
 template <class ExecutionSpace>
 void Sampler<ExecutionSpace>::bump_phase() {
   using S = SamplerState<ExecutionSpace>;
   const Kokkos::View<BumpProposal*, typename S::memory_space> none;
-  run_height_moves(settings_.bump_moves, "memtube::bump_move", [&](int attempt) {
+  run_height_moves(settings_.bump_moves, "memtube::bump_move", "memtube::bump_geometry", [&](int attempt) {
     return BumpMove<ReplicaBatch<ExecutionSpace>, S>{batch_,
                                                      state_,
                                                      MoveConstraints::from(settings_),

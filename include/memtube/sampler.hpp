@@ -183,7 +183,8 @@ class Sampler {
   void undulation_phase();
   void bump_phase();
   template <class MakeMove>
-  void run_height_moves(int count, const std::string& label, const MakeMove& make);
+  // Labels as literals: no string is built inside a step.
+  void run_height_moves(int count, const char* label, const char* geometry_label, const MakeMove& make);
   template <class Proposal, class MakeMove>
   std::vector<TrialResult> evaluate_height_move(const Proposal& proposal, const std::string& label,
                                                 const MakeMove& make);
